@@ -1,0 +1,38 @@
+"""impasto: paintings that stand out of the screen.
+
+A painting (the decal) and the relief of its paint (a heightfield) drawn as a lit 3D surface with
+OpenGL shaders: normal mapping, displacement mapping in the vertex shader, and both (Ryoo,
+"Surface Detailed Painterly Rendering Using Heightfield Map"). ``import impasto`` needs no OpenGL; the
+renderer creates its context when first used.
+"""
+
+from .errors import GLUnavailableError, ImpastoError, InputError, ShaderError
+from .heightfield import NORMAL_FILTERS, decode_normal_map, encode_normal_map, gradient_uv, normals
+from .io import read_height, read_painting, write_png
+from .render import build_settings, render
+from .scene import CAMERA_PRESETS, MODES, Camera, Light, Material, RenderSettings
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "render",
+    "build_settings",
+    "RenderSettings",
+    "Material",
+    "Light",
+    "Camera",
+    "MODES",
+    "CAMERA_PRESETS",
+    "NORMAL_FILTERS",
+    "normals",
+    "gradient_uv",
+    "encode_normal_map",
+    "decode_normal_map",
+    "read_painting",
+    "read_height",
+    "write_png",
+    "ImpastoError",
+    "InputError",
+    "GLUnavailableError",
+    "ShaderError",
+]

@@ -1,0 +1,155 @@
+"""Camera matrices in NumPy (no OpenGL): framing a flat painting or mesh for a preset view.
+
+Matrices are float64 ``(4, 4)`` acting on column vectors (``clip = proj @ view @ [x, y, z, 1]``);
+upload their transpose to OpenGL, which reads column-major.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scene import Camera, direction_from_angles
+
+__all__ = ["View", "frame_camera", "look_at", "orthographic", "perspective"]
+
+#: Fraction of the viewport the framed painting fills in the perspective presets.
+PERSPECTIVE_FILL = 0.92
+
+
+@dataclass(frozen=True)
+class View:
+    """A resolved camera: matrices, eye and the direction the camera looks along."""
+
+    view: np.ndarray
+    proj: np.ndarray
+    eye: np.ndarray  # (3,) eye position in object space (for an orthographic camera: far along -forward)
+    forward: np.ndarray  # (3,) unit vector the camera looks along
+    orthographic: bool
+
+    @property
+    def view_proj(self) -> np.ndarray:
+        return self.proj @ self.view
+
+
+def look_at(eye, forward, up) -> np.ndarray:
+    f = np.asarray(forward, float)
+    f = f / np.linalg.norm(f)
+    u0 = np.asarray(up, float)
+    r = np.cross(f, u0)
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = r, u, -f
+    m[:3, 3] = -m[:3, :3] @ np.asarray(eye, float)
+    return m
+
+
+def orthographic(left, right, bottom, top, near, far) -> np.ndarray:
+    m = np.eye(4)
+    m[0, 0] = 2.0 / (right - left)
+    m[1, 1] = 2.0 / (top - bottom)
+    m[2, 2] = -2.0 / (far - near)
+    m[0, 3] = -(right + left) / (right - left)
+    m[1, 3] = -(top + bottom) / (top - bottom)
+    m[2, 3] = -(far + near) / (far - near)
+    return m
+
+
+def perspective(fov_y_deg, aspect, near, far) -> np.ndarray:
+    t = 1.0 / math.tan(math.radians(fov_y_deg) / 2.0)
+    m = np.zeros((4, 4))
+    m[0, 0] = t / aspect
+    m[1, 1] = t
+    m[2, 2] = (far + near) / (near - far)
+    m[2, 3] = 2.0 * far * near / (near - far)
+    m[3, 2] = -1.0
+    return m
+
+
+def _basis(azimuth: float, elevation: float):
+    """Unit vectors: to_eye (from target to camera), right, up. Right stays in the painting's plane."""
+    to_eye = np.array(direction_from_angles(azimuth, elevation))
+    az = math.radians(azimuth)
+    right = np.array([-math.sin(az), math.cos(az), 0.0])
+    forward = -to_eye
+    up = np.cross(right, forward)
+    return to_eye, right, up / np.linalg.norm(up)
+
+
+def frame_camera(camera: Camera, bounds_min, bounds_max, size: tuple[int, int], depth_margin: float = 0.0) -> View:
+    """Resolve ``camera`` to matrices that frame the box ``[bounds_min, bounds_max]``.
+
+    Parameters
+    ----------
+    camera : Camera
+    bounds_min, bounds_max : (3,) array_like
+        The undisplaced geometry's box, in object units: framing ignores the height scale.
+    size : (width, height)
+        Output size in pixels; pixels are square.
+    depth_margin : float
+        How far displaced geometry may leave the box (object units); widens only the depth range.
+
+    Notes
+    -----
+    The orthographic ``top`` view of the plane frames x in [-a/2, a/2] and y in [-1/2, 1/2] exactly
+    when the output has the painting's aspect, so output pixel (row, col) shows painting pixel
+    (row, col) at the painting's own size; otherwise the frame grows along one axis to keep pixels square.
+    """
+    c = camera.resolved()
+    lo, hi = np.asarray(bounds_min, float), np.asarray(bounds_max, float)
+    center = (lo + hi) / 2.0
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    radius = max(float(np.linalg.norm(hi - lo)) / 2.0, 1e-6) + abs(depth_margin)
+    aspect = size[0] / size[1]
+    to_eye, right, up = _basis(c["azimuth"], c["elevation"])
+    forward = -to_eye
+    rel = corners - center
+    if c["orthographic"]:
+        half_w = float(np.abs(rel @ right).max())
+        half_h = float(np.abs(rel @ up).max())
+        half_w, half_h = max(half_w, 1e-6), max(half_h, 1e-6)
+        if half_w / half_h < aspect:
+            half_w = half_h * aspect
+        else:
+            half_h = half_w / aspect
+        if c["distance"] is not None:  # orthographic "distance" zooms: it is the visible half-height
+            half_h = c["distance"] / 2.0
+            half_w = half_h * aspect
+        dist = 2.0 * radius + 1.0
+        eye = center + to_eye * dist
+        view = look_at(eye, forward, up)
+        proj = orthographic(-half_w, half_w, -half_h, half_h, dist - radius * 1.05 - 1e-3, dist + radius * 1.05 + 1e-3)
+        return View(view, proj, eye, forward, True)
+
+    tan_y = math.tan(math.radians(c["fov"]) / 2.0)
+    tan_x = tan_y * aspect
+
+    def fits(d: float) -> bool:
+        eye = center + to_eye * d
+        p = corners - eye
+        z = p @ forward
+        if (z <= 1e-6).any():
+            return False
+        x, y = p @ right, p @ up
+        return bool((np.abs(x) / z <= PERSPECTIVE_FILL * tan_x).all() and (np.abs(y) / z <= PERSPECTIVE_FILL * tan_y).all())
+
+    if c["distance"] is not None:
+        dist = c["distance"]
+    else:
+        lo_d, hi_d = 1e-3, 1e4 * radius
+        for _ in range(80):
+            mid = math.sqrt(lo_d * hi_d)
+            if fits(mid):
+                hi_d = mid
+            else:
+                lo_d = mid
+        dist = hi_d
+    eye = center + to_eye * dist
+    near = max(dist - radius * 1.05, dist * 1e-3, 1e-4)
+    far = dist + radius * 1.05
+    view = look_at(eye, forward, up)
+    proj = perspective(c["fov"], aspect, near, far)
+    return View(view, proj, eye, forward, False)

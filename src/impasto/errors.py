@@ -1,0 +1,23 @@
+"""The exceptions impasto raises.
+
+Every message names the input (file or parameter), what was expected and what came, so that the
+command line can print it as it is and exit non-zero.
+"""
+
+__all__ = ["ImpastoError", "InputError", "GLUnavailableError", "ShaderError"]
+
+
+class ImpastoError(Exception):
+    """Base class of every error impasto raises on purpose."""
+
+
+class InputError(ImpastoError, ValueError):
+    """A file, array or parameter given by the user is missing, unreadable or out of range."""
+
+
+class GLUnavailableError(ImpastoError, RuntimeError):
+    """No OpenGL 3.3 context could be created (no GPU driver, no EGL, no Mesa)."""
+
+
+class ShaderError(ImpastoError, RuntimeError):
+    """A shader failed to compile or link; the message gives the file, the line and its source."""

@@ -1,0 +1,98 @@
+"""Shader programs from the package's ``.glsl`` files.
+
+A source file may contain lines ``#include "name.glsl"`` (resolved in ``shaders/include``, one level,
+each file at most once); ``#define`` lines for the requested permutation go right after ``#version``.
+``#line`` directives keep compiler messages pointing at the real file and line, and a failed compile
+raises :class:`~impasto.errors.ShaderError` naming the file, the line and its source.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+from importlib import resources
+
+from ..errors import ShaderError
+
+__all__ = ["shader_source", "compose", "build_program"]
+
+_INCLUDE = re.compile(r'^\s*#include\s+"([A-Za-z0-9_./-]+)"\s*$')
+_DEFINE_NAME = re.compile(r"^[A-Z][A-Z0-9_]*$")
+
+
+@lru_cache(maxsize=None)
+def shader_source(name: str) -> str:
+    """The text of ``shaders/<name>`` from the package."""
+    path = resources.files("impasto").joinpath("shaders", *name.split("/"))
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ShaderError(f"shader file {name!r} is not in the impasto package") from None
+
+
+def compose(name: str, defines: tuple[str, ...] = ()) -> tuple[str, list[str]]:
+    """Resolve includes and inject defines. Returns the source and the file of each source-string number."""
+    for d in defines:
+        if not _DEFINE_NAME.match(d):
+            raise ShaderError(f"shader define {d!r} is not an upper-case identifier")
+    lines = shader_source(name).splitlines()
+    if not lines or not lines[0].startswith("#version"):
+        raise ShaderError(f"shader file {name!r} must start with #version")
+    files = [name]
+    out = [lines[0]] + [f"#define {d} 1" for d in defines] + ["#line 2 0"]
+    for number, line in enumerate(lines[1:], start=2):
+        m = _INCLUDE.match(line)
+        if not m:
+            out.append(line)
+            continue
+        inc = "include/" + m.group(1)
+        if inc in files:
+            raise ShaderError(f"{name}:{number}: {m.group(1)!r} is included twice")
+        text = shader_source(inc)
+        if "#include" in text:
+            raise ShaderError(f"{inc}: nested #include is not supported")
+        files.append(inc)
+        out.append(f"#line 1 {len(files) - 1}")
+        out.extend(text.splitlines())
+        out.append(f"#line {number + 1} 0")
+    for line in out:
+        if line.lstrip().startswith("#include"):
+            raise ShaderError(f"{name}: malformed #include line {line.strip()!r}; write #include \"file.glsl\"")
+    return "\n".join(out) + "\n", files
+
+
+_MESA_LOCATION = re.compile(r"(\d+):(\d+)\((\d+)\)")
+
+
+def _readable(message: str, parts: dict[str, list[str]]) -> str:
+    """Rewrite ``0:12(5): error`` into ``surface.frag:12: error`` followed by the source line.
+
+    moderngl heads each stage's log with ``vertex_shader`` or ``fragment_shader``; ``parts`` maps
+    those names to the file of each source-string number.
+    """
+    lines = []
+    files = parts.get("vertex_shader", [])
+    for raw in str(message).splitlines():
+        if raw.strip() in parts:
+            files = parts[raw.strip()]
+        m = _MESA_LOCATION.search(raw)
+        if m and int(m.group(1)) < len(files):
+            fname, line = files[int(m.group(1))], int(m.group(2))
+            try:
+                text = shader_source(fname).splitlines()[line - 1].strip()
+            except IndexError:
+                text = ""
+            raw = f"{fname}:{line}: {raw[m.end():].lstrip(': ')}" + (f"\n    {text}" if text else "")
+        lines.append(raw)
+    return "\n".join(lines)
+
+
+def build_program(ctx, vertex: str, fragment: str, defines: tuple[str, ...] = ()):
+    """Compile and link ``shaders/<vertex>`` and ``shaders/<fragment>`` with ``defines``."""
+    vs = compose(vertex, defines)
+    fs = compose(fragment, defines)
+    try:
+        return ctx.program(vertex_shader=vs[0], fragment_shader=fs[0])
+    except Exception as exc:  # moderngl raises plain Error with the driver's log
+        detail = _readable(str(exc), {"vertex_shader": vs[1], "fragment_shader": fs[1]})
+        raise ShaderError(f"shader program {vertex} + {fragment} {list(defines)} failed to build:\n{detail}") from None

@@ -1,0 +1,317 @@
+"""The renderer: a painting and its heightfield drawn as a lit 3D surface (the paper's system).
+
+Passes, each small:
+
+1. ``gradient``: a full-screen pass over the heightfield writes its slope ``(dh/du, dh/dv)`` with the
+   chosen filter into an RG32F texture (once per heightfield and filter, then cached).
+2. ``surface``: the mesh, displaced in the vertex shader by the heightfield (vertex texture fetch),
+   shaded per pixel with Blinn-Phong; the normal comes from the mode (DESIGN.md's table).
+3. ``wire``: the mesh's edges, displaced the same way, over the surface (polygon offset) or alone
+   over a depth-only surface (hidden lines removed).
+
+Colour: the decal is an sRGB texture (sampling decodes to linear), lighting is linear, and the target
+is an sRGB framebuffer (``GL_FRAMEBUFFER_SRGB``) that encodes on write and resolves multisampling in
+linear light. Output arrays are ``uint8 (H, W, 3)`` sRGB with row 0 at the top.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..camera import View, frame_camera
+from ..errors import ImpastoError, InputError
+from ..io import as_height, as_painting
+from ..mesh import Mesh, build_mesh
+from ..scene import RenderSettings, default_grid
+from .context import GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, get_context
+from .programs import build_program
+
+__all__ = ["Renderer", "srgb_to_linear"]
+
+_ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2), ("in_grad_u", 3), ("in_grad_v", 3))
+
+
+def srgb_to_linear(c):
+    c = np.asarray(c, dtype=np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def _set(program, name, value):
+    """Set a uniform if the linker kept it (unused uniforms are optimised away)."""
+    if name in program:
+        if isinstance(value, np.ndarray) and value.shape == (4, 4):
+            program[name].write(value.T.astype("f4").tobytes())
+        else:
+            program[name].value = value
+
+
+class _GpuMesh:
+    """A mesh's vertex and index buffers, and its vertex arrays per program."""
+
+    def __init__(self, ctx, mesh: Mesh):
+        self.ctx, self.mesh = ctx, mesh
+        self.vbo = ctx.buffer(mesh.interleaved().tobytes())
+        self.ibo = ctx.buffer(np.ascontiguousarray(mesh.triangles, dtype=np.uint32).tobytes())
+        self.ebo = None
+        self._vaos = {}
+
+    def vao(self, program, lines: bool = False):
+        key = (id(program), lines)
+        if key not in self._vaos:
+            fmt, names = [], []
+            for name, n in _ATTRIBUTES:
+                if name in program:
+                    fmt.append(f"{n}f")
+                    names.append(name)
+                else:
+                    fmt.append(f"{4 * n}x")
+            if lines and self.ebo is None:
+                self.ebo = self.ctx.buffer(self.mesh.edges().astype(np.uint32).tobytes())
+            index = self.ebo if lines else self.ibo
+            self._vaos[key] = self.ctx.vertex_array(
+                program, [(self.vbo, " ".join(fmt), *names)], index_buffer=index, index_element_size=4
+            )
+        return self._vaos[key]
+
+    def release(self):
+        for vao in self._vaos.values():
+            vao.release()
+        for b in (self.vbo, self.ibo, self.ebo):
+            if b is not None:
+                b.release()
+
+
+class Renderer:
+    """Draws one painting + heightfield under any :class:`~impasto.scene.RenderSettings`.
+
+    Parameters
+    ----------
+    painting : array_like
+        The decal, as accepted by :func:`impasto.io.as_painting` (sRGB, row 0 at the top).
+    height : array_like of shape (H, W)
+        The heightfield, as accepted by :func:`impasto.io.as_height`; it may differ in size from the
+        painting (both cover the whole surface).
+    ctx : moderngl.Context, optional
+        Default: this thread's shared headless context.
+
+    Textures, meshes, slope maps and programs are made once and reused across renders, so one
+    renderer serves a whole gallery of figures or a viewer's frames.
+    """
+
+    def __init__(self, painting, height, ctx=None):
+        import moderngl
+
+        self._mgl = moderngl
+        self.ctx = ctx if ctx is not None else get_context()
+        self.painting = as_painting(painting)
+        self.height = as_height(height)
+        self._height_range = (float(self.height.min()), float(self.height.max()))
+        ph, pw = self.painting.shape[:2]
+        rgba = np.empty((ph, pw, 4), dtype=np.uint8)
+        rgba[:, :, :3] = self.painting[::-1]
+        rgba[:, :, 3] = 255
+        self.decal = self.ctx.texture((pw, ph), 4, rgba.tobytes(), internal_format=GL_SRGB8_ALPHA8)
+        self.decal.build_mipmaps()
+        self.decal.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        self.decal.repeat_x = self.decal.repeat_y = False
+        hh, hw = self.height.shape
+        self.height_texture = self.ctx.texture((hw, hh), 1, np.ascontiguousarray(self.height[::-1]).tobytes(), dtype="f4")
+        self.height_texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        self.height_texture.repeat_x = self.height_texture.repeat_y = False
+        self._programs: dict = {}
+        self._meshes: dict = {}
+        self._gradients: dict = {}
+        self._targets: dict = {}
+
+    # ------------------------------------------------------------------ resources
+    @property
+    def aspect(self) -> float:
+        """Width / height of the painting: the plane is ``aspect`` units wide and 1 tall."""
+        return self.painting.shape[1] / self.painting.shape[0]
+
+    def program(self, vertex: str, fragment: str, defines: tuple[str, ...]):
+        key = (vertex, fragment, tuple(sorted(defines)))
+        if key not in self._programs:
+            self._programs[key] = build_program(self.ctx, vertex, fragment, key[2])
+        return self._programs[key]
+
+    def grid_for(self, settings: RenderSettings) -> int:
+        return settings.grid if settings.grid is not None else default_grid(self.height.shape[0])
+
+    def mesh(self, settings: RenderSettings) -> _GpuMesh:
+        grid = self.grid_for(settings)
+        key = (settings.mesh, grid if settings.mesh in ("plane", "sphere", "cylinder", "torus") else None)
+        if key not in self._meshes:
+            self._meshes[key] = _GpuMesh(self.ctx, build_mesh(settings.mesh, grid, self.aspect))
+        return self._meshes[key]
+
+    def gradient(self, normal_filter: str):
+        """The heightfield's slope texture for ``normal_filter`` (RG32F, heightfield size, mipmapped)."""
+        if normal_filter not in self._gradients:
+            hh, hw = self.height.shape
+            tex = self.ctx.texture((hw, hh), 2, dtype="f4")
+            fbo = self.ctx.framebuffer([tex])
+            previous = self.ctx.fbo
+            prog = self.program("fullscreen.vert", "gradient.frag", (f"FILTER_{normal_filter.upper()}",))
+            self.height_texture.use(0)
+            _set(prog, "u_height", 0)
+            vao = self.ctx.vertex_array(prog, [])
+            fbo.use()
+            self.ctx.disable(self._mgl.DEPTH_TEST)
+            self.ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
+            vao.render(self._mgl.TRIANGLES, vertices=3)
+            vao.release()
+            previous.use()
+            fbo.release()
+            tex.build_mipmaps()
+            tex.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
+            tex.repeat_x = tex.repeat_y = False
+            self._gradients[normal_filter] = tex
+        return self._gradients[normal_filter]
+
+    def _target(self, size: tuple[int, int], samples: int):
+        key = (size, samples)
+        if key not in self._targets:
+            color = self.ctx.texture(size, 4, samples=samples, internal_format=GL_SRGB8_ALPHA8, renderbuffer=True)
+            depth = self.ctx.depth_renderbuffer(size, samples=samples)
+            fbo = self.ctx.framebuffer([color], depth)
+            resolve = None
+            if samples:
+                rcol = self.ctx.texture(size, 4, internal_format=GL_SRGB8_ALPHA8, renderbuffer=True)
+                resolve = self.ctx.framebuffer([rcol])
+            self._targets[key] = (fbo, resolve)
+        return self._targets[key]
+
+    # ------------------------------------------------------------------ drawing
+    def output_size(self, settings: RenderSettings) -> tuple[int, int]:
+        """Output (width, height): the settings' size, or the painting's own."""
+        return settings.size if settings.size is not None else (self.painting.shape[1], self.painting.shape[0])
+
+    def view(self, settings: RenderSettings, size: tuple[int, int]) -> View:
+        gm = self.mesh(settings)
+        lo, hi = gm.mesh.bounds
+        lo_h, hi_h = self._height_range
+        margin = abs(settings.height_scale) * max(abs(lo_h - settings.midlevel), abs(hi_h - settings.midlevel))
+        return frame_camera(settings.camera, lo, hi, size, depth_margin=margin)
+
+    def _surface_defines(self, settings: RenderSettings, view: View) -> tuple[str, ...]:
+        d = []
+        if settings.displaced:
+            d.append("DISPLACED")
+        if settings.pixel_normals:
+            d.append("PIXEL_NORMALS")
+            if settings.normal_filter == "paper":
+                d.append("FILTER_PAPER")
+        if settings.light.kind == "point":
+            d.append("POINT_LIGHT")
+        if view.orthographic:
+            d.append("ORTHOGRAPHIC")
+        if settings.shading == "normals":
+            d.append("SHADING_NORMALS")
+        return tuple(d)
+
+    def _common_uniforms(self, prog, settings: RenderSettings, view: View, gm: _GpuMesh):
+        _set(prog, "u_view_proj", view.view_proj)
+        _set(prog, "u_height", 0)
+        _set(prog, "u_height_scale", float(settings.height_scale))
+        _set(prog, "u_midlevel", float(settings.midlevel))
+        _set(prog, "u_vertex_step", tuple(float(x) for x in gm.mesh.vertex_step))
+
+    def draw(self, settings: RenderSettings, size: tuple[int, int]) -> View:
+        """Draw into the framebuffer in use (cleared here); returns the resolved view."""
+        mgl, ctx = self._mgl, self.ctx
+        view = self.view(settings, size)
+        gm = self.mesh(settings)
+        ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
+        bg = tuple(float(c) for c in srgb_to_linear(settings.background))
+        ctx.clear(*bg, 1.0, depth=1.0)
+        ctx.enable(mgl.DEPTH_TEST)
+        ctx.disable(mgl.CULL_FACE)
+        ctx.depth_func = "<="
+        self.height_texture.use(0)
+
+        surface = None
+        if settings.wireframe != "only":
+            defines = self._surface_defines(settings, view)
+            surface = self.program("surface.vert", "surface.frag", defines)
+            self._common_uniforms(surface, settings, view, gm)
+            self.decal.use(1)
+            _set(surface, "u_decal", 1)
+            if settings.pixel_normals:
+                self.gradient(settings.normal_filter).use(2)
+                _set(surface, "u_gradient", 2)
+            m = settings.material
+            _set(surface, "u_ambient", float(m.ambient))
+            _set(surface, "u_diffuse", tuple(m.diffuse))
+            _set(surface, "u_specular", tuple(m.specular))
+            _set(surface, "u_shininess", float(m.shininess))
+            _set(surface, "u_blend", float(m.blend))
+            light = settings.light
+            _set(surface, "u_light", tuple(light.position if light.kind == "point" else light.direction))
+            _set(surface, "u_eye", tuple(float(x) for x in (-view.forward if view.orthographic else view.eye)))
+
+        wire_defines = ("DISPLACED",) if settings.displaced else ()
+        if settings.wireframe == "off":
+            gm.vao(surface).render(mgl.TRIANGLES)
+        else:
+            depth_only = self.program("surface.vert", "wire.frag", wire_defines)
+            self._common_uniforms(depth_only, settings, view, gm)
+            ctx.polygon_offset = (1.0, 1.0)
+            if surface is not None:
+                gm.vao(surface).render(mgl.TRIANGLES)
+            else:
+                ctx.fbo.color_mask = (False, False, False, False)
+                gm.vao(depth_only).render(mgl.TRIANGLES)
+                ctx.fbo.color_mask = (True, True, True, True)
+            ctx.polygon_offset = (0.0, 0.0)
+            luminance = float(np.dot(settings.background, (0.2126, 0.7152, 0.0722)))
+            color = (0.9, 0.9, 0.9) if (settings.wireframe == "only" and luminance < 0.5) else (0.005, 0.005, 0.005)
+            _set(depth_only, "u_wire_color", color)
+            gm.vao(depth_only, lines=True).render(mgl.LINES)
+        return view
+
+    def render(self, settings: RenderSettings | None = None) -> np.ndarray:
+        """Render to an array ``uint8 (H, W, 3)``, sRGB, row 0 at the top."""
+        settings = settings if settings is not None else RenderSettings()
+        if not isinstance(settings, RenderSettings):
+            raise InputError(f"settings must be an impasto.RenderSettings; got {type(settings).__name__}")
+        size = self.output_size(settings)
+        samples = min(int(settings.samples), int(self.ctx.max_samples)) if settings.samples > 1 else 0
+        fbo, resolve = self._target(size, samples)
+        fbo.use()
+        self.draw(settings, size)
+        if resolve is not None:
+            self.ctx.copy_framebuffer(resolve, fbo)
+            fbo = resolve
+        data = fbo.read(components=3, alignment=1)
+        error = self.ctx.error
+        if error != "GL_NO_ERROR":
+            raise ImpastoError(f"OpenGL reported {error} while rendering")
+        img = np.frombuffer(data, dtype=np.uint8).reshape(size[1], size[0], 3)
+        return np.ascontiguousarray(img[::-1])
+
+    def release(self):
+        """Free the GPU resources (the context itself is shared and stays)."""
+        for gm in self._meshes.values():
+            gm.release()
+        for tex in self._gradients.values():
+            tex.release()
+        for fbo, resolve in self._targets.values():
+            for f in (fbo, resolve):
+                if f is not None:
+                    for a in f.color_attachments:
+                        a.release()
+                    if f.depth_attachment is not None:
+                        f.depth_attachment.release()
+                    f.release()
+        for p in self._programs.values():
+            p.release()
+        self.decal.release()
+        self.height_texture.release()
+        self._meshes, self._gradients, self._targets, self._programs = {}, {}, {}, {}
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.release()

@@ -1,0 +1,182 @@
+"""Normals from heights, and normal-map files: the NumPy reference the shaders are tested against.
+
+Conventions (DESIGN.md):
+
+- ``height`` is ``(H, W)`` with row 0 at the top of the painting; texture ``v`` grows upwards.
+- ``gradient_uv`` gives ``dh/du`` and ``dh/dv`` *per texture-coordinate unit* (u to the right, v up).
+  On the plane of aspect ``a`` (x = (u - 1/2) a, y = v - 1/2) this is ``dh/dx = (dh/du) / a`` and
+  ``dh/dy = dh/dv`` per object unit.
+- The normal of the displaced surface ``z = s h`` is ``normalize(-s dh/dx, -s dh/dy, 1)``.
+- Edges clamp: the heightfield is extended by repeating its border texels (a painting does not tile).
+- Normal-map files follow OpenGL / glTF (green = +v) unless ``convention="directx"``.
+
+These are exactly the computations of ``shaders/gradient.frag``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InputError
+from .io import as_height
+from .validate import check_choice, check_number
+
+__all__ = [
+    "NORMAL_FILTERS",
+    "PAPER_OFFSET",
+    "gradient_uv",
+    "paper_normals",
+    "normals",
+    "encode_normal_map",
+    "decode_normal_map",
+]
+
+#: The normal filters a user can name. ``paper`` is the paper's listing, flaws included.
+NORMAL_FILTERS = ("central", "sobel", "scharr", "paper")
+
+#: The paper's fixed offset ``d`` in texture coordinates.
+PAPER_OFFSET = 0.01
+
+# Derivative kernels along columns (x); rows of the kernel run top to bottom of the image.
+_KERNELS = {
+    "central": np.array([[0, 0, 0], [-1, 0, 1], [0, 0, 0]], dtype=np.float64) / 2.0,
+    "sobel": np.array([[-1, 0, 1], [-2, 0, 2], [-1, 0, 1]], dtype=np.float64) / 8.0,
+    "scharr": np.array([[-3, 0, 3], [-10, 0, 10], [-3, 0, 3]], dtype=np.float64) / 32.0,
+}
+
+
+def _correlate3(h: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """3x3 correlation with edge clamping; ``kernel[r, c]`` weighs ``h[row + r - 1, col + c - 1]``."""
+    p = np.pad(h, 1, mode="edge")
+    rows, cols = h.shape
+    out = np.zeros_like(h)
+    for r in range(3):
+        for c in range(3):
+            k = kernel[r, c]
+            if k:
+                out += k * p[r : r + rows, c : c + cols]
+    return out
+
+
+def gradient_uv(height, normal_filter: str = "central") -> tuple[np.ndarray, np.ndarray]:
+    """Derivatives of a heightfield per texture-coordinate unit.
+
+    Parameters
+    ----------
+    height : ndarray of shape (H, W)
+        Heights; row 0 is the top of the painting.
+    normal_filter : {"central", "sobel", "scharr"}
+        Central differences, or the Sobel / Scharr 3x3 kernels (normalised so that a linear ramp gives
+        its exact slope). ``paper`` has no gradient: see :func:`paper_normals`.
+
+    Returns
+    -------
+    dh_du, dh_dv : ndarray of shape (H, W), float64
+        ``dh/du`` (u to the right) and ``dh/dv`` (v upwards), per unit of texture coordinate: one
+        texel is ``1/W`` in u and ``1/H`` in v.
+    """
+    h = as_height(height).astype(np.float64)
+    check_choice("normal_filter", normal_filter, _KERNELS)
+    kx = _KERNELS[normal_filter]
+    rows, cols = h.shape
+    d_col = _correlate3(h, kx)  # per texel, towards larger column
+    d_row = _correlate3(h, kx.T)  # per texel, towards larger row (down the image)
+    return d_col * cols, -d_row * rows
+
+
+def _bilinear_clamped(h: np.ndarray, col: np.ndarray, row: np.ndarray) -> np.ndarray:
+    """Sample ``h`` at fractional texel centres (col, row), clamped to the edge (GL_LINEAR, CLAMP)."""
+    rows, cols = h.shape
+    col = np.clip(col, 0.0, cols - 1.0)
+    row = np.clip(row, 0.0, rows - 1.0)
+    c0 = np.floor(col).astype(int)
+    r0 = np.floor(row).astype(int)
+    c1 = np.minimum(c0 + 1, cols - 1)
+    r1 = np.minimum(r0 + 1, rows - 1)
+    fc = col - c0
+    fr = row - r0
+    top = h[r0, c0] * (1 - fc) + h[r0, c1] * fc
+    bottom = h[r1, c0] * (1 - fc) + h[r1, c1] * fc
+    return top * (1 - fr) + bottom * fr
+
+
+def paper_normals(height) -> np.ndarray:
+    """The paper's pixel normal (Table 4), flaws included, for side-by-side comparison.
+
+    ``N = normalize(3 (H(u+d, v) - H(u, v)), 3 (H(u, v+d) - H(u, v)), 1)`` with ``d = 0.01`` in
+    texture coordinates and the grey height read as three equal channels whose differences are summed.
+    The signs are wrong (bumps look like dents), the height scale is ignored and ``d`` does not follow
+    the resolution. Returned as tangent-space unit vectors of shape (H, W, 3).
+    """
+    h = as_height(height).astype(np.float64)
+    rows, cols = h.shape
+    r, c = np.mgrid[0:rows, 0:cols].astype(np.float64)
+    here = h
+    right = _bilinear_clamped(h, c + PAPER_OFFSET * cols, r)
+    up = _bilinear_clamped(h, c, r - PAPER_OFFSET * rows)
+    n = np.stack([3.0 * (right - here), 3.0 * (up - here), np.ones_like(h)], axis=-1)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+
+def normals(height, height_scale: float = 0.05, normal_filter: str = "central", aspect: float | None = None) -> np.ndarray:
+    """Unit normals of the displaced plane ``z = height_scale * h``, in tangent (= object) space.
+
+    Parameters
+    ----------
+    height : ndarray of shape (H, W)
+    height_scale : float
+        ``s``, in object units; the painting is 1 unit tall.
+    normal_filter : {"central", "sobel", "scharr", "paper"}
+    aspect : float, optional
+        Width / height of the plane in object units; default ``W / H`` of the heightfield (square
+        texels). Give the painting's aspect when the heightfield is stretched over a painting of
+        another shape.
+
+    Returns
+    -------
+    ndarray of shape (H, W, 3), float64
+        ``normalize(-s dh/dx, -s dh/dy, 1)``: x to the right, y up, z out of the painting.
+    """
+    s = check_number("height_scale", height_scale)
+    check_choice("normal_filter", normal_filter, NORMAL_FILTERS)
+    if normal_filter == "paper":
+        return paper_normals(height)
+    h = as_height(height)
+    a = h.shape[1] / h.shape[0] if aspect is None else check_number("aspect", aspect, minimum=0, exclusive_minimum=True)
+    du, dv = gradient_uv(h, normal_filter)
+    n = np.stack([-s * du / a, -s * dv, np.ones(du.shape)], axis=-1)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+
+def encode_normal_map(n: np.ndarray, convention: str = "opengl", bits: int = 8) -> np.ndarray:
+    """Encode unit normals ``(H, W, 3)`` as an RGB normal map: ``(n + 1) / 2`` scaled to the bit depth.
+
+    ``convention="opengl"`` (glTF, Blender): green = +v (up). ``"directx"`` (Unreal, 3ds Max): green
+    flipped. Returns ``uint8`` or ``uint16`` of shape (H, W, 3). Normal maps are data: no sRGB curve.
+    """
+    check_choice("convention", convention, ("opengl", "directx"))
+    if bits not in (8, 16):
+        raise InputError(f"bits must be 8 or 16; got {bits!r}")
+    n = np.asarray(n, dtype=np.float64)
+    if n.ndim != 3 or n.shape[2] != 3:
+        raise InputError(f"normals must be of shape (H, W, 3); got {n.shape}")
+    if convention == "directx":
+        n = n * np.array([1.0, -1.0, 1.0])
+    top = 255 if bits == 8 else 65535
+    out = np.rint((n * 0.5 + 0.5) * top)
+    return np.clip(out, 0, top).astype(np.uint8 if bits == 8 else np.uint16)
+
+
+def decode_normal_map(image: np.ndarray, convention: str = "opengl") -> np.ndarray:
+    """Inverse of :func:`encode_normal_map`: unit normals ``(H, W, 3)`` float64 from a uint8/uint16 map."""
+    check_choice("convention", convention, ("opengl", "directx"))
+    img = np.asarray(image)
+    if img.ndim != 3 or img.shape[2] < 3:
+        raise InputError(f"normal map must be of shape (H, W, 3); got {img.shape}")
+    top = {np.dtype(np.uint8): 255.0, np.dtype(np.uint16): 65535.0}.get(img.dtype)
+    if top is None:
+        raise InputError(f"normal map must be uint8 or uint16; got {img.dtype}")
+    n = img[:, :, :3].astype(np.float64) / top * 2.0 - 1.0
+    if convention == "directx":
+        n[:, :, 1] *= -1.0
+    return n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)

@@ -1,0 +1,96 @@
+"""The public render call: paths or arrays in, an sRGB image array out (what ``impasto render`` does)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InputError
+from .io import resolve_inputs
+from .scene import Camera, Light, Material, RenderSettings
+
+__all__ = ["build_settings", "render", "RENDER_OPTIONS"]
+
+_CAMERA = ("azimuth", "elevation", "distance", "fov")
+_MATERIAL = ("ambient", "diffuse", "specular", "shininess", "blend")
+_LIGHT = ("light_dir", "light_pos", "light_azimuth", "light_elevation")
+_DIRECT = ("mode", "height_scale", "midlevel", "normal_filter", "grid", "mesh", "size", "samples", "wireframe", "background", "shading")
+
+#: Every keyword :func:`render` takes besides the inputs and ``settings``.
+RENDER_OPTIONS = _DIRECT + ("camera",) + _CAMERA + _LIGHT + _MATERIAL
+
+
+def build_settings(settings: RenderSettings | None = None, **options) -> RenderSettings:
+    """Settings from keyword options, over ``settings`` (or the defaults). Options left None are ignored.
+
+    ``camera`` is a preset name (``top``, ``oblique``, ``grazing``) or a :class:`Camera`; ``azimuth``,
+    ``elevation``, ``distance``, ``fov`` override it. The light is one of ``light_dir`` (towards the
+    light), ``light_pos`` (a point light) or ``light_azimuth``/``light_elevation`` (raking light).
+    """
+    unknown = sorted(set(options) - set(RENDER_OPTIONS))
+    if unknown:
+        raise InputError(f"unknown render option(s) {', '.join(unknown)}; known: {', '.join(RENDER_OPTIONS)}")
+    base = settings if settings is not None else RenderSettings()
+    opts = {k: v for k, v in options.items() if v is not None}
+    changes = {k: opts[k] for k in _DIRECT if k in opts}
+
+    camera = opts.get("camera")
+    if isinstance(camera, Camera):
+        cam = camera
+    else:
+        cam = base.camera if camera is None else Camera(str(camera))
+    cam_changes = {k: opts[k] for k in _CAMERA if k in opts}
+    if cam_changes or camera is not None:
+        changes["camera"] = Camera(cam.preset, **{k: cam_changes.get(k, getattr(cam, k)) for k in _CAMERA})
+
+    given = [k for k in ("light_dir", "light_pos") if k in opts]
+    angles = [k for k in ("light_azimuth", "light_elevation") if k in opts]
+    if len(given) + (1 if angles else 0) > 1:
+        raise InputError("give one light: light_dir, light_pos, or light_azimuth/light_elevation; got " + ", ".join(given + angles))
+    if "light_dir" in opts:
+        changes["light"] = Light.directional(opts["light_dir"])
+    elif "light_pos" in opts:
+        changes["light"] = Light.point(opts["light_pos"])
+    elif angles:
+        changes["light"] = Light.raking(opts.get("light_azimuth", 135.0), opts.get("light_elevation", 40.0))
+
+    mat = {k: opts[k] for k in _MATERIAL if k in opts}
+    if mat:
+        m = base.material
+        changes["material"] = Material(**{k: mat.get(k, getattr(m, k)) for k in _MATERIAL})
+    return base.replace(**changes) if changes else base
+
+
+def render(painting, height=None, settings: RenderSettings | None = None, **options) -> np.ndarray:
+    """Render a painting and its heightfield as a lit 3D surface.
+
+    Parameters
+    ----------
+    painting : path or array_like
+        The decal (sRGB), or a folder written by ``impasto paint`` (then ``height`` is None).
+    height : path or array_like of shape (H, W), optional
+        The heightfield (8/16-bit PNG, TIFF, float TIFF, .npy, or an array).
+    settings : RenderSettings, optional
+    **options
+        Any of :data:`RENDER_OPTIONS`, e.g. ``mode="both"``, ``height_scale=0.05``, ``camera="grazing"``.
+
+    Returns
+    -------
+    ndarray of shape (H, W, 3), uint8
+        The image, sRGB, row 0 at the top.
+
+    Examples
+    --------
+    >>> import numpy as np, impasto
+    >>> img = impasto.render(np.full((8, 8, 3), 200, np.uint8), np.zeros((8, 8)), mode="normal", samples=1)
+    >>> img.shape, img.dtype
+    ((8, 8, 3), dtype('uint8'))
+    """
+    from .gl import Renderer
+
+    s = build_settings(settings, **options)
+    inputs = resolve_inputs(painting, height)
+    renderer = Renderer(inputs.painting, inputs.height)
+    try:
+        return renderer.render(s)
+    finally:
+        renderer.release()

@@ -1,0 +1,239 @@
+"""Plain, OpenGL-free descriptions of what to draw: material, light, camera and render settings.
+
+All positions and directions are in object space: the painting lies on z = 0, x to the right, y up,
+z out of the painting towards the viewer; the painting is 1 unit tall (DESIGN.md). Angles are in
+degrees. Colours of the material are linear RGB; the background is sRGB.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+
+from .errors import InputError
+from .heightfield import NORMAL_FILTERS
+from .validate import check_choice, check_number, check_vector
+
+__all__ = [
+    "MODES",
+    "WIREFRAME",
+    "CAMERA_PRESETS",
+    "SHADING",
+    "Material",
+    "Light",
+    "Camera",
+    "RenderSettings",
+    "direction_from_angles",
+]
+
+#: Render modes (DESIGN.md): geometry and normal used.
+MODES = ("texture", "normal", "displacement", "both")
+WIREFRAME = ("off", "overlay", "only")
+CAMERA_PRESETS = ("top", "oblique", "grazing")
+#: What the fragment shader outputs: lit colour, or the shading normal as a colour (inspection view).
+SHADING = ("lit", "normals")
+
+
+def direction_from_angles(azimuth: float, elevation: float) -> tuple[float, float, float]:
+    """Unit vector at ``azimuth`` (counter-clockwise from +x, in the painting's plane) and ``elevation``
+    (above the plane; 90 = straight out of the painting)."""
+    az, el = math.radians(azimuth), math.radians(elevation)
+    return (math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el))
+
+
+@dataclass(frozen=True)
+class Material:
+    """The paper's Blinn-Phong material (``LMd``, ``LMs``, ``ambient``, ``shininess``, ``blend``).
+
+    ``color = diffuse * (max(N.L, 0) + ambient) * mix(1, decal, blend) + specular * spec`` with
+    ``spec = N.L > 0 ? max(N.H, 0) ** shininess : 0``, in linear RGB. ``blend = 0`` drops the decal
+    (the paper's lighting-only view, Fig. 4c).
+    """
+
+    ambient: float = 0.12
+    diffuse: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    specular: tuple[float, float, float] = (0.25, 0.25, 0.25)
+    shininess: float = 32.0
+    blend: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "ambient", check_number("ambient", self.ambient, minimum=0))
+        object.__setattr__(self, "diffuse", check_vector("diffuse", self.diffuse, 3, minimum=0))
+        object.__setattr__(self, "specular", check_vector("specular", self.specular, 3, minimum=0))
+        object.__setattr__(self, "shininess", check_number("shininess", self.shininess, minimum=0))
+        object.__setattr__(self, "blend", check_number("blend", self.blend, minimum=0, maximum=1))
+
+
+@dataclass(frozen=True)
+class Light:
+    """A directional light (``direction`` points *towards* the light) or a point light at ``position``.
+
+    Build one with :meth:`directional`, :meth:`raking` or :meth:`point`.
+    """
+
+    kind: str = "directional"
+    direction: tuple[float, float, float] = direction_from_angles(135.0, 40.0)
+    position: tuple[float, float, float] = (0.0, 0.0, 2.0)
+
+    def __post_init__(self):
+        check_choice("light kind", self.kind, ("directional", "point"))
+        d = check_vector("light direction", self.direction, 3)
+        length = math.sqrt(sum(c * c for c in d))
+        if length == 0:
+            raise InputError("light direction must not be the zero vector; got 0,0,0")
+        object.__setattr__(self, "direction", tuple(c / length for c in d))
+        object.__setattr__(self, "position", check_vector("light position", self.position, 3))
+
+    @classmethod
+    def directional(cls, direction) -> "Light":
+        return cls(kind="directional", direction=tuple(direction))
+
+    @classmethod
+    def raking(cls, azimuth: float = 135.0, elevation: float = 40.0) -> "Light":
+        """A directional light from ``azimuth`` degrees, ``elevation`` degrees above the painting."""
+        az = check_number("light azimuth", azimuth)
+        el = check_number("light elevation", elevation, minimum=-90, maximum=90)
+        return cls(kind="directional", direction=direction_from_angles(az, el))
+
+    @classmethod
+    def point(cls, position) -> "Light":
+        return cls(kind="point", position=tuple(position))
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A camera preset with optional overrides.
+
+    ``top`` looks straight down the -z axis with an orthographic projection that frames the painting
+    exactly; ``oblique`` and ``grazing`` are perspective views from in front of the painting's bottom
+    edge (azimuth -90), 45 and 12 degrees above its plane. Presets frame the *flat* painting (or the
+    undisplaced mesh), whatever the height scale, so that views at different height scales line up
+    pixel for pixel. ``distance`` (object units from the painting's centre) overrides the framing;
+    ``fov`` is the vertical field of view in degrees.
+    """
+
+    preset: str = "top"
+    azimuth: float | None = None
+    elevation: float | None = None
+    distance: float | None = None
+    fov: float | None = None
+
+    _DEFAULTS = {
+        "top": dict(azimuth=-90.0, elevation=90.0, fov=30.0, orthographic=True),
+        "oblique": dict(azimuth=-90.0, elevation=45.0, fov=30.0, orthographic=False),
+        "grazing": dict(azimuth=-90.0, elevation=12.0, fov=30.0, orthographic=False),
+    }
+
+    def __post_init__(self):
+        check_choice("camera", self.preset, CAMERA_PRESETS)
+        if self.azimuth is not None:
+            object.__setattr__(self, "azimuth", check_number("azimuth", self.azimuth))
+        if self.elevation is not None:
+            object.__setattr__(self, "elevation", check_number("elevation", self.elevation, minimum=-90, maximum=90))
+        if self.distance is not None:
+            object.__setattr__(self, "distance", check_number("distance", self.distance, minimum=0, exclusive_minimum=True))
+        if self.fov is not None:
+            fov = check_number("fov", self.fov, minimum=0, exclusive_minimum=True)
+            if fov >= 179:
+                raise InputError(f"fov must be below 179 degrees; got {fov:g}")
+            object.__setattr__(self, "fov", fov)
+
+    def resolved(self) -> dict:
+        """The preset's values with the overrides applied: azimuth, elevation, fov, orthographic, distance."""
+        d = dict(self._DEFAULTS[self.preset])
+        for key in ("azimuth", "elevation", "fov"):
+            value = getattr(self, key)
+            if value is not None:
+                d[key] = value
+        d["distance"] = self.distance
+        return d
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    """Everything that decides one image, besides the painting and heightfield themselves.
+
+    Attributes
+    ----------
+    mode : {"texture", "normal", "displacement", "both"}
+        See the table in DESIGN.md.
+    height_scale : float
+        Object units per unit of height; the painting is 1 unit tall.
+    midlevel : float
+        Height that stays on the surface: offset = height_scale * (h - midlevel).
+    normal_filter : {"central", "sobel", "scharr", "paper"}
+    grid : int or None
+        Segments of the built-in mesh along the painting's height (None: ``default_grid``).
+    mesh : str
+        ``plane``, ``sphere``, ``cylinder``, ``torus`` or a path to a mesh file with UVs.
+    size : (int, int) or None
+        Output (width, height) in pixels; None: the painting's own size.
+    samples : int
+        Multisampling samples per pixel (1 = none).
+    wireframe : {"off", "overlay", "only"}
+    background : (float, float, float)
+        sRGB in [0, 1].
+    shading : {"lit", "normals"}
+        ``normals`` shows the shading normal as a colour, ``(n + 1) / 2`` (inspection view).
+    """
+
+    mode: str = "both"
+    height_scale: float = 0.05
+    midlevel: float = 0.0
+    normal_filter: str = "central"
+    grid: int | None = None
+    mesh: str = "plane"
+    size: tuple[int, int] | None = None
+    samples: int = 4
+    wireframe: str = "off"
+    background: tuple[float, float, float] = (0.08, 0.08, 0.09)
+    shading: str = "lit"
+    material: Material = field(default_factory=Material)
+    light: Light = field(default_factory=Light)
+    camera: Camera = field(default_factory=Camera)
+
+    def __post_init__(self):
+        check_choice("mode", self.mode, MODES)
+        object.__setattr__(self, "height_scale", check_number("height_scale", self.height_scale))
+        object.__setattr__(self, "midlevel", check_number("midlevel", self.midlevel))
+        check_choice("normal_filter", self.normal_filter, NORMAL_FILTERS)
+        if self.grid is not None:
+            object.__setattr__(self, "grid", int(check_number("grid", self.grid, minimum=1, maximum=4096, integer=True)))
+        if not isinstance(self.mesh, str) or not self.mesh:
+            raise InputError(f"mesh must be plane, sphere, cylinder, torus or a mesh file; got {self.mesh!r}")
+        if self.size is not None:
+            from .validate import parse_size
+
+            object.__setattr__(self, "size", parse_size("size", self.size))
+        samples = int(check_number("samples", self.samples, minimum=1, maximum=16, integer=True))
+        object.__setattr__(self, "samples", samples)
+        check_choice("wireframe", self.wireframe, WIREFRAME)
+        bg = check_vector("background", self.background, 3, minimum=0)
+        if max(bg) > 1:
+            raise InputError(f"background must be sRGB in [0, 1] here; got {self.background!r}")
+        object.__setattr__(self, "background", bg)
+        check_choice("shading", self.shading, SHADING)
+        for name, kind in (("material", Material), ("light", Light), ("camera", Camera)):
+            if not isinstance(getattr(self, name), kind):
+                raise InputError(f"{name} must be an impasto.{kind.__name__}; got {type(getattr(self, name)).__name__}")
+
+    def replace(self, **changes) -> "RenderSettings":
+        """A copy with some fields changed (``material``/``light``/``camera`` replaced whole)."""
+        return replace(self, **changes)
+
+    @property
+    def displaced(self) -> bool:
+        return self.mode in ("displacement", "both")
+
+    @property
+    def pixel_normals(self) -> bool:
+        return self.mode in ("normal", "both")
+
+
+def default_grid(height_rows: int) -> int:
+    """Default segments along the painting's height: one per heightfield row, at most 256."""
+    return int(max(1, min(int(height_rows), 256)))
+
+
+def settings_fields() -> list[str]:
+    return [f.name for f in fields(RenderSettings)]

@@ -1,0 +1,56 @@
+#version 330
+// The painted surface's colour: the paper's Blinn-Phong on the decal, in linear RGB; the sRGB
+// framebuffer encodes the output. Defines: PIXEL_NORMALS (normal from the heightfield's slope texture),
+// FILTER_PAPER (the paper's normal formula instead), POINT_LIGHT, ORTHOGRAPHIC, SHADING_NORMALS.
+#include "height_normal.glsl"
+#include "blinn_phong.glsl"
+#include "srgb.glsl"
+
+in vec3 v_position;
+in vec3 v_normal;
+in vec2 v_uv;
+#ifdef PIXEL_NORMALS
+in vec3 v_grad_u;
+in vec3 v_grad_v;
+uniform sampler2D u_gradient;  // (dh/du, dh/dv), from gradient.frag
+#endif
+
+uniform sampler2D u_decal;     // sRGB texture: sampling returns linear RGB
+uniform float u_height_scale;
+uniform vec3 u_light;          // POINT_LIGHT: position; else the unit direction towards the light
+uniform vec3 u_eye;            // ORTHOGRAPHIC: unit direction towards the eye; else the eye position
+
+out vec4 f_color;
+
+void main()
+{
+    vec3 n = normalize(v_normal);
+#ifdef PIXEL_NORMALS
+    vec2 slope = texture(u_gradient, v_uv).rg;
+#ifdef FILTER_PAPER
+    mat3 tbn = mat3(normalize(v_grad_u), normalize(v_grad_v), n);
+    n = normalize(tbn * vec3(slope, 1.0));
+#else
+    n = height_normal(n, v_grad_u, v_grad_v, slope, u_height_scale);
+#endif
+#endif
+    if (!gl_FrontFacing) {
+        n = -n;
+    }
+#ifdef SHADING_NORMALS
+    f_color = vec4(srgb_to_linear(n * 0.5 + 0.5), 1.0);
+#else
+#ifdef POINT_LIGHT
+    vec3 l = normalize(u_light - v_position);
+#else
+    vec3 l = u_light;
+#endif
+#ifdef ORTHOGRAPHIC
+    vec3 v = u_eye;
+#else
+    vec3 v = normalize(u_eye - v_position);
+#endif
+    vec3 decal = texture(u_decal, v_uv).rgb;
+    f_color = vec4(blinn_phong(n, l, v, decal), 1.0);
+#endif
+}

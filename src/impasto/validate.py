@@ -1,0 +1,146 @@
+"""The one place where user input is checked.
+
+Each function raises :class:`~impasto.errors.InputError` whose message names the parameter, what a
+valid value looks like and what came, e.g. ``height must be a 2-D array of shape (H, W); got shape
+(512, 512, 4)``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from .errors import InputError
+
+__all__ = [
+    "check_choice",
+    "check_finite_array",
+    "check_number",
+    "check_vector",
+    "parse_vector",
+    "parse_size",
+    "parse_color255",
+]
+
+
+def check_choice(name: str, value: str, choices: Iterable[str]) -> str:
+    choices = tuple(choices)
+    if value not in choices:
+        raise InputError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
+    return value
+
+
+def check_number(
+    name: str,
+    value,
+    *,
+    minimum: float | None = None,
+    maximum: float | None = None,
+    exclusive_minimum: bool = False,
+    integer: bool = False,
+) -> float:
+    """Check a finite real number within bounds; return it as float (or int if ``integer``)."""
+    try:
+        if isinstance(value, bool):
+            raise TypeError
+        number = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number; got {value!r}") from None
+    if not math.isfinite(number):
+        raise InputError(f"{name} must be a finite number; got {value!r}")
+    if integer:
+        if number != int(number):
+            raise InputError(f"{name} must be a whole number; got {value!r}")
+        number = int(number)
+    if minimum is not None:
+        if exclusive_minimum and not number > minimum:
+            raise InputError(f"{name} must be greater than {minimum:g}; got {value!r}")
+        if not exclusive_minimum and number < minimum:
+            raise InputError(f"{name} must be at least {minimum:g}; got {value!r}")
+    if maximum is not None and number > maximum:
+        raise InputError(f"{name} must be at most {maximum:g}; got {value!r}")
+    return number
+
+
+def check_vector(name: str, value, length: int = 3, *, minimum: float | None = None) -> tuple[float, ...]:
+    """Check a sequence of ``length`` finite numbers (each at least ``minimum`` if given)."""
+    if isinstance(value, str):
+        return parse_vector(name, value, length, minimum=minimum)
+    try:
+        items = [float(v) for v in value]
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be {length} numbers; got {value!r}") from None
+    if len(items) != length:
+        raise InputError(f"{name} must be {length} numbers; got {len(items)} ({value!r})")
+    for v in items:
+        if not math.isfinite(v):
+            raise InputError(f"{name} must be finite numbers; got {value!r}")
+        if minimum is not None and v < minimum:
+            raise InputError(f"{name} must be numbers of at least {minimum:g}; got {value!r}")
+    return tuple(items)
+
+
+def parse_vector(name: str, text: str, length: int = 3, *, minimum: float | None = None) -> tuple[float, ...]:
+    """Parse ``"X,Y,Z"`` (commas, optional spaces) into a tuple of floats."""
+    parts = [p for p in text.replace(" ", "").split(",")]
+    example = ",".join(["1"] * length)
+    try:
+        items = [float(p) for p in parts]
+    except ValueError:
+        raise InputError(f"{name} must be {length} comma-separated numbers such as {example}; got {text!r}") from None
+    if len(items) != length:
+        raise InputError(f"{name} must be {length} comma-separated numbers such as {example}; got {text!r}")
+    return check_vector(name, items, length, minimum=minimum)
+
+
+def parse_size(name: str, value) -> tuple[int, int]:
+    """Parse an image size ``"WxH"`` (or a ``(W, H)`` pair) of positive whole numbers."""
+    if isinstance(value, str):
+        parts = value.lower().split("x")
+        try:
+            if len(parts) != 2:
+                raise ValueError
+            w, h = int(parts[0]), int(parts[1])
+        except ValueError:
+            raise InputError(f"{name} must be WIDTHxHEIGHT in pixels, such as 1024x768; got {value!r}") from None
+    else:
+        try:
+            w, h = (int(v) for v in value)
+        except (TypeError, ValueError):
+            raise InputError(f"{name} must be (width, height) in pixels; got {value!r}") from None
+    if w <= 0 or h <= 0:
+        raise InputError(f"{name} must be positive, such as 1024x768; got {w}x{h}")
+    if w > 16384 or h > 16384:
+        raise InputError(f"{name} must be at most 16384 pixels a side; got {w}x{h}")
+    return w, h
+
+
+def parse_color255(name: str, value) -> tuple[float, float, float]:
+    """An sRGB colour as ``"R,G,B"`` in 0..255 or ``"#rrggbb"``; returned as three floats in [0, 1]."""
+    if isinstance(value, str) and value.startswith("#"):
+        text = value[1:]
+        if len(text) != 6:
+            raise InputError(f"{name} must be R,G,B in 0..255 or #rrggbb; got {value!r}")
+        try:
+            rgb = [int(text[i : i + 2], 16) for i in (0, 2, 4)]
+        except ValueError:
+            raise InputError(f"{name} must be R,G,B in 0..255 or #rrggbb; got {value!r}") from None
+    else:
+        rgb = check_vector(name, value, 3, minimum=0.0)
+        if max(rgb) > 255:
+            raise InputError(f"{name} must be R,G,B in 0..255 or #rrggbb; got {value!r}")
+    return tuple(float(c) / 255.0 for c in rgb)
+
+
+def check_finite_array(name: str, array: np.ndarray, *, ndim: Sequence[int], what: str) -> np.ndarray:
+    """Check the array's dimensionality, that it is not empty and holds no NaN or infinity."""
+    if array.ndim not in ndim:
+        raise InputError(f"{name} must be {what}; got an array of shape {array.shape}")
+    if array.size == 0 or 0 in array.shape:
+        raise InputError(f"{name} must not be empty; got an array of shape {array.shape}")
+    if np.issubdtype(array.dtype, np.floating) and not np.isfinite(array).all():
+        bad = int((~np.isfinite(array)).sum())
+        raise InputError(f"{name} holds {bad} NaN or infinite value(s); heights must be finite")
+    return array
