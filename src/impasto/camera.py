@@ -152,4 +152,16 @@ def frame_camera(camera: Camera, bounds_min, bounds_max, size: tuple[int, int], 
     far = dist + radius * 1.05
     view = look_at(eye, forward, up)
     proj = perspective(c["fov"], aspect, near, far)
+    if c["distance"] is None:
+        # Centre the framed box in the image and make it fill PERSPECTIVE_FILL of the tighter axis:
+        # a 2-D scale and shift in clip space (an off-axis frustum), the same for every height scale.
+        clip = (proj @ view @ np.c_[corners, np.ones(len(corners))].T).T
+        ndc = clip[:, :2] / clip[:, 3:4]
+        mid = (ndc.min(0) + ndc.max(0)) / 2.0
+        half = float(((ndc.max(0) - ndc.min(0)) / 2.0).max())
+        k = PERSPECTIVE_FILL / max(half, 1e-9)
+        fit = np.eye(4)
+        fit[0, 0] = fit[1, 1] = k
+        fit[0, 3], fit[1, 3] = -k * mid[0], -k * mid[1]
+        proj = fit @ proj
     return View(view, proj, eye, forward, False)

@@ -32,6 +32,8 @@ __all__ = [
     "as_height",
     "resolve_inputs",
     "write_png",
+    "write_image",
+    "check_output_path",
     "atomic_path",
     "MAX_PIXELS",
 ]
@@ -263,4 +265,33 @@ def write_png(path: PathLike, array: np.ndarray) -> Path:
                 writer.write_array(f, arr.reshape(-1))
         else:
             Image.fromarray(arr).save(tmp, format="PNG")
+    return path
+
+
+_IMAGE_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".tif": "TIFF", ".tiff": "TIFF", ".bmp": "BMP"}
+
+
+def check_output_path(path: PathLike, kinds=tuple(_IMAGE_FORMATS)) -> Path:
+    """Check, before any work, that ``path`` has a known image suffix and its folder exists."""
+    path = Path(path)
+    if path.suffix.lower() not in kinds:
+        raise InputError(f"output {str(path)!r} must end in one of {', '.join(kinds)}; got {path.suffix or 'no suffix'!r}")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"output folder {str(parent)!r} does not exist")
+    if path.is_dir():
+        raise InputError(f"output {str(path)!r} is a folder; expected a file name")
+    return path
+
+
+def write_image(path: PathLike, rgb: np.ndarray) -> Path:
+    """Write an 8-bit sRGB image ``uint8 (H, W, 3)`` as PNG, JPEG, TIFF or BMP (by suffix), atomically."""
+    path = check_output_path(path)
+    arr = np.ascontiguousarray(rgb)
+    if arr.dtype != np.uint8:
+        raise InputError(f"image for {str(path)!r} must be uint8; got {arr.dtype}")
+    if path.suffix.lower() == ".png":
+        return write_png(path, arr)
+    with atomic_path(path) as tmp:
+        Image.fromarray(arr).save(tmp, format=_IMAGE_FORMATS[path.suffix.lower()], **({"quality": 95} if path.suffix.lower() in (".jpg", ".jpeg") else {}))
     return path

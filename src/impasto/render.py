@@ -51,7 +51,7 @@ def build_settings(settings: RenderSettings | None = None, **options) -> RenderS
     elif "light_pos" in opts:
         changes["light"] = Light.point(opts["light_pos"])
     elif angles:
-        changes["light"] = Light.raking(opts.get("light_azimuth", 135.0), opts.get("light_elevation", 40.0))
+        changes["light"] = Light.raking(opts.get("light_azimuth", 135.0), opts.get("light_elevation", 50.0))
 
     mat = {k: opts[k] for k in _MATERIAL if k in opts}
     if mat:

@@ -50,7 +50,7 @@ class Material:
     (the paper's lighting-only view, Fig. 4c).
     """
 
-    ambient: float = 0.12
+    ambient: float = 0.2
     diffuse: tuple[float, float, float] = (1.0, 1.0, 1.0)
     specular: tuple[float, float, float] = (0.25, 0.25, 0.25)
     shininess: float = 32.0
@@ -72,7 +72,7 @@ class Light:
     """
 
     kind: str = "directional"
-    direction: tuple[float, float, float] = direction_from_angles(135.0, 40.0)
+    direction: tuple[float, float, float] = direction_from_angles(135.0, 50.0)
     position: tuple[float, float, float] = (0.0, 0.0, 2.0)
 
     def __post_init__(self):
@@ -89,7 +89,7 @@ class Light:
         return cls(kind="directional", direction=tuple(direction))
 
     @classmethod
-    def raking(cls, azimuth: float = 135.0, elevation: float = 40.0) -> "Light":
+    def raking(cls, azimuth: float = 135.0, elevation: float = 50.0) -> "Light":
         """A directional light from ``azimuth`` degrees, ``elevation`` degrees above the painting."""
         az = check_number("light azimuth", azimuth)
         el = check_number("light elevation", elevation, minimum=-90, maximum=90)
@@ -106,7 +106,7 @@ class Camera:
 
     ``top`` looks straight down the -z axis with an orthographic projection that frames the painting
     exactly; ``oblique`` and ``grazing`` are perspective views from in front of the painting's bottom
-    edge (azimuth -90), 45 and 12 degrees above its plane. Presets frame the *flat* painting (or the
+    edge (azimuth -90), 45 and 20 degrees above its plane. Presets frame the *flat* painting (or the
     undisplaced mesh), whatever the height scale, so that views at different height scales line up
     pixel for pixel. ``distance`` (object units from the painting's centre) overrides the framing;
     ``fov`` is the vertical field of view in degrees.
@@ -121,7 +121,7 @@ class Camera:
     _DEFAULTS = {
         "top": dict(azimuth=-90.0, elevation=90.0, fov=30.0, orthographic=True),
         "oblique": dict(azimuth=-90.0, elevation=45.0, fov=30.0, orthographic=False),
-        "grazing": dict(azimuth=-90.0, elevation=12.0, fov=30.0, orthographic=False),
+        "grazing": dict(azimuth=-90.0, elevation=20.0, fov=30.0, orthographic=False),
     }
 
     def __post_init__(self):

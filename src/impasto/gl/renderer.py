@@ -260,9 +260,12 @@ class Renderer:
             if surface is not None:
                 gm.vao(surface).render(mgl.TRIANGLES)
             else:
-                ctx.fbo.color_mask = (False, False, False, False)
+                target = ctx.fbo
+                target.color_mask = (False, False, False, False)
+                target.use()  # moderngl applies a framebuffer's colour mask when it is bound
                 gm.vao(depth_only).render(mgl.TRIANGLES)
-                ctx.fbo.color_mask = (True, True, True, True)
+                target.color_mask = (True, True, True, True)
+                target.use()
             ctx.polygon_offset = (0.0, 0.0)
             luminance = float(np.dot(settings.background, (0.2126, 0.7152, 0.0722)))
             color = (0.9, 0.9, 0.9) if (settings.wireframe == "only" and luminance < 0.5) else (0.005, 0.005, 0.005)
@@ -296,6 +299,8 @@ class Renderer:
             gm.release()
         for tex in self._gradients.values():
             tex.release()
+        # moderngl re-binds the last used framebuffer when it makes a new one: leave a live one bound.
+        self.ctx.detect_framebuffer(0).use()
         for fbo, resolve in self._targets.values():
             for f in (fbo, resolve):
                 if f is not None:

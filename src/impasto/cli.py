@@ -1,0 +1,211 @@
+"""The ``impasto`` command line: parses, calls the Python API, reports. ``main(argv)`` is testable in-process."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from .errors import ImpastoError, InputError
+from .heightfield import NORMAL_FILTERS
+from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME
+from .validate import check_number, parse_color255, parse_size, parse_vector
+
+__all__ = ["main", "build_parser"]
+
+
+def _arg(fn):
+    """Wrap a validator so argparse reports its message as a usage error (exit code 2)."""
+
+    def convert(text):
+        try:
+            return fn(text)
+        except InputError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = fn.__name__
+    return convert
+
+
+def _vec3(name):
+    return _arg(lambda t: parse_vector(name, t, 3))
+
+
+def _color(name, minimum=0.0):
+    return _arg(lambda t: parse_vector(name, t, 3, minimum=minimum))
+
+
+def _num(name, **kw):
+    return _arg(lambda t: check_number(name, t, **kw))
+
+
+def _int(name, **kw):
+    return _arg(lambda t: int(check_number(name, t, integer=True, **kw)))
+
+
+def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False) -> None:
+    g = p.add_argument_group("surface")
+    if not figures:
+        g.add_argument("--mode", choices=MODES, help="texture | normal | displacement | both (default both)")
+    g.add_argument("--height-scale", type=_num("--height-scale"), metavar="S", help="object units per unit of height; the painting is 1 unit tall (default 0.05)")
+    g.add_argument("--midlevel", type=_num("--midlevel"), metavar="M", help="height that stays on the surface (default 0)")
+    g.add_argument("--normal-filter", choices=NORMAL_FILTERS, help="central | sobel | scharr | paper (default central)")
+    if not figures:
+        g.add_argument("--grid", type=_int("--grid", minimum=1, maximum=4096), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256)")
+        g.add_argument("--mesh", metavar="plane|sphere|cylinder|torus|FILE", help="surface to paint on (default plane); FILE: OBJ/PLY/glTF with UVs")
+        g = p.add_argument_group("camera")
+        g.add_argument("--camera", choices=CAMERA_PRESETS, help="top (orthographic, pixel-exact) | oblique | grazing (default top)")
+        g.add_argument("--azimuth", type=_num("--azimuth"), metavar="DEG", help="camera azimuth, counter-clockwise from +x (presets: -90, in front of the bottom edge)")
+        g.add_argument("--elevation", type=_num("--elevation", minimum=-90, maximum=90), metavar="DEG", help="camera elevation above the painting's plane")
+        g.add_argument("--distance", type=_num("--distance", minimum=0, exclusive_minimum=True), metavar="D", help="camera distance from the centre (object units)")
+        g.add_argument("--fov", type=_num("--fov", minimum=0, exclusive_minimum=True, maximum=178), metavar="DEG", help="vertical field of view (default 30)")
+    g = p.add_argument_group("light and material")
+    g.add_argument("--light-dir", type=_vec3("--light-dir"), metavar="X,Y,Z", help="directional light, towards the light, object space")
+    g.add_argument("--light-pos", type=_vec3("--light-pos"), metavar="X,Y,Z", help="point light position, object space (as the paper)")
+    g.add_argument("--light-azimuth", type=_num("--light-azimuth"), metavar="DEG", help="raking light azimuth (default 135: upper left)")
+    g.add_argument("--light-elevation", type=_num("--light-elevation", minimum=-90, maximum=90), metavar="DEG", help="raking light elevation (default 50)")
+    g.add_argument("--ambient", type=_num("--ambient", minimum=0), metavar="A", help="ambient term (default 0.2)")
+    g.add_argument("--diffuse", type=_color("--diffuse"), metavar="R,G,B", help="light x material diffuse, linear (default 1,1,1)")
+    g.add_argument("--specular", type=_color("--specular"), metavar="R,G,B", help="light x material specular, linear (default 0.25,0.25,0.25)")
+    g.add_argument("--shininess", type=_num("--shininess", minimum=0), metavar="N", help="Blinn-Phong exponent (default 32)")
+    g.add_argument("--blend", type=_num("--blend", minimum=0, maximum=1), metavar="B", help="decal blend: 1 = painting, 0 = lighting only")
+    g = p.add_argument_group("output")
+    if not figures:
+        g.add_argument("--wireframe", choices=WIREFRAME, help="off | overlay | only (default off)")
+        g.add_argument("--shading", choices=SHADING, help="lit | normals (the shading normal as a colour)")
+        g.add_argument("--size", type=_arg(lambda t: parse_size("--size", t)), metavar="WxH", help="output size in pixels (default: the painting's)")
+        g.add_argument("--background", type=_arg(lambda t: parse_color255("--background", t)), metavar="R,G,B", help="background, sRGB 0..255 or #rrggbb")
+    g.add_argument("--samples", type=_int("--samples", minimum=1, maximum=16), metavar="N", help="multisampling samples per pixel (default 4)")
+
+
+def _render_options(args) -> dict:
+    keys = ("mode", "height_scale", "midlevel", "normal_filter", "grid", "mesh", "camera", "azimuth", "elevation",
+            "distance", "fov", "light_dir", "light_pos", "light_azimuth", "light_elevation", "ambient", "diffuse",
+            "specular", "shininess", "blend", "wireframe", "shading", "size", "background", "samples")
+    return {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="impasto",
+        description="Paintings that stand out of the screen: a painting and its paint relief rendered as a lit 3D surface.",
+    )
+    parser.add_argument("--version", action="version", version=f"impasto {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("render", help="render a painting and its heightfield to an image",
+                       description="Render PAINTING with the relief HEIGHT (or an 'impasto paint' folder) to OUT.")
+    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
+    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield: 8/16-bit PNG, TIFF, float TIFF or .npy")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output image (.png, .jpg, .tif)")
+    add_render_options(p)
+
+    p = sub.add_parser("normals", help="write the normal map of a heightfield",
+                       description="The normal map the renderer shades with, as an RGB PNG.")
+    p.add_argument("height", metavar="HEIGHT")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output .png")
+    p.add_argument("--height-scale", type=_num("--height-scale"), default=0.05, metavar="S")
+    p.add_argument("--normal-filter", choices=NORMAL_FILTERS, default="central")
+    p.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="green = +v (opengl, glTF) or flipped (directx)")
+    p.add_argument("--bits", type=int, choices=(8, 16), default=8)
+    p.add_argument("--aspect", type=_num("--aspect", minimum=0, exclusive_minimum=True), metavar="A",
+                   help="width/height of the surface in object units (default: the heightfield's)")
+
+    p = sub.add_parser("figures", help="remake the paper's figures on a painting",
+                       description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
+    p.add_argument("painting", metavar="PAINTING")
+    p.add_argument("height", metavar="HEIGHT", nargs="?")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the figures (created if missing)")
+    p.add_argument("--panel-width", type=_int("--panel-width", minimum=16, maximum=4096), default=480, metavar="PX")
+    add_render_options(p, figures=True)
+
+    p = sub.add_parser("demo", help="paint the built-in sample and write a gallery of the paper's figures",
+                       description="Writes the built-in painting, its heightfield, a render and the paper's figures.")
+    p.add_argument("-o", "--output", default="impasto-demo", metavar="DIR", help="folder to write (default ./impasto-demo)")
+    return parser
+
+
+def _say(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def cmd_render(args) -> int:
+    from .io import check_output_path, write_image
+    from .render import render
+
+    out = check_output_path(args.output)
+    t = time.perf_counter()
+    img = render(args.painting, args.height, **_render_options(args))
+    write_image(out, img)
+    _say(f"wrote {out} ({img.shape[1]}x{img.shape[0]}, {time.perf_counter() - t:.2f} s)")
+    return 0
+
+
+def cmd_normals(args) -> int:
+    from .heightfield import encode_normal_map, normals
+    from .io import check_output_path, read_height, write_png
+
+    out = check_output_path(args.output, kinds=(".png",))
+    n = normals(read_height(args.height), args.height_scale, args.normal_filter, aspect=args.aspect)
+    write_png(out, encode_normal_map(n, args.convention, args.bits))
+    _say(f"wrote {out} ({n.shape[1]}x{n.shape[0]}, {args.bits}-bit, {args.convention})")
+    return 0
+
+
+def cmd_figures(args) -> int:
+    from .figures import make_figures
+    from .render import build_settings
+
+    settings = build_settings(**_render_options(args))
+    files = make_figures(args.painting, args.height, args.output, settings=settings, panel_width=args.panel_width,
+                         progress=lambda name: _say(f"rendering {name} ..."))
+    for f in files:
+        print(f)
+    return 0
+
+
+def cmd_demo(args) -> int:
+    import numpy as np
+
+    from .figures import make_figures
+    from .io import write_png
+    from .render import render
+    from .samples import demo_painting
+
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    _say("painting the sample ...")
+    painting, height = demo_painting()
+    files = [write_png(out / "painting.png", painting),
+             write_png(out / "height.png", np.rint(height * 65535).astype(np.uint16))]
+    _say("rendering ...")
+    files.append(write_png(out / "render_oblique.png", render(painting, height, camera="oblique", size=(960, 640))))
+    files += make_figures(painting, height, out, progress=lambda name: _say(f"rendering {name} ..."))
+    print(f"impasto demo wrote {len(files)} files to {out.resolve()}:")
+    for f in files:
+        print(f"  {f}")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    handler = {"render": cmd_render, "normals": cmd_normals, "figures": cmd_figures, "demo": cmd_demo}[args.command]
+    try:
+        return handler(args)
+    except ImpastoError as exc:
+        print(f"impasto {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("impasto: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,167 @@
+"""The paper's figures remade on the user's own painting, one image each and a labelled contact sheet.
+
+=====  ======================================================  ==========================
+file   what it shows                                           paper
+=====  ======================================================  ==========================
+fig2   texture mapping vs normal mapping                       Fig. 2 (a, b)
+fig3   normal mapping vs displacement at a grazing view        Fig. 3
+fig4   displacement / both / lighting only / wireframe         Fig. 4 (a-d)
+fig5   height scale 0.3 vs 0.7 (of the figures' base scale)    Fig. 5
+fig8   vertex normals vs pixel normals on a coarse grid        Fig. 8
+fig9   decal / heightfield / normal mapping / displacement     Fig. 9
+=====  ======================================================  ==========================
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+from .io import resolve_inputs, write_png
+from .scene import Camera, Material, RenderSettings
+
+__all__ = ["FIGURES", "make_figures", "contact_sheet"]
+
+#: The height scale the paper's "0.3" and "0.7" multiply: relief as a fraction of the painting's height.
+PAPER_SCALE_UNIT = 0.1
+
+
+@dataclass(frozen=True)
+class Panel:
+    label: str
+    settings: RenderSettings | None  # None: show an input (decal or heightfield) instead of a render
+    source: str = ""
+
+
+def _panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
+    oblique, grazing = Camera("oblique"), Camera("grazing")
+    close = Camera("grazing", elevation=14.0, distance=1.3)  # near the bottom edge, where relief meets the sky
+    s = base.height_scale
+    lit_only = Material(base.material.ambient, base.material.diffuse, base.material.specular, base.material.shininess, 0.0)
+    return {
+        "fig2": ("Fig. 2  texture mapping vs normal mapping", [
+            Panel("(a) texture mapping", base.replace(mode="texture", camera=oblique)),
+            Panel("(b) normal mapping", base.replace(mode="normal", camera=oblique)),
+        ]),
+        "fig3": ("Fig. 3  normal mapping vs displacement mapping, grazing view", [
+            Panel("normal mapping", base.replace(mode="normal", camera=close, height_scale=2 * s)),
+            Panel("displacement mapping", base.replace(mode="displacement", camera=close, height_scale=2 * s)),
+        ]),
+        "fig4": ("Fig. 4  displacement mapping", [
+            Panel("(a) displacement", base.replace(mode="displacement", camera=oblique)),
+            Panel("(b) displacement + normal", base.replace(mode="both", camera=oblique)),
+            Panel("(c) b without the decal", base.replace(mode="both", camera=oblique, material=lit_only)),
+            Panel("(d) line structure of b", base.replace(mode="both", camera=oblique, wireframe="only", grid=64,
+                                                           background=(1.0, 1.0, 1.0))),
+        ]),
+        "fig5": ("Fig. 5  height of the displacement", [
+            Panel(f"height 0.3 (scale {0.3 * PAPER_SCALE_UNIT:g})", base.replace(mode="both", camera=grazing, height_scale=0.3 * PAPER_SCALE_UNIT)),
+            Panel(f"height 0.7 (scale {0.7 * PAPER_SCALE_UNIT:g})", base.replace(mode="both", camera=grazing, height_scale=0.7 * PAPER_SCALE_UNIT)),
+        ]),
+        "fig8": ("Fig. 8  vertex normals vs pixel normals (grid 48)", [
+            Panel("vertex normals (displacement)", base.replace(mode="displacement", camera=oblique, grid=48)),
+            Panel("pixel normals (both)", base.replace(mode="both", camera=oblique, grid=48)),
+        ]),
+        "fig9": ("Fig. 9  decal, heightfield, normal mapping, displacement", [
+            Panel("decal map", None, "painting"),
+            Panel("heightfield map", None, "height"),
+            Panel("normal mapping (Hertzmann 2002)", base.replace(mode="normal", camera=Camera("top"))),
+            Panel("displacement + normal (grazing)", base.replace(mode="both", camera=close, height_scale=2 * s)),
+        ]),
+    }
+
+
+FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig8", "fig9")
+
+
+def _font(size: int):
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # Pillow built without FreeType
+        return ImageFont.load_default()
+
+
+def _labelled_row(images: list[np.ndarray], labels: list[str], title: str | None = None) -> np.ndarray:
+    """Panels side by side with a caption under each (and a title above), white margins."""
+    pad, cap = 8, 24
+    h = max(im.shape[0] for im in images)
+    w = sum(im.shape[1] for im in images) + pad * (len(images) + 1)
+    top = 28 if title else 0
+    sheet = Image.new("RGB", (w, h + cap + top + pad), (255, 255, 255))
+    draw = ImageDraw.Draw(sheet)
+    if title:
+        draw.text((pad, 6), title, fill=(20, 20, 20), font=_font(16))
+    x = pad
+    for im, label in zip(images, labels):
+        sheet.paste(Image.fromarray(im), (x, top))
+        draw.text((x + 2, top + h + 4), label, fill=(40, 40, 40), font=_font(13))
+        x += im.shape[1] + pad
+    return np.asarray(sheet)
+
+
+def _input_panel(which: str, painting: np.ndarray, height: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    if which == "painting":
+        img = Image.fromarray(painting)
+    else:
+        lo, hi = float(height.min()), float(height.max())
+        grey = (height - lo) / (hi - lo) if hi > lo else np.zeros_like(height)
+        img = Image.fromarray(np.rint(grey * 255).astype(np.uint8)).convert("RGB")
+    return np.asarray(img.resize(size, Image.Resampling.LANCZOS))
+
+
+def contact_sheet(rows: list[np.ndarray]) -> np.ndarray:
+    """Stack figure rows vertically on white, left-aligned."""
+    w = max(r.shape[1] for r in rows)
+    out = np.full((sum(r.shape[0] for r in rows), w, 3), 255, np.uint8)
+    y = 0
+    for r in rows:
+        out[y : y + r.shape[0], : r.shape[1]] = r
+        y += r.shape[0]
+    return out
+
+
+def make_figures(painting, height=None, out_dir=".", *, settings: RenderSettings | None = None,
+                 panel_width: int = 480, progress=None) -> list[Path]:
+    """Render the paper's figures for a painting into ``out_dir``; returns the files written.
+
+    Parameters
+    ----------
+    painting, height : paths or arrays (or a painting folder and None), as for :func:`impasto.render`
+    out_dir : path
+        Created if missing. Gets ``fig2.png`` ... ``fig9.png`` and ``contact_sheet.png``.
+    settings : RenderSettings, optional
+        Base settings (height scale, light, material, samples) the figures vary.
+    panel_width : int
+        Width of each panel in pixels; the height follows the painting's aspect.
+    progress : callable(str), optional
+        Called with each figure's name as it starts.
+    """
+    from .gl import Renderer
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    inputs = resolve_inputs(painting, height)
+    base = settings if settings is not None else RenderSettings()
+    ph, pw = inputs.painting.shape[:2]
+    size = (int(panel_width), max(2, int(round(panel_width * ph / pw))))
+    base = base.replace(size=size)
+    written, rows = [], []
+    renderer = Renderer(inputs.painting, inputs.height)
+    try:
+        for name, (title, panels) in _panels(base).items():
+            if progress:
+                progress(name)
+            images = [
+                renderer.render(p.settings) if p.settings is not None else _input_panel(p.source, inputs.painting, inputs.height, size)
+                for p in panels
+            ]
+            row = _labelled_row(images, [p.label for p in panels], title)
+            written.append(write_png(out / f"{name}.png", row))
+            rows.append(row)
+    finally:
+        renderer.release()
+    written.append(write_png(out / "contact_sheet.png", contact_sheet(rows)))
+    return written
