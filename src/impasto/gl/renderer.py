@@ -121,6 +121,7 @@ class Renderer:
         self._programs: dict = {}
         self._meshes: dict = {}
         self._gradients: dict = {}
+        self._gradient_fbos: list = []
         self._targets: dict = {}
 
     # ------------------------------------------------------------------ resources
@@ -158,11 +159,12 @@ class Renderer:
             vao = self.ctx.vertex_array(prog, [])
             fbo.use()
             self.ctx.disable(self._mgl.DEPTH_TEST)
-            self.ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
             vao.render(self._mgl.TRIANGLES, vertices=3)
             vao.release()
-            previous.use()
-            fbo.release()
+            # Re-bind what was bound; never leave a framebuffer that is released bound (moderngl
+            # re-binds the last framebuffer it knows whenever it makes a new one).
+            (previous if previous is not None else self.ctx.detect_framebuffer(0)).use()
+            self._gradient_fbos.append(fbo)
             tex.build_mipmaps()
             tex.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
             tex.repeat_x = tex.repeat_y = False
@@ -172,12 +174,12 @@ class Renderer:
     def _target(self, size: tuple[int, int], samples: int):
         key = (size, samples)
         if key not in self._targets:
-            color = self.ctx.texture(size, 4, samples=samples, internal_format=GL_SRGB8_ALPHA8, renderbuffer=True)
+            color = self.ctx.texture(size, 4, samples=samples, internal_format=GL_SRGB8_ALPHA8)
             depth = self.ctx.depth_renderbuffer(size, samples=samples)
             fbo = self.ctx.framebuffer([color], depth)
             resolve = None
             if samples:
-                rcol = self.ctx.texture(size, 4, internal_format=GL_SRGB8_ALPHA8, renderbuffer=True)
+                rcol = self.ctx.texture(size, 4, internal_format=GL_SRGB8_ALPHA8)
                 resolve = self.ctx.framebuffer([rcol])
             self._targets[key] = (fbo, resolve)
         return self._targets[key]
@@ -222,6 +224,7 @@ class Renderer:
         mgl, ctx = self._mgl, self.ctx
         view = self.view(settings, size)
         gm = self.mesh(settings)
+        slope = self.gradient(settings.normal_filter) if settings.pixel_normals else None
         ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
         bg = tuple(float(c) for c in srgb_to_linear(settings.background))
         ctx.clear(*bg, 1.0, depth=1.0)
@@ -238,7 +241,7 @@ class Renderer:
             self.decal.use(1)
             _set(surface, "u_decal", 1)
             if settings.pixel_normals:
-                self.gradient(settings.normal_filter).use(2)
+                slope.use(2)
                 _set(surface, "u_gradient", 2)
             m = settings.material
             _set(surface, "u_ambient", float(m.ambient))
@@ -299,6 +302,8 @@ class Renderer:
             gm.release()
         for tex in self._gradients.values():
             tex.release()
+        for fbo in self._gradient_fbos:
+            fbo.release()
         # moderngl re-binds the last used framebuffer when it makes a new one: leave a live one bound.
         self.ctx.detect_framebuffer(0).use()
         for fbo, resolve in self._targets.values():

@@ -1,0 +1,56 @@
+"""Shared fixtures. GL tests run on Mesa's llvmpipe through EGL; they skip (with the reason) only
+outside CI when no context can be made, and fail in CI."""
+
+import os
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture(scope="session")
+def gl_context():
+    from impasto.errors import GLUnavailableError
+    from impasto.gl import get_context
+
+    try:
+        return get_context()
+    except GLUnavailableError as exc:
+        if os.environ.get("CI"):
+            raise
+        pytest.skip(f"no OpenGL context: {exc}")
+
+
+@pytest.fixture
+def gl(gl_context):
+    """The context, with the GL error state checked clean before and after the test."""
+    assert gl_context.error == "GL_NO_ERROR"
+    yield gl_context
+    assert gl_context.error == "GL_NO_ERROR"
+
+
+def srgb_encode(x):
+    x = np.asarray(x, dtype=np.float64)
+    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(np.maximum(x, 0), 1 / 2.4) - 0.055)
+
+
+def srgb_decode(c):
+    c = np.asarray(c, dtype=np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def sine_height(rows=96, cols=128, periods=(2.0, 3.0), amplitude=0.5):
+    """h = 0.5 + A sin(2 pi p_x x / a... ) sampled at texel centres; returns h and its analytic slope per UV."""
+    v = 1.0 - (np.arange(rows) + 0.5) / rows  # texture v of each row (row 0 at the top)
+    u = (np.arange(cols) + 0.5) / cols
+    U, V = np.meshgrid(u, v)
+    kx, ky = 2 * np.pi * periods[0], 2 * np.pi * periods[1]
+    h = 0.5 + amplitude * np.sin(kx * U) * np.sin(ky * V)
+    dh_du = amplitude * kx * np.cos(kx * U) * np.sin(ky * V)
+    dh_dv = amplitude * ky * np.sin(kx * U) * np.cos(ky * V)
+    return h, dh_du, dh_dv
+
+
+def angle_deg(a, b):
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
+    return np.degrees(np.arccos(np.clip((a * b).sum(-1), -1, 1)))

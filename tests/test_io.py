@@ -1,0 +1,74 @@
+import numpy as np
+import pytest
+from PIL import Image
+
+from impasto import InputError, read_height, read_painting, write_png
+from impasto.io import resolve_inputs, write_image
+
+
+def test_16bit_png_round_trip_is_exact(tmp_path):
+    h = np.random.default_rng(1).integers(0, 65536, (17, 23)).astype(np.uint16)
+    write_png(tmp_path / "h.png", h)
+    back = read_height(tmp_path / "h.png")
+    np.testing.assert_array_equal(np.rint(back * 65535).astype(np.uint16), h)
+    assert len(np.unique(back)) > 256  # not squeezed through 8 bits
+
+
+def test_float_tiff_and_npy_keep_their_values(tmp_path):
+    h = np.random.default_rng(2).random((9, 11)).astype(np.float32)
+    Image.fromarray(h, mode="F").save(tmp_path / "h.tif")
+    np.save(tmp_path / "h.npy", h)
+    np.testing.assert_array_equal(read_height(tmp_path / "h.tif"), h)
+    np.testing.assert_array_equal(read_height(tmp_path / "h.npy"), h)
+
+
+def test_16bit_rgb_png_written_through_pypng(tmp_path):
+    img = np.random.default_rng(3).integers(0, 65536, (5, 7, 3)).astype(np.uint16)
+    write_png(tmp_path / "n.png", img)
+    import png
+
+    with open(tmp_path / "n.png", "rb") as f:
+        w, h, rows, info = png.Reader(file=f).asDirect()
+        pixels = np.vstack([np.asarray(r) for r in rows])
+    assert info["bitdepth"] == 16
+    np.testing.assert_array_equal(pixels.reshape(5, 7, 3), img)
+
+
+def test_painting_modes(tmp_path):
+    grey = np.full((4, 6), 77, np.uint8)
+    Image.fromarray(grey).save(tmp_path / "g.png")
+    assert read_painting(tmp_path / "g.png").shape == (4, 6, 3)
+    rgba = np.zeros((4, 6, 4), np.uint8)
+    Image.fromarray(rgba).save(tmp_path / "a.png")
+    assert (read_painting(tmp_path / "a.png") == 255).all()  # transparent composites over white
+
+
+@pytest.mark.parametrize(
+    "make, match",
+    [
+        (lambda p: None, "does not exist"),
+        (lambda p: p.write_text("not an image"), "not an image"),
+        (lambda p: np.save(p.with_suffix(".npy"), np.array([[np.nan, 0.0]])), "NaN"),
+    ],
+)
+def test_bad_height_files(tmp_path, make, match):
+    path = tmp_path / "h.png"
+    make(path)
+    target = path.with_suffix(".npy") if match == "NaN" else path
+    with pytest.raises(InputError, match=match) as info:
+        read_height(target)
+    assert str(target) in str(info.value) or match == "does not exist" and "h.png" in str(info.value)
+
+
+def test_folder_without_height_is_refused(tmp_path):
+    with pytest.raises(InputError, match="lacks height.png"):
+        Image.fromarray(np.zeros((3, 3, 3), np.uint8)).save(tmp_path / "painting.png")
+        resolve_inputs(tmp_path)
+
+
+def test_failed_write_leaves_nothing(tmp_path):
+    with pytest.raises(InputError):
+        write_image(tmp_path / "x.png", np.zeros((3, 3, 3), np.float32))
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(InputError, match="does not exist"):
+        write_image(tmp_path / "missing" / "x.png", np.zeros((3, 3, 3), np.uint8))

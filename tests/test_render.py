@@ -1,0 +1,216 @@
+"""Renderer tests on Mesa llvmpipe: analytic values first, then whole-image effects the paper describes."""
+
+import math
+
+import numpy as np
+import pytest
+
+import impasto
+from conftest import angle_deg, sine_height, srgb_decode, srgb_encode
+from impasto import Camera, InputError, Light, Material, RenderSettings
+from impasto.heightfield import normals as np_normals
+
+BLACK = (0.0, 0.0, 0.0)
+
+
+@pytest.fixture
+def renderer(gl):
+    from impasto.gl import Renderer
+
+    made = []
+
+    def make(painting, height):
+        r = Renderer(painting, height)
+        made.append(r)
+        return r
+
+    yield make
+    for r in made:
+        r.release()
+
+
+def test_flat_heightfield_gives_exactly_the_lambert_value(renderer):
+    grey = 150
+    r = renderer(np.full((24, 32, 3), grey, np.uint8), np.full((24, 32), 0.4, np.float32))
+    light = (0.3, -0.2, 0.8)
+    L = np.array(light) / np.linalg.norm(light)
+    mat = Material(ambient=0.1, diffuse=(0.9, 0.9, 0.9), specular=(0, 0, 0), shininess=10, blend=1)
+    expected = srgb_encode(0.9 * (L[2] + 0.1) * srgb_decode(grey / 255)) * 255
+    for mode in ("texture", "normal", "displacement", "both"):
+        img = r.render(RenderSettings(mode=mode, material=mat, light=Light.directional(light), samples=1, height_scale=0.2))
+        assert np.abs(img.astype(float) - expected).max() <= 1.0, mode
+
+
+def test_specular_and_blend_follow_the_paper(renderer):
+    r = renderer(np.full((16, 16, 3), 60, np.uint8), np.zeros((16, 16), np.float32))
+    # light and eye straight above: N.H = 1, spec = 1
+    mat = Material(ambient=0.0, diffuse=(0.5, 0.5, 0.5), specular=(0.2, 0.2, 0.2), shininess=50, blend=0.0)
+    img = r.render(RenderSettings(mode="normal", material=mat, light=Light.directional((0, 0, 1)), samples=1))
+    expected = srgb_encode(0.5 * 1.0 * 1.0 + 0.2) * 255  # blend 0: decal replaced by white
+    assert np.abs(img.astype(float) - expected).max() <= 1.0
+
+
+def test_sine_heightfield_shader_normals_match_numpy_and_analytic(renderer):
+    h, du, dv = sine_height(96, 128, amplitude=0.5)
+    s = 0.04
+    r = renderer(np.full((96, 128, 3), 128, np.uint8), h.astype(np.float32))
+    for mode in ("normal", "both"):
+        img = r.render(RenderSettings(mode=mode, shading="normals", height_scale=s, samples=1))
+        shader = img.astype(np.float64) / 255 * 2 - 1
+        reference = np_normals(h, s, "central")
+        a = 128 / 96
+        exact = np.stack([-s * du / a, -s * dv, np.ones_like(du)], -1)
+        inner = (slice(2, -2), slice(2, -2))
+        assert np.percentile(angle_deg(shader, reference)[inner], 99) < 1.0, mode
+        assert np.percentile(angle_deg(shader, exact)[inner], 99) < 1.2, mode
+
+
+def test_top_view_of_both_equals_normal(renderer):
+    h, _, _ = sine_height(64, 96)
+    rng = np.random.default_rng(4)
+    r = renderer(rng.integers(0, 256, (64, 96, 3)).astype(np.uint8), h.astype(np.float32))
+    a = r.render(RenderSettings(mode="normal", height_scale=0.1, samples=1))
+    b = r.render(RenderSettings(mode="both", height_scale=0.1, samples=1))
+    assert np.abs(a.astype(int) - b.astype(int)).max() <= 1
+    # ...while displacement (vertex normals) shades differently from pixel normals
+    c = r.render(RenderSettings(mode="displacement", height_scale=0.1, samples=1, grid=8))
+    assert np.abs(a.astype(int) - c.astype(int)).mean() > 2
+
+
+def test_top_view_is_pixel_exact(renderer):
+    painting = np.zeros((20, 30, 3), np.uint8)
+    painting[3, 5] = (255, 0, 0)
+    painting[17, 22] = (0, 255, 0)
+    r = renderer(painting, np.zeros((20, 30), np.float32))
+    mat = Material(ambient=0.0, diffuse=(1, 1, 1), specular=(0, 0, 0))
+    img = r.render(RenderSettings(mode="texture", material=mat, light=Light.directional((0, 0, 1)), samples=1))
+    np.testing.assert_array_equal(img, painting)
+
+
+def _coverage_above(img, row):
+    return int((np.abs(img[:row].astype(int)).sum(-1) > 0).sum())
+
+
+def test_grazing_silhouette_grows_with_height_scale_only_when_displaced(renderer):
+    rng = np.random.default_rng(5)
+    h = rng.random((64, 96)).astype(np.float32)
+    r = renderer(np.full((64, 96, 3), 200, np.uint8), h)
+    size = (240, 160)
+    base = RenderSettings(size=size, samples=1, background=BLACK, camera=Camera("grazing"))
+    flat = r.render(base.replace(mode="texture"))
+    rows = np.nonzero(flat.sum(-1).sum(-1))[0]
+    top = int(rows.min())  # the flat painting's far edge
+    counts = {}
+    for mode in ("normal", "displacement", "both"):
+        counts[mode] = [_coverage_above(r.render(base.replace(mode=mode, height_scale=s)), top) for s in (0.02, 0.06, 0.12)]
+    assert counts["normal"] == [0, 0, 0]
+    for mode in ("displacement", "both"):
+        c = counts[mode]
+        assert 0 < c[0] < c[1] < c[2], (mode, c)
+
+
+def test_16bit_heights_shade_smoother_than_8bit(renderer):
+    rows, cols = 128, 128
+    y, x = np.mgrid[0:rows, 0:cols]
+    h = (0.5 + 0.05 * np.sin(x / 20.0) + 0.04 * np.cos(y / 17.0))  # gentle: 8 bits shows terraces
+    s = 1.5
+    exact = np_normals(h, s)
+    errors = {}
+    for bits, q in ((8, 255), (16, 65535)):
+        hq = (np.rint(h * q) / q).astype(np.float32)
+        r = renderer(np.full((rows, cols, 3), 128, np.uint8), hq)
+        img = r.render(RenderSettings(mode="normal", shading="normals", height_scale=s, samples=1))
+        errors[bits] = float(np.percentile(angle_deg(img.astype(float) / 255 * 2 - 1, exact)[2:-2, 2:-2], 95))
+    assert errors[16] < 1.0
+    assert errors[8] > 2 * errors[16]
+
+
+def test_wireframe_overlay_and_only(renderer):
+    r = renderer(np.full((32, 48, 3), 230, np.uint8), np.zeros((32, 48), np.float32))
+    base = RenderSettings(size=(192, 128), samples=1, grid=4, camera=Camera("top"))
+    plain = r.render(base)
+    over = r.render(base.replace(wireframe="overlay"))
+    only = r.render(base.replace(wireframe="only", background=(1.0, 1.0, 1.0)))
+    dark = lambda im: (im.sum(-1) < 60).mean()  # noqa: E731
+    assert dark(plain) == 0
+    assert 0.01 < dark(over) < 0.5  # the lines, not the surface
+    assert 0.01 < dark(only) < 0.5 and (only.sum(-1) == 765).mean() > 0.5  # lines on the white background
+    # the grid of 4 segments draws lines at the quarter heights
+    assert (over[32, :, 0] < 60).mean() > 0.8 and (over[48, :, 0] < 60).mean() < 0.2
+
+
+def test_point_light_above_the_centre_lights_the_centre_most(renderer):
+    r = renderer(np.full((40, 40, 3), 180, np.uint8), np.zeros((40, 40), np.float32))
+    img = r.render(RenderSettings(mode="normal", light=Light.point((0, 0, 0.5)), samples=1,
+                                  material=Material(specular=(0, 0, 0))))
+    lum = img.astype(float).sum(-1)
+    assert lum[20, 20] > lum[2, 2] + 20 and lum[20, 20] >= lum.max() - 3
+
+
+def test_paper_filter_flips_the_relief(renderer):
+    y, x = np.mgrid[0:64, 0:64]
+    h = np.exp(-((x - 32.0) ** 2 + (y - 32.0) ** 2) / 80.0).astype(np.float32)
+    r = renderer(np.full((64, 64, 3), 180, np.uint8), h)
+    light = Light.directional((-1, 0, 0.6))  # from the left
+    mat = Material(specular=(0, 0, 0), ambient=0.0)
+    ours = r.render(RenderSettings(mode="normal", light=light, material=mat, height_scale=0.2, samples=1)).astype(float)
+    paper = r.render(RenderSettings(mode="normal", light=light, material=mat, normal_filter="paper", samples=1)).astype(float)
+    assert ours[32, 26].sum() > ours[32, 38].sum()  # left flank faces the light
+    assert paper[32, 26].sum() < paper[32, 38].sum()  # the paper's sign flaw turns it into a dent
+
+
+@pytest.mark.parametrize("mesh", ["sphere", "cylinder", "torus"])
+def test_builtin_meshes_render_their_shape(renderer, mesh):
+    r = renderer(np.full((32, 64, 3), 200, np.uint8), np.zeros((32, 64), np.float32))
+    img = r.render(RenderSettings(mesh=mesh, mode="both", size=(128, 128), samples=1, background=BLACK, grid=32))
+    cover = (img.sum(-1) > 0).mean()
+    if mesh == "sphere":  # a disc filling the frame: pi / 4 of it
+        assert abs(cover - math.pi / 4) < 0.03
+    else:
+        assert 0.2 < cover < 0.95
+
+
+def test_mesh_file_renders_like_the_builtin(renderer, tmp_path):
+    trimesh = pytest.importorskip("trimesh")
+    from impasto.mesh import sphere
+
+    s = sphere(24)
+    trimesh.Trimesh(s.positions, s.triangles, visual=trimesh.visual.TextureVisuals(uv=s.uvs), process=False).export(tmp_path / "s.obj")
+    r = renderer(np.full((32, 64, 3), 200, np.uint8), np.zeros((32, 64), np.float32))
+    base = RenderSettings(mode="texture", size=(96, 96), samples=1, background=BLACK)
+    a = r.render(base.replace(mesh="sphere", grid=24))
+    b = r.render(base.replace(mesh=str(tmp_path / "s.obj")))
+    assert np.abs(a.astype(int) - b.astype(int)).mean() < 2
+
+
+def test_decal_and_heightfield_may_differ_in_size(renderer):
+    h, _, _ = sine_height(48, 64)
+    r = renderer(np.full((96, 128, 3), 128, np.uint8), h.astype(np.float32))
+    img = r.render(RenderSettings(mode="both", samples=1))
+    assert img.shape == (96, 128, 3) and img.std() > 3
+
+
+def test_multisampling_smooths_edges(renderer):
+    r = renderer(np.full((16, 16, 3), 255, np.uint8), np.zeros((16, 16), np.float32))
+    base = RenderSettings(mode="texture", size=(64, 64), background=BLACK, camera=Camera("top", azimuth=-70), material=Material(specular=(0, 0, 0), ambient=1.0))
+    one = r.render(base.replace(samples=1))
+    four = r.render(base.replace(samples=4))
+    levels = lambda im: len(np.unique(im[..., 0]))  # noqa: E731
+    assert levels(one) <= 3 < levels(four)
+
+
+def test_api_render_and_bad_inputs(gl, tmp_path):
+    img = impasto.render(np.full((8, 12, 3), 99, np.uint8), np.zeros((8, 12)), mode="texture", samples=1)
+    assert img.shape == (8, 12, 3) and img.dtype == np.uint8
+    with pytest.raises(InputError, match="mode must be one of"):
+        impasto.render(np.zeros((8, 8, 3), np.uint8), np.zeros((8, 8)), mode="bump")
+    with pytest.raises(InputError, match="size must be positive"):
+        impasto.render(np.zeros((8, 8, 3), np.uint8), np.zeros((8, 8)), size=(-5, 3))
+    with pytest.raises(InputError, match="NaN"):
+        impasto.render(np.zeros((8, 8, 3), np.uint8), np.full((8, 8), np.nan))
+    with pytest.raises(InputError, match="must not be empty"):
+        impasto.render(np.zeros((0, 8, 3), np.uint8), np.zeros((8, 8)))
+    with pytest.raises(InputError, match="unknown render option"):
+        impasto.render(np.zeros((8, 8, 3), np.uint8), np.zeros((8, 8)), colour="red")
+    with pytest.raises(InputError, match="one light"):
+        impasto.render(np.zeros((8, 8, 3), np.uint8), np.zeros((8, 8)), light_dir=(0, 0, 1), light_pos=(0, 0, 1))
