@@ -1,0 +1,112 @@
+import numpy as np
+import pytest
+from PIL import Image
+
+from impasto.cli import main
+from impasto.heightfield import decode_normal_map, normals
+from impasto.io import read_height
+
+
+@pytest.fixture
+def inputs(tmp_path):
+    rng = np.random.default_rng(0)
+    Image.fromarray(rng.integers(0, 256, (24, 36, 3)).astype(np.uint8)).save(tmp_path / "p.png")
+    y, x = np.mgrid[0:24, 0:36]
+    h = (32768 + 20000 * np.sin(x / 4.0) * np.cos(y / 5.0)).astype(np.uint16)
+    Image.fromarray(h).save(tmp_path / "h.png")
+    return tmp_path
+
+
+def test_render_writes_an_image(gl, inputs, capsys):
+    out = inputs / "out.png"
+    rc = main(["render", str(inputs / "p.png"), str(inputs / "h.png"), "-o", str(out), "--mode", "both",
+               "--camera", "oblique", "--size", "64x48", "--samples", "1", "--light-azimuth", "45", "--wireframe", "overlay", "--grid", "4"])
+    assert rc == 0
+    img = np.asarray(Image.open(out))
+    assert img.shape == (48, 64, 3) and img.std() > 5
+    assert "wrote" in capsys.readouterr().err
+
+
+def test_render_folder_input(gl, inputs):
+    (inputs / "p.png").rename(inputs / "painting.png")
+    (inputs / "h.png").rename(inputs / "height.png")
+    assert main(["render", str(inputs), "-o", str(inputs / "o.png"), "--samples", "1"]) == 0
+
+
+@pytest.mark.parametrize("convention", ["opengl", "directx"])
+@pytest.mark.parametrize("bits", [8, 16])
+def test_normals_command_matches_the_reference(inputs, convention, bits):
+    out = inputs / "n.png"
+    assert main(["normals", str(inputs / "h.png"), "-o", str(out), "--bits", str(bits), "--convention", convention,
+                 "--height-scale", "0.1"]) == 0
+    import png
+
+    with open(out, "rb") as f:
+        w, h, rows, info = png.Reader(file=f).asDirect()
+        data = np.vstack([np.asarray(r) for r in rows]).reshape(h, w, 3)
+    assert info["bitdepth"] == bits
+    expected = normals(read_height(inputs / "h.png"), 0.1)
+    got = decode_normal_map(data.astype(np.uint8 if bits == 8 else np.uint16), convention)
+    assert np.abs(got - expected).max() < (0.01 if bits == 8 else 1e-4)
+    if convention == "opengl":  # green = +v: the upper flank of a bump faces up
+        assert (np.sign(got[..., 1]) == np.sign(expected[..., 1])).mean() > 0.95
+
+
+@pytest.mark.parametrize(
+    "argv, code, words",
+    [
+        (["render", "MISSING.png", "{h}", "-o", "{o}"], 1, ["MISSING.png", "does not exist"]),
+        (["render", "{p}", "{bad}", "-o", "{o}"], 1, ["not an image"]),
+        (["render", "{p}", "{nan}", "-o", "{o}"], 1, ["NaN"]),
+        (["render", "{p}", "{h}", "-o", "{o}", "--size", "-5x3"], 2, ["--size"]),
+        (["render", "{p}", "{h}", "-o", "{o}", "--mode", "bump"], 2, ["--mode", "bump"]),
+        (["render", "{p}", "{h}", "-o", "{o}", "--light-dir", "1,2"], 2, ["--light-dir", "3 comma-separated"]),
+        (["render", "{p}", "{h}", "-o", "{o}", "--mesh", "{nouv}"], 1, ["no texture coordinates"]),
+        (["render", "{p}", "{h}", "-o", "{o}", "--mesh", "blob"], 1, ["blob", "built-in mesh"]),
+        (["render", "{p}", "{h}", "-o", "{dir}/nowhere/o.png"], 1, ["does not exist"]),
+        (["render", "{p}", "{h}", "-o", "{dir}/o.gif"], 1, ["must end in"]),
+        (["render", "{p}", "{empty}", "-o", "{o}"], 1, ["empty"]),
+    ],
+)
+def test_bad_input_gives_a_clear_error_and_no_output(gl, inputs, capsys, argv, code, words):
+    trimesh = pytest.importorskip("trimesh")
+    trimesh.creation.box().export(inputs / "box.ply")
+    (inputs / "bad.png").write_text("hello")
+    np.save(inputs / "nan.npy", np.full((4, 4), np.nan))
+    np.save(inputs / "empty.npy", np.zeros((0, 4)))
+    names = {"p": inputs / "p.png", "h": inputs / "h.png", "o": inputs / "o.png", "bad": inputs / "bad.png",
+             "nan": inputs / "nan.npy", "nouv": inputs / "box.ply", "dir": inputs, "empty": inputs / "empty.npy"}
+    argv = [a.format(**names) for a in argv]
+    before = set(inputs.iterdir())
+    with pytest.raises(SystemExit) if code == 2 else _nothing() as exc:
+        rc = main(argv)
+    rc = exc.value.code if code == 2 else rc
+    assert rc == code
+    err = capsys.readouterr().err
+    for w in words:
+        assert w in err
+    assert "Traceback" not in err
+    assert set(inputs.iterdir()) == before  # nothing written, not even half
+
+
+class _nothing:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_figures_and_demo(gl, inputs, tmp_path, capsys):
+    out = tmp_path / "figs"
+    assert main(["figures", str(inputs / "p.png"), str(inputs / "h.png"), "-o", str(out), "--panel-width", "96", "--samples", "1"]) == 0
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["contact_sheet.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig8.png", "fig9.png"]
+    sheet = np.asarray(Image.open(out / "contact_sheet.png"))
+    assert sheet.shape[0] > 6 * 64 and sheet.std() > 10
+    demo = tmp_path / "demo"
+    assert main(["demo", "-o", str(demo)]) == 0
+    assert "impasto demo wrote" in capsys.readouterr().out
+    assert (demo / "contact_sheet.png").exists() and (demo / "render_oblique.png").exists()
+    h = read_height(demo / "height.png")
+    assert len(np.unique(h)) > 256  # 16-bit heights
