@@ -1,0 +1,98 @@
+"""Frame time of the renderer per mode and triangle count, against a pass-through floor.
+
+Run:  python benchmarks/bench_render.py [--size 1024] [--reps 20]
+
+The floor draws the same vertex array (same triangles, same index buffer, same framebuffer) with a
+pass-through shader: position transform and a constant colour. Each mode's frame is the renderer's own
+``draw`` (clear, surface pass) into its sRGB target, timed to ``ctx.finish()``; no multisampling, no
+read-back. Times are the median of ``--reps`` frames after two warm-up frames; rounds are interleaved so
+that the machine's noise falls on every row alike.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import time
+
+import numpy as np
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=int, default=1024)
+    ap.add_argument("--reps", type=int, default=20)
+    ap.add_argument("--grids", default="100,256,512", help="plane segments along the height (2 N^2 triangles)")
+    args = ap.parse_args()
+
+    import moderngl
+
+    from impasto.gl import Renderer
+    from impasto.gl.programs import build_program
+    from impasto.gl.renderer import _set
+    from impasto.scene import RenderSettings
+
+    rng = np.random.default_rng(0)
+    n = args.size
+    y, x = np.mgrid[0:n, 0:n]
+    height = (0.5 + 0.25 * np.sin(x / 9.0) * np.cos(y / 13.0) + 0.05 * rng.random((n, n))).astype(np.float32)
+    painting = rng.integers(0, 256, (n, n, 3)).astype(np.uint8)
+    r = Renderer(painting, height)
+    ctx = r.ctx
+    size = (n, n)
+    fbo, _ = r._target(size, 0)
+    floor_prog = build_program(ctx, "passthrough.vert", "wire.frag")
+    modes = ("texture", "normal", "displacement", "both")
+
+    def time_frames(fn):
+        fbo.use()
+        for _ in range(2):
+            fn()
+        ctx.finish()
+        out = []
+        for _ in range(args.reps):
+            t = time.perf_counter()
+            fn()
+            ctx.finish()
+            out.append(time.perf_counter() - t)
+        return out
+
+    rows = []
+    for grid in (int(g) for g in args.grids.split(",")):
+        base = RenderSettings(grid=grid, samples=1, size=size)
+        gm = r.mesh(base)
+        view = r.view(base, size)
+        _set(floor_prog, "u_view_proj", view.view_proj)
+        _set(floor_prog, "u_wire_color", (1.0, 0.5, 0.2))
+        floor_vao = gm.vao(floor_prog)
+        for m in modes:  # compile and cache outside the timing
+            r.draw(base.replace(mode=m), size)
+
+        def floor():
+            ctx.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
+            ctx.enable(moderngl.DEPTH_TEST)
+            floor_vao.render(moderngl.TRIANGLES)
+
+        times = {"floor": [], **{m: [] for m in modes}}
+        for _ in range(3):
+            times["floor"] += time_frames(floor)
+            for m in modes:
+                s = base.replace(mode=m)
+                times[m] += time_frames(lambda s=s: r.draw(s, size))
+        med = {k: statistics.median(v) * 1000 for k, v in times.items()}
+        rows.append((grid, gm.mesh.n_triangles, med))
+
+    print(f"impasto render benchmark: {n}x{n} output, no MSAA, {platform.processor() or platform.machine()}, "
+          f"{ctx.info['GL_RENDERER']}")
+    print()
+    print("| triangles | pass | ms / frame | frames / s | x floor |")
+    print("|---:|:---|---:|---:|---:|")
+    for grid, tris, med in rows:
+        for k in ("floor",) + modes:
+            print(f"| {tris:,} | {k} | {med[k]:.1f} | {1000 / med[k]:.1f} | {med[k] / med['floor']:.2f} |")
+    r.release()
+
+
+if __name__ == "__main__":
+    main()
