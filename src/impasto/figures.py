@@ -54,7 +54,7 @@ def _panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
             Panel("(a) displacement", base.replace(mode="displacement", camera=oblique)),
             Panel("(b) displacement + normal", base.replace(mode="both", camera=oblique)),
             Panel("(c) b without the decal", base.replace(mode="both", camera=oblique, material=lit_only)),
-            Panel("(d) line structure of b", base.replace(mode="both", camera=oblique, wireframe="only", grid=64,
+            Panel("(d) line structure of b", base.replace(mode="both", camera=oblique, wireframe="only", grid=32,
                                                            background=(1.0, 1.0, 1.0))),
         ]),
         "fig5": ("Fig. 5  height of the displacement", [
