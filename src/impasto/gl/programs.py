@@ -2,8 +2,8 @@
 
 A source file may contain lines ``#include "name.glsl"`` (resolved in ``shaders/include``, one level,
 each file at most once); ``#define`` lines for the requested permutation go right after ``#version``.
-``#line`` directives keep compiler messages pointing at the real file and line, and a failed compile
-raises :class:`~impasto.errors.ShaderError` naming the file, the line and its source.
+a map from composed lines back to files keeps compiler messages pointing at the real file and line, and
+a failed compile raises :class:`~impasto.errors.ShaderError` naming the file, the line and its source.
 """
 
 from __future__ import annotations
@@ -30,54 +30,60 @@ def shader_source(name: str) -> str:
         raise ShaderError(f"shader file {name!r} is not in the impasto package") from None
 
 
-def compose(name: str, defines: tuple[str, ...] = ()) -> tuple[str, list[str]]:
-    """Resolve includes and inject defines. Returns the source and the file of each source-string number."""
+def compose(name: str, defines: tuple[str, ...] = ()) -> tuple[str, list[tuple[str, int]]]:
+    """Resolve includes and inject defines.
+
+    Returns the source and, for each of its lines, the ``(file, line)`` it came from (injected
+    ``#define`` lines map to line 1 of ``name``). Drivers differ in how they honour ``#line`` source
+    numbers (Mesa reports string 0 whatever it is told), so the map is kept here instead.
+    """
     for d in defines:
         if not _DEFINE_NAME.match(d):
             raise ShaderError(f"shader define {d!r} is not an upper-case identifier")
     lines = shader_source(name).splitlines()
     if not lines or not lines[0].startswith("#version"):
         raise ShaderError(f"shader file {name!r} must start with #version")
-    files = [name]
-    out = [lines[0]] + [f"#define {d} 1" for d in defines] + ["#line 2 0"]
+    out = [lines[0]] + [f"#define {d} 1" for d in defines]
+    origin = [(name, 1)] * len(out)
+    included: list[str] = []
     for number, line in enumerate(lines[1:], start=2):
         m = _INCLUDE.match(line)
         if not m:
+            if line.lstrip().startswith("#include"):
+                raise ShaderError(f"{name}:{number}: malformed #include line {line.strip()!r}; write #include \"file.glsl\"")
             out.append(line)
+            origin.append((name, number))
             continue
         inc = "include/" + m.group(1)
-        if inc in files:
+        if inc in included:
             raise ShaderError(f"{name}:{number}: {m.group(1)!r} is included twice")
         text = shader_source(inc)
         if "#include" in text:
             raise ShaderError(f"{inc}: nested #include is not supported")
-        files.append(inc)
-        out.append(f"#line 1 {len(files) - 1}")
-        out.extend(text.splitlines())
-        out.append(f"#line {number + 1} 0")
-    for line in out:
-        if line.lstrip().startswith("#include"):
-            raise ShaderError(f"{name}: malformed #include line {line.strip()!r}; write #include \"file.glsl\"")
-    return "\n".join(out) + "\n", files
+        included.append(inc)
+        for k, inc_line in enumerate(text.splitlines(), start=1):
+            out.append(inc_line)
+            origin.append((inc, k))
+    return "\n".join(out) + "\n", origin
 
 
 _MESA_LOCATION = re.compile(r"(\d+):(\d+)\((\d+)\)")
 
 
-def _readable(message: str, parts: dict[str, list[str]]) -> str:
-    """Rewrite ``0:12(5): error`` into ``surface.frag:12: error`` followed by the source line.
+def _readable(message: str, parts: dict[str, list[tuple[str, int]]]) -> str:
+    """Rewrite ``0:12(5): error`` into ``include/blinn_phong.glsl:14: error`` and the source line.
 
     moderngl heads each stage's log with ``vertex_shader`` or ``fragment_shader``; ``parts`` maps
-    those names to the file of each source-string number.
+    those names to the origin of each composed line.
     """
     lines = []
-    files = parts.get("vertex_shader", [])
+    origin = parts.get("vertex_shader", [])
     for raw in str(message).splitlines():
         if raw.strip() in parts:
-            files = parts[raw.strip()]
+            origin = parts[raw.strip()]
         m = _MESA_LOCATION.search(raw)
-        if m and int(m.group(1)) < len(files):
-            fname, line = files[int(m.group(1))], int(m.group(2))
+        if m and 0 < int(m.group(2)) <= len(origin):
+            fname, line = origin[int(m.group(2)) - 1]
             try:
                 text = shader_source(fname).splitlines()[line - 1].strip()
             except IndexError:
