@@ -58,11 +58,9 @@ def test_primitive_gradients_are_dual_to_the_tangents(make):
     np.testing.assert_allclose(np.linalg.norm(m.normals, axis=1), 1, atol=1e-5)
     faces = m.positions[m.triangles]
     outward = np.cross(faces[:, 1] - faces[:, 0], faces[:, 2] - faces[:, 0])
-    centres = faces.mean(1)
     normals_at = m.normals[m.triangles].mean(1)
     big = np.linalg.norm(outward, axis=1) > 1e-8
     assert ((outward * normals_at).sum(1)[big] > 0).mean() > 0.99  # counter-clockwise seen from outside
-    del centres
 
 
 def test_mesh_file_without_uvs_is_refused(tmp_path):

@@ -8,7 +8,7 @@ degrees. Colours of the material are linear RGB; the background is sRGB.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 
 from .errors import InputError
 from .heightfield import NORMAL_FILTERS
@@ -234,6 +234,3 @@ def default_grid(height_rows: int) -> int:
     """Default segments along the painting's height: one per heightfield row, at most 256."""
     return int(max(1, min(int(height_rows), 256)))
 
-
-def settings_fields() -> list[str]:
-    return [f.name for f in fields(RenderSettings)]
