@@ -9,7 +9,18 @@ from pathlib import Path
 
 from .errors import ImpastoError, InputError
 from .heightfield import NORMAL_FILTERS
-from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME
+from .mesh import BUILTIN_MESHES
+from .render import RENDER_OPTIONS
+from .scene import (
+    CAMERA_PRESETS,
+    DEFAULT_LIGHT_AZIMUTH,
+    DEFAULT_LIGHT_ELEVATION,
+    MODES,
+    SHADING,
+    WIREFRAME,
+    Material,
+    RenderSettings,
+)
 from .validate import check_number, parse_color255, parse_size, parse_vector
 
 __all__ = ["main", "build_parser"]
@@ -28,11 +39,7 @@ def _arg(fn):
     return convert
 
 
-def _vec3(name):
-    return _arg(lambda t: parse_vector(name, t, 3))
-
-
-def _color(name, minimum=0.0):
+def _vec3(name, minimum=None):
     return _arg(lambda t: parse_vector(name, t, 3, minimum=minimum))
 
 
@@ -44,18 +51,24 @@ def _int(name, **kw):
     return _arg(lambda t: int(check_number(name, t, integer=True, **kw)))
 
 
+def _csv(values) -> str:
+    return ",".join(f"{v:g}" for v in values)
+
+
 def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False) -> None:
+    """The render options, with the defaults read from the settings classes (one source of truth)."""
+    s, m = RenderSettings(), Material()
     g = p.add_argument_group("surface")
     if not figures:
-        g.add_argument("--mode", choices=MODES, help="texture | normal | displacement | both (default both)")
-    g.add_argument("--height-scale", type=_num("--height-scale"), metavar="S", help="object units per unit of height; the painting is 1 unit tall (default 0.05)")
-    g.add_argument("--midlevel", type=_num("--midlevel"), metavar="M", help="height that stays on the surface (default 0)")
-    g.add_argument("--normal-filter", choices=NORMAL_FILTERS, help="central | sobel | scharr | paper (default central)")
+        g.add_argument("--mode", choices=MODES, help=f"{' | '.join(MODES)} (default {s.mode})")
+    g.add_argument("--height-scale", type=_num("--height-scale"), metavar="S", help=f"object units per unit of height; the painting is 1 unit tall (default {s.height_scale:g})")
+    g.add_argument("--midlevel", type=_num("--midlevel"), metavar="M", help=f"height that stays on the surface (default {s.midlevel:g})")
+    g.add_argument("--normal-filter", choices=NORMAL_FILTERS, help=f"{' | '.join(NORMAL_FILTERS)} (default {s.normal_filter})")
     if not figures:
         g.add_argument("--grid", type=_int("--grid", minimum=1, maximum=4096), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256)")
-        g.add_argument("--mesh", metavar="plane|sphere|cylinder|torus|FILE", help="surface to paint on (default plane); FILE: OBJ/PLY/glTF with UVs")
+        g.add_argument("--mesh", metavar="|".join(BUILTIN_MESHES) + "|FILE", help=f"surface to paint on (default {s.mesh}); FILE: OBJ/PLY/glTF with UVs")
         g = p.add_argument_group("camera")
-        g.add_argument("--camera", choices=CAMERA_PRESETS, help="top (orthographic, pixel-exact) | oblique | grazing (default top)")
+        g.add_argument("--camera", choices=CAMERA_PRESETS, help=f"top (orthographic, pixel-exact) | oblique | grazing (default {s.camera.preset})")
         g.add_argument("--azimuth", type=_num("--azimuth"), metavar="DEG", help="camera azimuth, counter-clockwise from +x (presets: -90, in front of the bottom edge)")
         g.add_argument("--elevation", type=_num("--elevation", minimum=-90, maximum=90), metavar="DEG", help="camera elevation above the painting's plane")
         g.add_argument("--distance", type=_num("--distance", minimum=0, exclusive_minimum=True), metavar="D", help="camera distance from the centre (object units)")
@@ -63,27 +76,25 @@ def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False) -> 
     g = p.add_argument_group("light and material")
     g.add_argument("--light-dir", type=_vec3("--light-dir"), metavar="X,Y,Z", help="directional light, towards the light, object space")
     g.add_argument("--light-pos", type=_vec3("--light-pos"), metavar="X,Y,Z", help="point light position, object space (as the paper)")
-    g.add_argument("--light-azimuth", type=_num("--light-azimuth"), metavar="DEG", help="raking light azimuth (default 135: upper left)")
-    g.add_argument("--light-elevation", type=_num("--light-elevation", minimum=-90, maximum=90), metavar="DEG", help="raking light elevation (default 50)")
-    g.add_argument("--ambient", type=_num("--ambient", minimum=0), metavar="A", help="ambient term (default 0.2)")
-    g.add_argument("--diffuse", type=_color("--diffuse"), metavar="R,G,B", help="light x material diffuse, linear (default 1,1,1)")
-    g.add_argument("--specular", type=_color("--specular"), metavar="R,G,B", help="light x material specular, linear (default 0.25,0.25,0.25)")
-    g.add_argument("--shininess", type=_num("--shininess", minimum=0), metavar="N", help="Blinn-Phong exponent (default 32)")
-    g.add_argument("--blend", type=_num("--blend", minimum=0, maximum=1), metavar="B", help="decal blend: 1 = painting, 0 = lighting only")
+    g.add_argument("--light-azimuth", type=_num("--light-azimuth"), metavar="DEG", help=f"raking light azimuth (default {DEFAULT_LIGHT_AZIMUTH:g}: upper left)")
+    g.add_argument("--light-elevation", type=_num("--light-elevation", minimum=-90, maximum=90), metavar="DEG", help=f"raking light elevation (default {DEFAULT_LIGHT_ELEVATION:g})")
+    g.add_argument("--ambient", type=_num("--ambient", minimum=0), metavar="A", help=f"ambient term (default {m.ambient:g})")
+    g.add_argument("--diffuse", type=_vec3("--diffuse", minimum=0), metavar="R,G,B", help=f"light x material diffuse, linear (default {_csv(m.diffuse)})")
+    g.add_argument("--specular", type=_vec3("--specular", minimum=0), metavar="R,G,B", help=f"light x material specular, linear (default {_csv(m.specular)})")
+    g.add_argument("--shininess", type=_num("--shininess", minimum=0), metavar="N", help=f"Blinn-Phong exponent (default {m.shininess:g})")
+    g.add_argument("--blend", type=_num("--blend", minimum=0, maximum=1), metavar="B", help=f"decal blend: 1 = painting, 0 = lighting only (default {m.blend:g})")
     g = p.add_argument_group("output")
     if not figures:
-        g.add_argument("--wireframe", choices=WIREFRAME, help="off | overlay | only (default off)")
-        g.add_argument("--shading", choices=SHADING, help="lit | normals (the shading normal as a colour)")
+        g.add_argument("--wireframe", choices=WIREFRAME, help=f"{' | '.join(WIREFRAME)} (default {s.wireframe})")
+        g.add_argument("--shading", choices=SHADING, help=f"lit | normals (the shading normal as a colour; default {s.shading})")
         g.add_argument("--size", type=_arg(lambda t: parse_size("--size", t)), metavar="WxH", help="output size in pixels (default: the painting's)")
         g.add_argument("--background", type=_arg(lambda t: parse_color255("--background", t)), metavar="R,G,B", help="background, sRGB 0..255 or #rrggbb")
-    g.add_argument("--samples", type=_int("--samples", minimum=1, maximum=16), metavar="N", help="multisampling samples per pixel (default 4)")
+    g.add_argument("--samples", type=_int("--samples", minimum=1, maximum=16), metavar="N", help=f"multisampling samples per pixel (default {s.samples})")
 
 
 def _render_options(args) -> dict:
-    keys = ("mode", "height_scale", "midlevel", "normal_filter", "grid", "mesh", "camera", "azimuth", "elevation",
-            "distance", "fov", "light_dir", "light_pos", "light_azimuth", "light_elevation", "ambient", "diffuse",
-            "specular", "shininess", "blend", "wireframe", "shading", "size", "background", "samples")
-    return {k: getattr(args, k) for k in keys if getattr(args, k, None) is not None}
+    """The render options the user gave (argparse leaves the others None)."""
+    return {k: getattr(args, k) for k in RENDER_OPTIONS if getattr(args, k, None) is not None}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -168,10 +179,8 @@ def cmd_figures(args) -> int:
 
 
 def cmd_demo(args) -> int:
-    import numpy as np
-
     from .figures import make_figures
-    from .io import write_png
+    from .io import write_height_png, write_png
     from .render import render
     from .samples import demo_painting
 
@@ -180,7 +189,7 @@ def cmd_demo(args) -> int:
     _say("painting the sample ...")
     painting, height = demo_painting()
     files = [write_png(out / "painting.png", painting),
-             write_png(out / "height.png", np.rint(height * 65535).astype(np.uint16))]
+             write_height_png(out / "height.png", height)]
     _say("rendering ...")
     files.append(write_png(out / "render_oblique.png", render(painting, height, camera="oblique", size=(960, 640))))
     files += make_figures(painting, height, out, progress=lambda name: _say(f"rendering {name} ..."))

@@ -14,14 +14,14 @@ fig9   decal / heightfield / normal mapping / displacement     Fig. 9
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from .io import resolve_inputs, write_png
-from .scene import Camera, Material, RenderSettings
+from .scene import Camera, RenderSettings
 
 __all__ = ["FIGURES", "make_figures", "contact_sheet"]
 
@@ -40,7 +40,7 @@ def _panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
     oblique, grazing = Camera("oblique"), Camera("grazing")
     close = Camera("grazing", elevation=14.0, distance=1.3)  # near the bottom edge, where relief meets the sky
     s = base.height_scale
-    lit_only = Material(base.material.ambient, base.material.diffuse, base.material.specular, base.material.shininess, 0.0)
+    lit_only = replace(base.material, blend=0.0)
     return {
         "fig2": ("Fig. 2  texture mapping vs normal mapping", [
             Panel("(a) texture mapping", base.replace(mode="texture", camera=oblique)),

@@ -32,6 +32,7 @@ __all__ = [
     "as_height",
     "resolve_inputs",
     "write_png",
+    "write_height_png",
     "write_image",
     "check_output_path",
     "atomic_path",
@@ -114,6 +115,8 @@ def as_painting(array, name: str = "painting") -> np.ndarray:
     check_finite_array(name, arr, ndim=(2, 3), what="an image of shape (H, W), (H, W, 3) or (H, W, 4)")
     if arr.ndim == 3 and arr.shape[2] not in (1, 2, 3, 4):
         raise InputError(f"{name} must have 1, 3 or 4 channels; got shape {arr.shape}")
+    if arr.dtype == np.uint8 and arr.ndim == 3 and arr.shape[2] == 3:
+        return np.ascontiguousarray(arr)  # already what the renderer takes: no conversion
     if arr.dtype == np.uint8:
         f = arr.astype(np.float32) / 255.0
     elif arr.dtype == np.uint16:
@@ -133,8 +136,6 @@ def as_painting(array, name: str = "painting") -> np.ndarray:
         f = f[:, :, :-1] * alpha + (1.0 - alpha)
     if f.shape[2] == 1:
         f = np.repeat(f, 3, axis=2)
-    if arr.dtype == np.uint8 and arr.ndim == 3 and arr.shape[2] == 3:
-        return np.ascontiguousarray(arr)
     return np.ascontiguousarray(np.clip(np.rint(f * 255.0), 0, 255).astype(np.uint8))
 
 
@@ -295,3 +296,16 @@ def write_image(path: PathLike, rgb: np.ndarray) -> Path:
     with atomic_path(path) as tmp:
         Image.fromarray(arr).save(tmp, format=_IMAGE_FORMATS[path.suffix.lower()], **({"quality": 95} if path.suffix.lower() in (".jpg", ".jpeg") else {}))
     return path
+
+
+def write_height_png(path: PathLike, height: np.ndarray) -> Path:
+    """Write a heightfield in [0, 1] as a 16-bit grey PNG (h * 65535, rounded), atomically.
+
+    Values outside [0, 1] are refused rather than clipped: a float heightfield of another range
+    belongs in a ``.npy`` or float TIFF file.
+    """
+    h = as_height(height)
+    lo, hi = float(h.min()), float(h.max())
+    if lo < 0.0 or hi > 1.0:
+        raise InputError(f"heights for {str(path)!r} must lie in [0, 1] for a 16-bit PNG; got {lo:g} to {hi:g}")
+    return write_png(path, np.rint(h.astype(np.float64) * 65535.0).astype(np.uint16))

@@ -6,7 +6,7 @@ import numpy as np
 
 from .errors import InputError
 from .io import resolve_inputs
-from .scene import Camera, Light, Material, RenderSettings
+from .scene import DEFAULT_LIGHT_AZIMUTH, DEFAULT_LIGHT_ELEVATION, Camera, Light, Material, RenderSettings
 
 __all__ = ["build_settings", "render", "RENDER_OPTIONS"]
 
@@ -51,7 +51,7 @@ def build_settings(settings: RenderSettings | None = None, **options) -> RenderS
     elif "light_pos" in opts:
         changes["light"] = Light.point(opts["light_pos"])
     elif angles:
-        changes["light"] = Light.raking(opts.get("light_azimuth", 135.0), opts.get("light_elevation", 50.0))
+        changes["light"] = Light.raking(opts.get("light_azimuth", DEFAULT_LIGHT_AZIMUTH), opts.get("light_elevation", DEFAULT_LIGHT_ELEVATION))
 
     mat = {k: opts[k] for k in _MATERIAL if k in opts}
     if mat:

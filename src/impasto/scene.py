@@ -12,7 +12,8 @@ from dataclasses import dataclass, field, replace
 
 from .errors import InputError
 from .heightfield import NORMAL_FILTERS
-from .validate import check_choice, check_number, check_vector
+from .mesh import BUILTIN_MESHES
+from .validate import check_choice, check_number, check_vector, parse_size
 
 __all__ = [
     "MODES",
@@ -30,6 +31,9 @@ __all__ = [
 MODES = ("texture", "normal", "displacement", "both")
 WIREFRAME = ("off", "overlay", "only")
 CAMERA_PRESETS = ("top", "oblique", "grazing")
+#: The default raking light: from the upper left, 50 degrees above the painting.
+DEFAULT_LIGHT_AZIMUTH = 135.0
+DEFAULT_LIGHT_ELEVATION = 50.0
 #: What the fragment shader outputs: lit colour, or the shading normal as a colour (inspection view).
 SHADING = ("lit", "normals")
 
@@ -72,7 +76,7 @@ class Light:
     """
 
     kind: str = "directional"
-    direction: tuple[float, float, float] = direction_from_angles(135.0, 50.0)
+    direction: tuple[float, float, float] = direction_from_angles(DEFAULT_LIGHT_AZIMUTH, DEFAULT_LIGHT_ELEVATION)
     position: tuple[float, float, float] = (0.0, 0.0, 2.0)
 
     def __post_init__(self):
@@ -89,7 +93,7 @@ class Light:
         return cls(kind="directional", direction=tuple(direction))
 
     @classmethod
-    def raking(cls, azimuth: float = 135.0, elevation: float = 50.0) -> "Light":
+    def raking(cls, azimuth: float = DEFAULT_LIGHT_AZIMUTH, elevation: float = DEFAULT_LIGHT_ELEVATION) -> "Light":
         """A directional light from ``azimuth`` degrees, ``elevation`` degrees above the painting."""
         az = check_number("light azimuth", azimuth)
         el = check_number("light elevation", elevation, minimum=-90, maximum=90)
@@ -200,10 +204,8 @@ class RenderSettings:
         if self.grid is not None:
             object.__setattr__(self, "grid", int(check_number("grid", self.grid, minimum=1, maximum=4096, integer=True)))
         if not isinstance(self.mesh, str) or not self.mesh:
-            raise InputError(f"mesh must be plane, sphere, cylinder, torus or a mesh file; got {self.mesh!r}")
+            raise InputError(f"mesh must be one of {', '.join(BUILTIN_MESHES)} or a mesh file; got {self.mesh!r}")
         if self.size is not None:
-            from .validate import parse_size
-
             object.__setattr__(self, "size", parse_size("size", self.size))
         samples = int(check_number("samples", self.samples, minimum=1, maximum=16, integer=True))
         object.__setattr__(self, "samples", samples)

@@ -21,7 +21,7 @@ import numpy as np
 from ..camera import View, frame_camera
 from ..errors import ImpastoError, InputError
 from ..io import as_height, as_painting
-from ..mesh import Mesh, build_mesh
+from ..mesh import BUILTIN_MESHES, Mesh, build_mesh
 from ..scene import RenderSettings, default_grid
 from .context import GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, get_context
 from .programs import build_program
@@ -141,7 +141,7 @@ class Renderer:
 
     def mesh(self, settings: RenderSettings) -> _GpuMesh:
         grid = self.grid_for(settings)
-        key = (settings.mesh, grid if settings.mesh in ("plane", "sphere", "cylinder", "torus") else None)
+        key = (settings.mesh, grid if settings.mesh in BUILTIN_MESHES else None)
         if key not in self._meshes:
             self._meshes[key] = _GpuMesh(self.ctx, build_mesh(settings.mesh, grid, self.aspect))
         return self._meshes[key]
@@ -163,7 +163,10 @@ class Renderer:
             vao.release()
             # Re-bind what was bound; never leave a framebuffer that is released bound (moderngl
             # re-binds the last framebuffer it knows whenever it makes a new one).
-            (previous if previous is not None else self.ctx.detect_framebuffer(0)).use()
+            if previous is not None:
+                previous.use()
+            else:
+                self._bind_default_framebuffer()
             self._gradient_fbos.append(fbo)
             tex.build_mipmaps()
             tex.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
@@ -183,6 +186,11 @@ class Renderer:
                 resolve = self.ctx.framebuffer([rcol])
             self._targets[key] = (fbo, resolve)
         return self._targets[key]
+
+    def _bind_default_framebuffer(self):
+        """Bind framebuffer 0. moderngl re-binds the framebuffer it last bound whenever it makes a new
+        one, so a released framebuffer must never be the one left bound (GL_INVALID_OPERATION)."""
+        self.ctx.detect_framebuffer(0).use()
 
     # ------------------------------------------------------------------ drawing
     def output_size(self, settings: RenderSettings) -> tuple[int, int]:
@@ -257,8 +265,8 @@ class Renderer:
         if settings.wireframe == "off":
             gm.vao(surface).render(mgl.TRIANGLES)
         else:
-            depth_only = self.program("surface.vert", "wire.frag", wire_defines)
-            self._common_uniforms(depth_only, settings, view, gm)
+            wire = self.program("surface.vert", "wire.frag", wire_defines)
+            self._common_uniforms(wire, settings, view, gm)
             ctx.polygon_offset = (1.0, 1.0)
             if surface is not None:
                 gm.vao(surface).render(mgl.TRIANGLES)
@@ -266,14 +274,14 @@ class Renderer:
                 target = ctx.fbo
                 target.color_mask = (False, False, False, False)
                 target.use()  # moderngl applies a framebuffer's colour mask when it is bound
-                gm.vao(depth_only).render(mgl.TRIANGLES)
+                gm.vao(wire).render(mgl.TRIANGLES)  # depth only: hidden lines stay hidden
                 target.color_mask = (True, True, True, True)
                 target.use()
             ctx.polygon_offset = (0.0, 0.0)
             luminance = float(np.dot(settings.background, (0.2126, 0.7152, 0.0722)))
             color = (0.9, 0.9, 0.9) if (settings.wireframe == "only" and luminance < 0.5) else (0.005, 0.005, 0.005)
-            _set(depth_only, "u_wire_color", color)
-            gm.vao(depth_only, lines=True).render(mgl.LINES)
+            _set(wire, "u_wire_color", color)
+            gm.vao(wire, lines=True).render(mgl.LINES)
         return view
 
     def render(self, settings: RenderSettings | None = None) -> np.ndarray:
@@ -304,8 +312,7 @@ class Renderer:
             tex.release()
         for fbo in self._gradient_fbos:
             fbo.release()
-        # moderngl re-binds the last used framebuffer when it makes a new one: leave a live one bound.
-        self.ctx.detect_framebuffer(0).use()
+        self._bind_default_framebuffer()
         for fbo, resolve in self._targets.values():
             for f in (fbo, resolve):
                 if f is not None:
