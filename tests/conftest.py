@@ -39,7 +39,10 @@ def srgb_decode(c):
 
 
 def sine_height(rows=96, cols=128, periods=(2.0, 3.0), amplitude=0.5):
-    """h = 0.5 + A sin(2 pi p_x x / a... ) sampled at texel centres; returns h and its analytic slope per UV."""
+    """h = 0.5 + A sin(2 pi px u) sin(2 pi py v) at texel centres (row 0 at the top, v up).
+
+    Returns h and its analytic slopes dh/du, dh/dv per texture-coordinate unit, all (rows, cols).
+    """
     v = 1.0 - (np.arange(rows) + 0.5) / rows  # texture v of each row (row 0 at the top)
     u = (np.arange(cols) + 0.5) / cols
     U, V = np.meshgrid(u, v)

@@ -47,20 +47,26 @@ def test_plane_gradients_and_winding():
     np.testing.assert_allclose(m.bounds[0], [-1, -0.5, 0], atol=1e-6)
 
 
-@pytest.mark.parametrize("make", [lambda: sphere(16), lambda: torus(16)])
-def test_primitive_gradients_are_dual_to_the_tangents(make):
+@pytest.mark.parametrize("make, rows, cols", [(lambda: sphere(64), 64, 128), (lambda: torus(64), 64, 128)])
+def test_primitive_gradients_are_dual_to_the_tangents(make, rows, cols):
     m = make()
-    # finite differences of position against uv along grid edges: grad_u . dP/du = 1
-    ok = np.linalg.norm(m.grad_u, axis=1) > 0
-    assert ok.mean() > 0.8
-    n_dot = np.abs((m.grad_u * m.normals).sum(1)).max()
-    assert n_dot < 1e-4
+    p = m.positions.reshape(rows + 1, cols + 1, 3).astype(np.float64)
+    gu = m.grad_u.reshape(rows + 1, cols + 1, 3)[2:-2, 1:-1]
+    gv = m.grad_v.reshape(rows + 1, cols + 1, 3)[2:-2, 1:-1]
+    # dP/du and dP/dv by central differences over the grid (away from the poles and the seam)
+    dpu = (p[2:-2, 2:] - p[2:-2, :-2]) * (cols / 2.0)
+    dpv = (p[3:-1, 1:-1] - p[1:-3, 1:-1]) * (rows / 2.0)
+    dot = lambda a, b: (a * b).sum(-1)  # noqa: E731
+    np.testing.assert_allclose(dot(gu, dpu), 1.0, atol=0.02)
+    np.testing.assert_allclose(dot(gv, dpv), 1.0, atol=0.02)
+    np.testing.assert_allclose(dot(gu, dpv), 0.0, atol=0.02)
+    np.testing.assert_allclose(dot(gv, dpu), 0.0, atol=0.02)
+    assert np.abs((m.grad_u * m.normals).sum(1)).max() < 1e-4  # in the tangent plane
     np.testing.assert_allclose(np.linalg.norm(m.normals, axis=1), 1, atol=1e-5)
     faces = m.positions[m.triangles]
     outward = np.cross(faces[:, 1] - faces[:, 0], faces[:, 2] - faces[:, 0])
-    normals_at = m.normals[m.triangles].mean(1)
     big = np.linalg.norm(outward, axis=1) > 1e-8
-    assert ((outward * normals_at).sum(1)[big] > 0).mean() > 0.99  # counter-clockwise seen from outside
+    assert ((outward * m.normals[m.triangles].mean(1)).sum(1)[big] > 0).mean() > 0.99  # counter-clockwise from outside
 
 
 def test_mesh_file_without_uvs_is_refused(tmp_path):

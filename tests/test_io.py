@@ -57,12 +57,12 @@ def test_bad_height_files(tmp_path, make, match):
     target = path.with_suffix(".npy") if match == "NaN" else path
     with pytest.raises(InputError, match=match) as info:
         read_height(target)
-    assert str(target) in str(info.value) or match == "does not exist" and "h.png" in str(info.value)
+    assert str(target) in str(info.value)  # the message names the file
 
 
 def test_folder_without_height_is_refused(tmp_path):
+    Image.fromarray(np.zeros((3, 3, 3), np.uint8)).save(tmp_path / "painting.png")
     with pytest.raises(InputError, match="lacks height.png"):
-        Image.fromarray(np.zeros((3, 3, 3), np.uint8)).save(tmp_path / "painting.png")
         resolve_inputs(tmp_path)
 
 
@@ -72,3 +72,13 @@ def test_failed_write_leaves_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
     with pytest.raises(InputError, match="does not exist"):
         write_image(tmp_path / "missing" / "x.png", np.zeros((3, 3, 3), np.uint8))
+
+
+def test_height_png_writer_refuses_out_of_range(tmp_path):
+    from impasto.io import write_height_png
+
+    with pytest.raises(InputError, match=r"\[0, 1\]"):
+        write_height_png(tmp_path / "h.png", np.array([[0.0, 1.5]]))
+    assert list(tmp_path.iterdir()) == []
+    write_height_png(tmp_path / "h.png", np.array([[0.0, 0.5, 1.0]]))
+    np.testing.assert_array_equal(np.asarray(Image.open(tmp_path / "h.png")), [[0, 32768, 65535]])

@@ -163,11 +163,16 @@ def test_paper_filter_flips_the_relief(renderer):
 def test_builtin_meshes_render_their_shape(renderer, mesh):
     r = renderer(np.full((32, 64, 3), 200, np.uint8), np.zeros((32, 64), np.float32))
     img = r.render(RenderSettings(mesh=mesh, mode="both", size=(128, 128), samples=1, background=BLACK, grid=32))
-    cover = (img.sum(-1) > 0).mean()
+    covered = img.sum(-1) > 0
+    rows = covered.sum(1)
     if mesh == "sphere":  # a disc filling the frame: pi / 4 of it
-        assert abs(cover - math.pi / 4) < 0.03
-    else:
-        assert 0.2 < cover < 0.95
+        assert abs(covered.mean() - math.pi / 4) < 0.03
+    elif mesh == "cylinder":  # seen from the top camera, side on: a rectangle, every covered row as wide
+        widths = rows[rows > 0]
+        assert widths.max() - widths.min() <= 2 and covered.mean() > 0.2
+    else:  # the torus' hole faces the camera: an annulus of radii 0.2 and 0.5 in a frame 1 unit wide
+        assert not covered[60:68, 60:68].any() and covered[64, 5:20].all()
+        assert abs(covered.mean() - math.pi * (0.5**2 - 0.2**2)) < 0.03
 
 
 def test_mesh_file_renders_like_the_builtin(renderer, tmp_path):
@@ -184,10 +189,19 @@ def test_mesh_file_renders_like_the_builtin(renderer, tmp_path):
 
 
 def test_decal_and_heightfield_may_differ_in_size(renderer):
-    h, _, _ = sine_height(48, 64)
+    # a 48x64 heightfield under a 96x128 painting: the normals follow the heightfield, stretched over it
+    h, du, dv = sine_height(48, 64, amplitude=0.5)
+    s = 0.03
     r = renderer(np.full((96, 128, 3), 128, np.uint8), h.astype(np.float32))
-    img = r.render(RenderSettings(mode="both", samples=1))
-    assert img.shape == (96, 128, 3) and img.std() > 3
+    img = r.render(RenderSettings(mode="both", shading="normals", height_scale=s, samples=1))
+    assert img.shape == (96, 128, 3)
+    # analytic slope at the output pixels' texture coordinates (same aspect, 128/96 = 64/48)
+    from conftest import sine_height as sh
+
+    _, du2, dv2 = sh(96, 128, amplitude=0.5)
+    a = 128 / 96
+    exact = np.stack([-s * du2 / a, -s * dv2, np.ones_like(du2)], -1)
+    assert np.percentile(angle_deg(img.astype(float) / 255 * 2 - 1, exact)[4:-4, 4:-4], 95) < 1.5
 
 
 def test_multisampling_smooths_edges(renderer):
