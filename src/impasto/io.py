@@ -163,10 +163,8 @@ def as_height(array, name: str = "height") -> np.ndarray:
         out = arr.astype(np.float32) / 255.0
     elif arr.dtype == np.uint16:
         out = arr.astype(np.float32) / 65535.0
-    elif np.issubdtype(arr.dtype, np.floating):
-        out = arr.astype(np.float32)
-    elif arr.dtype == np.bool_:
-        out = arr.astype(np.float32)
+    elif np.issubdtype(arr.dtype, np.floating) or arr.dtype == np.bool_:
+        out = arr.astype(np.float32, copy=False)  # a float32 heightfield passes through uncopied
     else:
         raise InputError(f"{name} must be uint8, uint16 or float; got dtype {arr.dtype}")
     return np.ascontiguousarray(out)
