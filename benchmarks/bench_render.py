@@ -63,20 +63,26 @@ def main():
         base = RenderSettings(grid=grid, samples=1, size=size)
         gm = r.mesh(base)
         view = r.view(base, size)
-        _set(floor_prog, "u_view_proj", view.view_proj)
         _set(floor_prog, "u_wire_color", (1.0, 0.5, 0.2))
         floor_vao = gm.vao(floor_prog)
         for m in modes:  # compile and cache outside the timing
             r.draw(base.replace(mode=m), size)
 
-        def floor():
+        # The same floor with the painting shrunk to 1/5 of the frame each way (4 % of the pixels):
+        # what is left is llvmpipe's per-triangle work (vertex shading, setup and binning, which run
+        # on the calling thread), the part no fragment shader can win back.
+        small = np.diag([0.2, 0.2, 1.0, 1.0]) @ view.view_proj
+
+        def floor(matrix=view.view_proj):
+            _set(floor_prog, "u_view_proj", matrix)
             ctx.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)
             ctx.enable(moderngl.DEPTH_TEST)
             floor_vao.render(moderngl.TRIANGLES)
 
-        times = {"floor": [], **{m: [] for m in modes}}
+        times = {"floor": [], "floor, 4 % of pixels": [], **{m: [] for m in modes}}
         for _ in range(3):
             times["floor"] += time_frames(floor)
+            times["floor, 4 % of pixels"] += time_frames(lambda: floor(small))
             for m in modes:
                 s = base.replace(mode=m)
                 times[m] += time_frames(lambda s=s: r.draw(s, size))
@@ -89,7 +95,7 @@ def main():
     print("| triangles | pass | ms / frame | frames / s | x floor |")
     print("|---:|:---|---:|---:|---:|")
     for grid, tris, med in rows:
-        for k in ("floor",) + modes:
+        for k in ("floor", "floor, 4 % of pixels") + modes:
             print(f"| {tris:,} | {k} | {med[k]:.1f} | {1000 / med[k]:.1f} | {med[k] / med['floor']:.2f} |")
     r.release()
 
