@@ -3,6 +3,7 @@ import pytest
 from PIL import Image
 
 from impasto.cli import main
+from impasto.paint.folder import FOLDER_FILES
 from impasto.heightfield import decode_normal_map, normals
 from impasto.io import read_height
 
@@ -106,7 +107,9 @@ def test_figures_and_demo(gl, inputs, tmp_path, capsys):
     assert sheet.shape[0] > 6 * 64 and sheet.std() > 10
     demo = tmp_path / "demo"
     assert main(["demo", "-o", str(demo)]) == 0
-    assert "impasto demo wrote" in capsys.readouterr().out
-    assert (demo / "contact_sheet.png").exists() and (demo / "render_oblique.png").exists()
+    assert "impasto demo painted coffee.png" in capsys.readouterr().out
+    for name in FOLDER_FILES + ("contact_sheet.png", "render_oblique.png", "fig9.png"):
+        assert (demo / name).is_file(), name
+    assert np.asarray(Image.open(demo / "painting.png")).shape == (400, 600, 3)  # the bundled photo, painted
     h = read_height(demo / "height.png")
     assert len(np.unique(h)) > 256  # 16-bit heights

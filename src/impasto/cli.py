@@ -21,6 +21,8 @@ from .scene import (
     Material,
     RenderSettings,
 )
+from .paint.folder import FOLDER_FILES
+from .paint.params import BRUSHES, PARAM_NAMES, STYLES, PaintParams
 from .validate import check_number, parse_color255, parse_size, parse_vector
 
 __all__ = ["main", "build_parser"]
@@ -49,6 +51,13 @@ def _num(name, **kw):
 
 def _int(name, **kw):
     return _arg(lambda t: int(check_number(name, t, integer=True, **kw)))
+
+
+def _radii(text: str) -> tuple[float, ...]:
+    parts = [t for t in str(text).replace(" ", "").split(",") if t]
+    if not parts:
+        raise InputError(f"--radii must be brush radii in pixels, e.g. 8,4,2; got {text!r}")
+    return tuple(check_number("--radii", t, minimum=0.5, maximum=256) for t in parts)
 
 
 def _csv(values) -> str:
@@ -133,8 +142,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--panel-width", type=_int("--panel-width", minimum=16, maximum=4096), default=480, metavar="PX")
     add_render_options(p, figures=True)
 
-    p = sub.add_parser("demo", help="paint the built-in sample and write a gallery of the paper's figures",
-                       description="Writes the built-in painting, its heightfield, a render and the paper's figures.")
+    p = sub.add_parser("paint", help="paint a photo with brush strokes and record their relief",
+                       description="Paint PHOTO with curved brush strokes (Hertzmann 1998) and record the height each stroke "
+                                   "leaves (Hertzmann 2002). Writes " + ", ".join(FOLDER_FILES) + " to DIR.")
+    p.add_argument("photo", metavar="PHOTO", help="any image Pillow reads (grey and RGBA are fine)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing)")
+    p.add_argument("--style", choices=tuple(STYLES), default="impressionist", help="Hertzmann's style presets (default impressionist)")
+    p.add_argument("--seed", type=_int("--seed", minimum=0), metavar="N", help="random seed; the same seed gives the same painting (default 0)")
+    p.add_argument("--params", metavar="FILE", help="params.json of an earlier painting: repaint with exactly its parameters")
+    p.add_argument("--no-preview", action="store_true", help="skip preview.png (the rendered painting under a raking light)")
+    g = p.add_argument_group("strokes (default: the style's)")
+    g.add_argument("--threshold", type=_num("--threshold", minimum=0), metavar="T", help="area error that starts a stroke (RGB distance 0..441)")
+    g.add_argument("--radii", type=_arg(_radii), metavar="R1,R2,...", help="brush radii in pixels, painted largest first")
+    g.add_argument("--curvature", type=_num("--curvature", minimum=0, maximum=1), metavar="FC", help="curvature filter f_c, 0..1")
+    g.add_argument("--blur", type=_num("--blur", minimum=0), metavar="FS", help="blur factor f_sigma: reference blurred by FS * R")
+    g.add_argument("--alpha", type=_num("--alpha", minimum=0, exclusive_minimum=True, maximum=1), metavar="A", help="stroke opacity")
+    g.add_argument("--grid", type=_num("--grid", minimum=0, exclusive_minimum=True), metavar="FG", help="grid step factor f_g (step FG * R)")
+    g.add_argument("--min-length", type=_int("--min-length", minimum=0), metavar="N", help="control points a stroke has at least (after the first)")
+    g.add_argument("--max-length", type=_int("--max-length", minimum=0), metavar="N", help="control points a stroke has at most (after the first)")
+    for c in ("hue", "saturation", "value", "red", "green", "blue"):
+        g.add_argument(f"--jitter-{c}", type=_num(f"--jitter-{c}", minimum=0), metavar="J", help=f"random {c} jitter")
+    g = p.add_argument_group("relief (Hertzmann 2002)")
+    g.add_argument("--brush", choices=BRUSHES, help=f"brush texture: {' | '.join(BRUSHES)} (default: bristle; pointillist: round)")
+    g.add_argument("--relief", type=_num("--relief", minimum=0), metavar="K", help=f"paint thickness, in brush radii (default {PaintParams().relief:g})")
+    g.add_argument("--buildup", type=_num("--buildup", minimum=0), metavar="B",
+                   help=f"how far later strokes rise above earlier ones, in units of relief * largest radius (default {PaintParams().buildup:g})")
+
+    p = sub.add_parser("demo", help="paint the bundled photo and write a gallery of the paper's figures",
+                       description="Paints the photo that ships with impasto (as 'impasto paint' does), then renders it "
+                                   "and remakes the paper's figures on it.")
     p.add_argument("-o", "--output", default="impasto-demo", metavar="DIR", help="folder to write (default ./impasto-demo)")
     return parser
 
@@ -170,7 +206,15 @@ def cmd_figures(args) -> int:
     from .figures import make_figures
     from .render import build_settings
 
-    settings = build_settings(**_render_options(args))
+    options = _render_options(args)
+    if options.get("height_scale") is None and args.height is None:
+        from .io import read_folder_params
+
+        folder = Path(args.painting)
+        params = read_folder_params(folder) if folder.is_dir() else None
+        if params and params.get("height_scale") is not None:
+            options["height_scale"] = check_number("height_scale in params.json", params["height_scale"], minimum=0)
+    settings = build_settings(**options)
     files = make_figures(args.painting, args.height, args.output, settings=settings, panel_width=args.panel_width,
                          progress=lambda name: _say(f"rendering {name} ..."))
     for f in files:
@@ -178,22 +222,77 @@ def cmd_figures(args) -> int:
     return 0
 
 
+class _Progress:
+    """A one-line progress bar on stderr (a line per layer when stderr is not a terminal)."""
+
+    def __init__(self, total: int, width: int = 24):
+        self.total, self.width, self.tty = total, width, sys.stderr.isatty()
+
+    def __call__(self, event: str, info: dict) -> None:
+        done = info["layer"]
+        bar = "#" * round(self.width * done / self.total)
+        line = (f"[{bar:<{self.width}}] layer {done}/{self.total}  R={info['radius']:g}px  "
+                f"{info['strokes']} strokes  {info['seconds']:.2f} s")
+        if self.tty:
+            print("\r" + line, end="\n" if done == self.total else "", file=sys.stderr, flush=True)
+        else:
+            _say(line)
+
+
+def _paint_params(args) -> PaintParams:
+    from .io import read_folder_params
+    from .paint.params import style_params
+
+    given = {k: getattr(args, k) for k in PARAM_NAMES if k not in ("style",) and getattr(args, k, None) is not None}
+    if args.params:
+        path = Path(args.params)
+        data = read_folder_params(path.parent if path.name == "params.json" else path) if path.exists() else None
+        if data is None or not isinstance(data.get("params"), dict):
+            raise InputError(f"--params {args.params!r} is not the params.json of an 'impasto paint' folder")
+        return PaintParams.from_dict(data["params"]).replace(**given)
+    return style_params(args.style, **given)
+
+
+def cmd_paint(args) -> int:
+    from .paint import paint
+    from .paint.folder import write_painting_folder
+
+    params = _paint_params(args)
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"-o {args.output!r} exists and is not a folder")
+    t = time.perf_counter()
+    result = paint(args.photo, params=params, progress=_Progress(len(params.radii)))
+    painted = time.perf_counter() - t
+    files = write_painting_folder(result, out, source=str(args.photo), preview=not args.no_preview)
+    h, w = result.painting.shape[:2]
+    _say(f"painted {w}x{h} with {result.stroke_count} strokes ({params.style}, seed {params.seed}) in {painted:.2f} s; "
+         f"wrote {len(files)} files in {time.perf_counter() - t:.2f} s")
+    for f in files:
+        print(f)
+    return 0
+
+
 def cmd_demo(args) -> int:
     from .figures import make_figures
-    from .io import write_height_png, write_png
-    from .render import render
-    from .samples import demo_painting
+    from .io import write_png
+    from .paint import paint
+    from .paint.folder import write_painting_folder
+    from .render import build_settings, render
+    from .samples import demo_photo_path
 
     out = Path(args.output)
-    out.mkdir(parents=True, exist_ok=True)
-    _say("painting the sample ...")
-    painting, height = demo_painting()
-    files = [write_png(out / "painting.png", painting),
-             write_height_png(out / "height.png", height)]
+    if out.exists() and not out.is_dir():
+        raise InputError(f"-o {args.output!r} exists and is not a folder")
+    photo = demo_photo_path()
+    _say(f"painting {photo.name} (bundled, CC0) ...")
+    result = paint(photo, style="impressionist", seed=0, progress=_Progress(3))
+    files = write_painting_folder(result, out, source=f"impasto/data/{photo.name}")
     _say("rendering ...")
-    files.append(write_png(out / "render_oblique.png", render(painting, height, camera="oblique", size=(960, 640))))
-    files += make_figures(painting, height, out, progress=lambda name: _say(f"rendering {name} ..."))
-    print(f"impasto demo wrote {len(files)} files to {out.resolve()}:")
+    files.append(write_png(out / "render_oblique.png", render(out, camera="oblique", size=(960, 640))))
+    files += make_figures(out, None, out, settings=build_settings(height_scale=result.height_scale),
+                          progress=lambda name: _say(f"rendering {name} ..."))
+    print(f"impasto demo painted {photo.name} with {result.stroke_count} strokes and wrote {len(files)} files to {out.resolve()}:")
     for f in files:
         print(f"  {f}")
     return 0
@@ -205,7 +304,7 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    handler = {"render": cmd_render, "normals": cmd_normals, "figures": cmd_figures, "demo": cmd_demo}[args.command]
+    handler = {"paint": cmd_paint, "render": cmd_render, "normals": cmd_normals, "figures": cmd_figures, "demo": cmd_demo}[args.command]
     try:
         return handler(args)
     except ImpastoError as exc:

@@ -13,6 +13,7 @@ Conventions (see DESIGN.md):
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import tempfile
 from dataclasses import dataclass
@@ -23,7 +24,7 @@ import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from .errors import InputError
-from .validate import check_finite_array
+from .validate import check_finite_array, check_number
 
 __all__ = [
     "read_painting",
@@ -31,6 +32,7 @@ __all__ = [
     "as_painting",
     "as_height",
     "resolve_inputs",
+    "read_folder_params",
     "write_png",
     "write_height_png",
     "write_image",
@@ -53,6 +55,7 @@ class Inputs:
     height: np.ndarray
     painting_name: str
     height_name: str
+    height_scale: float | None = None  # from a painting folder's params.json, if it gives one
 
 
 def _open_image(path: Path, role: str) -> Image.Image:
@@ -213,6 +216,11 @@ def resolve_inputs(painting, height=None) -> Inputs:
                     f"folder {str(folder)!r} is not an impasto painting folder: it lacks {', '.join(missing)}"
                 )
             painting, height = p, h
+            params = read_folder_params(folder)
+            scale = params.get("height_scale") if params else None
+            if scale is not None:
+                scale = check_number(f"height_scale in {str(folder / 'params.json')!r}", scale, minimum=0)
+            return Inputs(read_painting(p), read_height(h), str(p), str(h), scale)
         else:
             raise InputError("a heightfield is needed: give PAINTING HEIGHT, or a folder written by 'impasto paint'")
     if isinstance(painting, (str, os.PathLike)):
@@ -224,6 +232,26 @@ def resolve_inputs(painting, height=None) -> Inputs:
     else:
         h_arr, h_name = as_height(height), "height array"
     return Inputs(p_arr, h_arr, p_name, h_name)
+
+
+def read_folder_params(folder: PathLike) -> dict | None:
+    """The ``params.json`` of a painting folder written by ``impasto paint``, or None if it has none."""
+    path = Path(folder) / "params.json"
+    if not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(f"painting folder file {str(path)!r} is not valid JSON: {exc}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"painting folder file {str(path)!r} must hold a JSON object; got {type(data).__name__}")
+    return data
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 @contextlib.contextmanager
@@ -238,6 +266,7 @@ def atomic_path(path: PathLike) -> Iterator[Path]:
     tmp_path = Path(tmp)
     try:
         yield tmp_path
+        os.chmod(tmp_path, 0o666 & ~_umask())  # mkstemp makes the file private; the output is an ordinary file
         os.replace(tmp_path, path)
     except BaseException:
         with contextlib.suppress(OSError):

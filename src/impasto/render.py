@@ -66,7 +66,8 @@ def render(painting, height=None, settings: RenderSettings | None = None, **opti
     Parameters
     ----------
     painting : path or array_like
-        The decal (sRGB), or a folder written by ``impasto paint`` (then ``height`` is None).
+        The decal (sRGB), or a folder written by ``impasto paint`` (then ``height`` is None, and the
+        folder's ``params.json`` gives the default ``height_scale``: the relief it was painted with).
     height : path or array_like of shape (H, W), optional
         The heightfield (8/16-bit PNG, TIFF, float TIFF, .npy, or an array).
     settings : RenderSettings, optional
@@ -87,8 +88,10 @@ def render(painting, height=None, settings: RenderSettings | None = None, **opti
     """
     from .gl import Renderer
 
-    s = build_settings(settings, **options)
     inputs = resolve_inputs(painting, height)
+    if inputs.height_scale is not None and options.get("height_scale") is None and settings is None:
+        options["height_scale"] = inputs.height_scale  # the relief a painting folder was made with
+    s = build_settings(settings, **options)
     renderer = Renderer(inputs.painting, inputs.height)
     try:
         return renderer.render(s)

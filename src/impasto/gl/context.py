@@ -6,7 +6,7 @@ import threading
 
 from ..errors import GLUnavailableError
 
-__all__ = ["create_context", "get_context", "GL_FRAMEBUFFER_SRGB", "GL_SRGB8_ALPHA8"]
+__all__ = ["create_context", "get_context", "bind_default_framebuffer", "GL_FRAMEBUFFER_SRGB", "GL_SRGB8_ALPHA8"]
 
 GL_FRAMEBUFFER_SRGB = 0x8DB9
 GL_SRGB8_ALPHA8 = 0x8C43
@@ -41,3 +41,9 @@ def get_context():
         ctx = create_context()
         _local.ctx = ctx
     return ctx
+
+
+def bind_default_framebuffer(ctx) -> None:
+    """Bind framebuffer 0. moderngl re-binds the framebuffer it last bound whenever it makes a new
+    one, so a released framebuffer must never be the one left bound (GL_INVALID_OPERATION)."""
+    ctx.detect_framebuffer(0).use()

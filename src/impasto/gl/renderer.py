@@ -23,7 +23,7 @@ from ..errors import ImpastoError, InputError
 from ..io import as_height, as_painting
 from ..mesh import BUILTIN_MESHES, Mesh, build_mesh
 from ..scene import RenderSettings, default_grid
-from .context import GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, get_context
+from .context import GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, bind_default_framebuffer, get_context
 from .programs import build_program
 
 __all__ = ["Renderer", "srgb_to_linear"]
@@ -188,9 +188,7 @@ class Renderer:
         return self._targets[key]
 
     def _bind_default_framebuffer(self):
-        """Bind framebuffer 0. moderngl re-binds the framebuffer it last bound whenever it makes a new
-        one, so a released framebuffer must never be the one left bound (GL_INVALID_OPERATION)."""
-        self.ctx.detect_framebuffer(0).use()
+        bind_default_framebuffer(self.ctx)
 
     # ------------------------------------------------------------------ drawing
     def output_size(self, settings: RenderSettings) -> tuple[int, int]:

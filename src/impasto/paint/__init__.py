@@ -1,0 +1,11 @@
+"""Acquire: paint a photo with brush strokes (Hertzmann 1998) and record the relief they leave
+(Hertzmann 2002), so that any photo becomes a painting with a heightfield.
+
+``paint(photo, style=..., seed=...)`` returns a :class:`Painting`; :func:`write_painting_folder`
+writes what ``impasto paint`` writes.
+"""
+
+from .params import BRUSHES, MAX_PAINT_PIXELS, STYLES, PaintParams, style_params
+from .painter import Painting, paint
+
+__all__ = ["paint", "Painting", "PaintParams", "STYLES", "BRUSHES", "MAX_PAINT_PIXELS", "style_params"]

@@ -1,0 +1,106 @@
+"""Brush textures: the opacity map and height map every stroke carries (Hertzmann 2002).
+
+A texture is laid along the stroke: ``x`` in [0, 1] runs from the tip of the start cap to the tip of
+the end cap (arc length), ``y`` in [-1, 1] runs across the stroke (radius units). Each preset makes a
+few variants (different bristle layouts) so neighbouring strokes do not repeat; all are made from a
+seeded generator, never downloaded.
+
+Presets:
+
+- ``bristle``: ridges left by the bristles along the stroke, paint pushed up at the edges, a blob
+  where the brush touches down, thinning as the paint runs out, and bristles that dry out one by one
+  at the tail (broken opacity).
+- ``round``: a smooth dome across the stroke that thins along it (soft, for dots).
+- ``knife``: a flat plateau with sharp ridges at the edges and a lip where the knife lifts off.
+
+Heights are in [0, 1] (1 = the stroke's full thickness); opacity in [0, 1].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..validate import check_choice
+from .params import BRUSHES
+
+__all__ = ["brush_textures", "BRUSH_SHAPE", "BRUSH_VARIANTS"]
+
+#: Texels along and across the stroke.
+BRUSH_SHAPE = (256, 64)
+BRUSH_VARIANTS = 4
+
+
+def _smoothstep(e0, e1, x):
+    t = np.clip((x - e0) / (e1 - e0), 0.0, 1.0)
+    return t * t * (3 - 2 * t)
+
+
+def _load(x, start_blob=0.35, thinning=0.55):
+    """Paint left on the canvas along the stroke: a blob at touch-down, then thinning."""
+    return (1.0 - thinning * x) + start_blob * np.exp(-(((x - 0.08) / 0.07) ** 2))
+
+
+def _bristle(x, y, rng):
+    n = 22
+    centres = np.linspace(-1.0, 1.0, n) + rng.uniform(-0.04, 0.04, n)
+    widths = rng.uniform(0.035, 0.07, n)
+    amps = rng.uniform(0.4, 1.0, n)
+    wobble = rng.uniform(0.0, 0.025, n)
+    phase = rng.uniform(0, 2 * np.pi, n)
+    dry_end = rng.uniform(0.72, 1.0, n)  # where each bristle runs out of paint
+    ridges = np.zeros_like(x)
+    wet = np.zeros_like(x)
+    for c, w, a, wb, ph, end in zip(centres, widths, amps, wobble, phase, dry_end):
+        yc = c + wb * np.sin(2 * np.pi * 3 * x + ph)
+        g = np.exp(-(((y - yc) / w) ** 2))
+        ridges = np.maximum(ridges, a * g)
+        wet = np.maximum(wet, g * _smoothstep(end + 0.06, end - 0.06, x))
+    ay = np.abs(y)
+    edge = 0.35 * np.exp(-(((ay - 0.82) / 0.1) ** 2))  # paint pushed aside by the brush
+    taper = 0.45 + 0.55 * _smoothstep(1.0, 0.75, ay)  # the edge is a step down to the paint below, not a groove
+    height = _load(x) * (0.5 + 0.35 * ridges + edge) * taper
+    body = _smoothstep(0.95, 0.6, x)  # the front of the stroke is solid, the tail breaks up
+    opacity = np.clip(body + (1 - body) * np.clip(2.5 * wet, 0, 1), 0, 1)
+    return opacity, height
+
+
+def _round(x, y, rng):
+    dome = np.sqrt(np.clip(1.0 - y * y, 0.0, 1.0))
+    grain = 1.0 + 0.04 * np.sin(2 * np.pi * (rng.uniform(5, 9) * y + rng.uniform(0, 1)))
+    return np.ones_like(x), _load(x, start_blob=0.2, thinning=0.35) * dome * grain
+
+
+def _knife(x, y, rng):
+    ay = np.abs(y)
+    plateau = 0.6 + 0.05 * np.sin(2 * np.pi * (rng.uniform(1.5, 3.0) * x + rng.uniform(0, 1)))
+    ridge = 0.45 * np.exp(-(((ay - 0.9) / 0.05) ** 2))
+    lip = 0.4 * np.exp(-(((x - 0.93) / 0.03) ** 2))
+    height = (plateau + ridge + lip) * (1.0 - 0.2 * x) * _smoothstep(1.0, 0.94, ay)
+    return np.ones_like(x), height
+
+
+_MAKERS = {"bristle": _bristle, "round": _round, "knife": _knife}
+assert set(_MAKERS) == set(BRUSHES)
+
+
+def brush_textures(name: str = "bristle", variants: int = BRUSH_VARIANTS, shape=BRUSH_SHAPE, seed: int = 2002) -> np.ndarray:
+    """The textures of preset ``name``.
+
+    Returns
+    -------
+    ndarray of shape (variants, along, across, 2), float32
+        Channel 0 is opacity, channel 1 height, both in [0, 1]; axis 1 runs along the stroke
+        (x = 0 at the start tip), axis 2 across it (y = -1 to 1).
+    """
+    check_choice("brush", name, BRUSHES)
+    along, across = shape
+    x = np.linspace(0.0, 1.0, along)[:, None] * np.ones((1, across))
+    y = np.ones((along, 1)) * np.linspace(-1.0, 1.0, across)[None, :]
+    rng = np.random.default_rng([seed, BRUSHES.index(name)])
+    out = np.empty((variants, along, across, 2), dtype=np.float32)
+    for k in range(variants):
+        opacity, height = _MAKERS[name](x, y, rng)
+        out[k, :, :, 0] = np.clip(opacity, 0, 1)
+        out[k, :, :, 1] = np.clip(height, 0, None)
+    out[..., 1] /= max(float(out[..., 1].max()), 1e-12)
+    return out

@@ -1,0 +1,164 @@
+"""The folder ``impasto paint`` writes, and reading its ``params.json`` back.
+
+Files: ``painting.png`` (sRGB), ``height.png`` (16-bit grey, h in [0, 1]), ``normal.png`` (OpenGL
+convention, at the painting's own height scale), ``strokes.json``, ``strokes.svg``, ``params.json``
+and ``preview.png`` (the painting rendered by impasto's renderer under a raking light).
+
+Everything is written into a temporary folder beside the target and moved into place at the end, so
+a failure leaves no half-written painting behind.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..io import _umask
+from .painter import CANVAS_COLOR, Painting
+from .strokes import bspline_beziers
+
+__all__ = ["write_painting_folder", "FOLDER_FILES", "PREVIEW_LIGHT"]
+
+FOLDER_FILES = ("painting.png", "height.png", "normal.png", "strokes.json", "strokes.svg", "params.json", "preview.png")
+#: Raking light of the preview: azimuth and elevation in degrees.
+PREVIEW_LIGHT = (135.0, 25.0)
+
+COMPOSITING = (
+    "Strokes are composited in paint order with the 'over' operator by their opacity a = alpha * coverage * "
+    "brush opacity: colour <- (1 - a) colour + a paint; height <- (1 - a) height + a (base + relief * R * "
+    "brush_height). base rises with paint order from 0 to buildup * relief * R1, so later strokes lie on "
+    "earlier ones and a hidden stroke leaves no relief (Hertzmann 2002). Heights are in pixels, divided by the "
+    "photo's height in pixels (object units) and normalised to [0, 1]; height_scale restores object units."
+)
+
+
+def _strokes_json(p: Painting) -> dict:
+    strokes = []
+    order = 0
+    for batch, layer, variant in zip(p.layers, p.layer_index, p.variants):
+        pts = np.round(batch.points.astype(np.float64), 2)
+        cols = np.round(batch.color.astype(np.float64), 1)
+        for k in range(len(batch)):
+            strokes.append({
+                "order": order,
+                "layer": layer,
+                "radius": batch.radius,
+                "color": cols[k].tolist(),
+                "opacity": p.params.alpha,
+                "brush_variant": int(variant[k]),
+                "points": pts[k, : batch.count[k]].tolist(),
+            })
+            order += 1
+    h, w = p.painting.shape[:2]
+    return {
+        "width": w,
+        "height": h,
+        "coordinates": "image pixels: x to the right, y down, origin at the top-left corner of the image",
+        "color": "sRGB 0..255",
+        "curve": "clamped uniform cubic B-spline through the control points, radius in pixels, round caps",
+        "brush": p.params.brush,
+        "strokes": strokes,
+    }
+
+
+def _strokes_svg(p: Painting) -> str:
+    """The strokes as SVG paths, in paint order. Coordinates are integers in tenths of a pixel (the
+    viewBox is ten times the image), which keeps the file small and quick to write."""
+    h, w = p.painting.shape[:2]
+    bg = "rgb({},{},{})".format(*CANVAS_COLOR)
+    alpha = p.params.alpha
+    out = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {10 * w} {10 * h}">',
+        "<!-- impasto paint strokes: coordinates in tenths of a pixel; each stroke is a clamped uniform cubic "
+        "B-spline written as Bezier segments -->",
+        f'<rect width="{10 * w}" height="{10 * h}" fill="{bg}"/>',
+        '<g fill="none" stroke-linecap="round" stroke-linejoin="round">',
+    ]
+    op = "" if alpha >= 1 else f' stroke-opacity="{alpha:g}"'
+    fop = "" if alpha >= 1 else f' fill-opacity="{alpha:g}"'
+    for batch in p.layers:
+        r10 = f"{10 * batch.radius:g}"
+        width = f"{20 * batch.radius:g}"
+        colors = np.clip(np.rint(batch.color), 0, 255).astype(int).tolist()
+        bez = np.rint(10 * bspline_beziers(batch.points)).astype(np.int64)  # (S, spans, 4, 2)
+        for k, n in enumerate(batch.count.tolist()):
+            rgb = "rgb({},{},{})".format(*colors[k])
+            if n == 1:
+                x, y = bez[k, 0, 0]
+                out.append(f'<circle cx="{x}" cy="{y}" r="{r10}" fill="{rgb}" stroke="none"{fop}/>')
+                continue
+            seg = bez[k, : n + 1, 1:].reshape(-1, 6).tolist()
+            d = "M{},{}".format(*bez[k, 0, 0]) + "".join("C{},{} {},{} {},{}".format(*c) for c in seg)
+            out.append(f'<path d="{d}" stroke="{rgb}" stroke-width="{width}"{op}/>')
+    out.append("</g></svg>")
+    return "\n".join(out) + "\n"
+
+
+def _params_json(p: Painting, source: str) -> dict:
+    from .. import __version__
+
+    h, w = p.painting.shape[:2]
+    return {
+        "impasto": __version__,
+        "source": source,
+        "size": [w, h],
+        "params": p.params.to_dict(),
+        "height_scale": p.height_scale,
+        "strokes": p.stroke_count,
+        "layers": [{"radius": s.radius, "strokes": s.strokes, "seconds": round(s.seconds, 4), "mean_error": round(s.error, 3)}
+                   for s in p.stats],
+        "canvas_color": list(CANVAS_COLOR),
+        "compositing": COMPOSITING,
+        "jitter": "hue + j_h (u - 1/2) turns; saturation, value, R, G, B times 1 + j (u - 1/2); u uniform in [0, 1) per stroke",
+    }
+
+
+def write_painting_folder(p: Painting, out_dir, *, source: str = "array", preview: bool = True) -> list[Path]:
+    """Write the folder of :data:`FOLDER_FILES` for painting ``p``; returns the files, in that order.
+
+    Existing files of those names in ``out_dir`` are replaced; other files are left alone.
+    """
+    from ..heightfield import encode_normal_map, normals
+    from ..io import write_height_png, write_png
+
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output {str(out)!r} exists and is not a folder")
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"output folder's parent {str(parent)!r} does not exist")
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
+    try:
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; the result is an ordinary folder
+        write_png(tmp / "painting.png", p.painting)
+        write_height_png(tmp / "height.png", p.height)
+        n = normals(p.height, max(p.height_scale, 0.0), "central")
+        write_png(tmp / "normal.png", encode_normal_map(n, "opengl", 8))
+        (tmp / "strokes.json").write_text(json.dumps(_strokes_json(p), separators=(",", ":")), encoding="utf-8")
+        (tmp / "strokes.svg").write_text(_strokes_svg(p), encoding="utf-8")
+        (tmp / "params.json").write_text(json.dumps(_params_json(p, source), indent=2), encoding="utf-8")
+        names = list(FOLDER_FILES)
+        if preview:
+            from ..render import render
+
+            az, el = PREVIEW_LIGHT
+            img = render(p.painting, p.height, height_scale=p.height_scale, camera="top", mode="both",
+                         light_azimuth=az, light_elevation=el)
+            write_png(tmp / "preview.png", img)
+        else:
+            names.remove("preview.png")
+        if not out.exists():
+            os.replace(tmp, out)
+        else:
+            for name in names:
+                os.replace(tmp / name, out / name)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+    return [out / name for name in names]

@@ -1,0 +1,203 @@
+"""Photo in, painting and heightfield out: Hertzmann's layered painter (1998) with paint texture (2002).
+
+For each brush radius R, largest first:
+
+1. the reference is the photo blurred with sigma = ``blur * R``;
+2. over a grid of step ``grid * R``, every cell whose mean colour error against the canvas exceeds
+   ``threshold`` starts a stroke at its worst pixel (the first layer: every cell, at a random pixel);
+3. the strokes are traced against the canvas (:func:`~impasto.paint.strokes.trace_strokes`), given
+   the reference colour at their start (jittered), shuffled, and composited on the GPU canvas;
+4. after the first layer, cells with a pixel no stroke reached get more strokes until none is left.
+
+Heights: each stroke carries the brush's opacity and height maps; its height at a pixel is
+``base + relief * R * brush_height`` (pixels), composited "over" by the stroke's opacity (see
+:mod:`impasto.gl.canvas`). ``base`` rises with paint order from 0 to ``buildup * relief * R1``
+(R1 the largest radius), so later strokes sit on the paint below them and their edges show as steps, as
+in Hertzmann (2002), while a stroke hidden under later ones leaves no relief. The heightfield written
+is that height divided by the photo's height in pixels (object units: the painting is 1 unit tall),
+normalised to [0, 1]; ``height_scale`` is the factor that restores it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..errors import InputError
+from ..io import as_painting, read_painting
+from .brush import brush_textures
+from .params import MAX_PAINT_PIXELS, PaintParams, style_params
+from .strokes import StrokeLayer, blurred, jitter_colors, luminance_gradient, place_strokes, trace_strokes
+
+__all__ = ["paint", "Painting", "LayerStats", "MIN_PAINT_SIDE"]
+
+#: The smallest photo side the painter takes, in pixels.
+MIN_PAINT_SIDE = 4
+#: Rounds of gap-closing strokes after the first layer (each round halves the grid step).
+_FILL_ROUNDS = 8
+#: The bare canvas (primed white) seen through translucent strokes.
+CANVAS_COLOR = (246, 243, 236)
+
+
+@dataclass
+class LayerStats:
+    """What one layer did: its radius, strokes (including gap-closing ones), seconds, and the mean colour
+    distance (sRGB 0..255) between the canvas and the unblurred photo after it."""
+
+    radius: float
+    strokes: int
+    seconds: float
+    error: float
+
+
+@dataclass
+class Painting:
+    """The result of :func:`paint`.
+
+    painting : (H, W, 3) uint8, sRGB
+    height : (H, W) float32 in [0, 1]; multiplied by ``height_scale`` it is the paint's height in
+        object units (the painting is 1 unit tall)
+    height_scale : float
+    coverage : (H, W) float32, how much paint covers each pixel (1 = opaque; the bare canvas is 0)
+    layers : one :class:`StrokeLayer` per batch, in paint order (``layer_index`` says which layer)
+    layer_index : list of int, the layer each batch belongs to
+    params : the :class:`PaintParams` used
+    stats : one :class:`LayerStats` per layer
+    """
+
+    painting: np.ndarray
+    height: np.ndarray
+    height_scale: float
+    coverage: np.ndarray
+    layers: list[StrokeLayer]
+    layer_index: list[int]
+    params: PaintParams
+    stats: list[LayerStats] = field(default_factory=list)
+    variants: list[np.ndarray] = field(default_factory=list)
+
+    @property
+    def stroke_count(self) -> int:
+        return sum(len(b) for b in self.layers)
+
+
+def _load_photo(photo) -> np.ndarray:
+    if isinstance(photo, np.ndarray):
+        img, name = as_painting(photo, "photo"), "photo array"
+    else:
+        img, name = read_painting(photo), f"photo {str(photo)!r}"
+    h, w = img.shape[:2]
+    if min(h, w) < MIN_PAINT_SIDE:
+        raise InputError(f"{name} is {w}x{h} pixels; painting needs at least {MIN_PAINT_SIDE}x{MIN_PAINT_SIDE}")
+    if h * w > MAX_PAINT_PIXELS:
+        raise InputError(f"{name} is {w}x{h} = {w * h:,} pixels, over the painter's limit of {MAX_PAINT_PIXELS:,}; "
+                         "scale it down first")
+    return img
+
+
+def paint(photo, style: str = "impressionist", seed: int | None = None, *, params: PaintParams | None = None,
+          progress: Callable[[str, dict], None] | None = None, **overrides) -> Painting:
+    """Paint ``photo`` with brush strokes and record the relief they leave.
+
+    Parameters
+    ----------
+    photo : path or array_like
+        Any image Pillow reads, or an array (H, W[, 3|4]); grey and RGBA are fine (RGBA is composited
+        over white). At least 4x4 and at most :data:`~impasto.paint.params.MAX_PAINT_PIXELS` pixels.
+    style : one of :data:`~impasto.paint.params.STYLES`
+    seed : int, optional
+        The random seed (default: the preset's, 0). The same seed gives the same painting, bit for bit.
+    params : PaintParams, optional
+        Every parameter at once (then ``style``, ``seed`` and ``overrides`` must be left out).
+    progress : callable(event, info), optional
+        Called with ``("layer", {...})`` after each layer.
+    **overrides
+        Any :class:`PaintParams` field, e.g. ``radii=(16, 8, 4)``, ``threshold=50``, ``relief=0.8``.
+
+    Returns
+    -------
+    Painting
+    """
+    from ..gl.canvas import StrokeCanvas
+
+    if params is None:
+        params = style_params(style, seed=seed, **overrides)
+    elif overrides or seed is not None:
+        raise InputError("give either params or style/seed/overrides, not both")
+    img = _load_photo(photo)
+    h, w = img.shape[:2]
+    rng = np.random.default_rng(params.seed)
+    brush = brush_textures(params.brush)
+    canvas = StrokeCanvas((w, h), brush, background=CANVAS_COLOR)
+    radii = params.radii
+    batches_max = len(radii) + _FILL_ROUNDS
+    top = params.buildup * params.relief * radii[0]
+    result = Painting(np.empty(0), np.empty(0), 0.0, np.empty(0), [], [], params)
+    photo_f = img.astype(np.float32)
+    try:
+        for li, radius in enumerate(radii):
+            t0 = time.perf_counter()
+            ref = blurred(img, params.blur * radius)
+            grad = luminance_gradient(ref)
+            step = max(1, int(round(params.grid * radius)))
+            if li == 0:
+                canvas_rgb = None
+                starts = place_strokes(None, step, params.threshold, rng, shape=(h, w))
+            else:
+                canvas_rgb = canvas.read_color()[..., :3] * 255.0
+                error = np.linalg.norm(ref - canvas_rgb, axis=2)
+                starts = place_strokes(error, step, params.threshold, rng)
+            count = 0
+            for round_ in range(_FILL_ROUNDS + 1 if li == 0 else 1):
+                if round_ > 0:  # close the first layer's gaps: cells holding a pixel no stroke reached
+                    need = canvas.read_color()[..., 3] < 0.5 * params.alpha
+                    if not need.any():
+                        break
+                    starts = place_strokes(None, max(1, step >> (round_ - 1)), 0.0, rng, need=need)
+                count += _paint_batch(canvas, result, li, len(result.layers), batches_max, starts, radius, ref, canvas_rgb,
+                                      grad, params, rng, top, len(radii))
+            final = canvas.read_color()[..., :3] * 255.0
+            err = float(np.linalg.norm(photo_f - final, axis=2).mean())
+            result.stats.append(LayerStats(radius, count, time.perf_counter() - t0, err))
+            if progress is not None:
+                progress("layer", {"layer": li + 1, "layers": len(radii), "radius": radius, "strokes": count,
+                                   "seconds": result.stats[-1].seconds})
+        rgba = canvas.read_color()
+        color, result.coverage = rgba[..., :3], np.ascontiguousarray(rgba[..., 3])
+        height_px = canvas.read_height()
+    finally:
+        canvas.release()
+    result.painting = np.clip(np.rint(color * 255.0), 0, 255).astype(np.uint8)
+    units = np.maximum(height_px, 0.0) / float(h)
+    scale = float(units.max())
+    result.height = (units / scale).astype(np.float32) if scale > 0 else np.zeros((h, w), np.float32)
+    result.height_scale = scale
+    return result
+
+
+def _paint_batch(canvas, result: Painting, layer: int, batch: int, batches_max: int, starts, radius, ref, canvas_rgb,
+                 grad, params: PaintParams, rng, top: float, layers: int) -> int:
+    """Trace strokes from ``starts``, shuffle them and composite them; returns how many."""
+    if len(starts) == 0:
+        return 0
+    h, w = ref.shape[:2]
+    c = np.clip(starts[:, 0].astype(np.int64), 0, w - 1)
+    r = np.clip(starts[:, 1].astype(np.int64), 0, h - 1)
+    color = jitter_colors(ref[r, c], rng, hue=params.jitter_hue, saturation=params.jitter_saturation,
+                          value=params.jitter_value, red=params.jitter_red, green=params.jitter_green,
+                          blue=params.jitter_blue)
+    strokes = trace_strokes(starts, color, radius, ref, canvas_rgb, grad, curvature=params.curvature,
+                            min_length=params.min_length, max_length=params.max_length)
+    strokes = strokes.take(rng.permutation(len(strokes)))
+    s = len(strokes)
+    base = top * (layer + np.arange(s) / s) / layers
+    variant = rng.integers(0, canvas.variants, s).astype(np.float32)
+    # batch k draws in the depth slice [1 - (k + 1) / N, 1 - k / N): every batch nearer than the last
+    depth = (1.0 - (batch + 1) / batches_max, 1.0 - batch / batches_max)
+    canvas.draw(strokes, alpha=params.alpha, depth=depth, base=base, thickness=params.relief * radius, variant=variant)
+    result.layers.append(strokes)
+    result.layer_index.append(layer)
+    result.variants.append(variant.astype(np.int32))
+    return s

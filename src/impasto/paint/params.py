@@ -1,0 +1,130 @@
+"""The painter's parameters and Hertzmann's (1998) style presets.
+
+Names follow the paper: ``threshold`` T, ``radii`` R1..Rn (pixels), ``curvature`` f_c, ``blur`` f_sigma,
+``alpha``, ``grid`` f_g, ``min_length``/``max_length`` (control points after the first), and the colour
+jitters j_h, j_s, j_v, j_r, j_g, j_b. Heights (Hertzmann 2002) add ``brush``, ``relief`` and ``buildup``.
+
+Jitter convention (the paper does not give one): hue moves by ``j_h * (u - 1/2)`` turns; saturation,
+value and each of R, G, B are multiplied by ``1 + j * (u - 1/2)``; ``u`` is uniform in [0, 1) per stroke.
+The expressionist preset jitters *value* as the paper lists it (Hertzmann's own code jittered
+saturation there).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from ..errors import InputError
+from ..validate import check_choice, check_number
+
+__all__ = ["PaintParams", "STYLES", "BRUSHES", "MAX_PAINT_PIXELS", "style_params"]
+
+#: Brush textures impasto makes (see :mod:`impasto.paint.brush`).
+BRUSHES = ("bristle", "round", "knife")
+
+#: The largest photo ``impasto paint`` takes (width x height), stated in every refusal.
+MAX_PAINT_PIXELS = 36_000_000
+
+
+@dataclass(frozen=True)
+class PaintParams:
+    """Everything that decides a painting; written to ``params.json`` and read back from it.
+
+    Lengths are pixels of the photo; colours are sRGB values 0..255 as in the paper.
+    """
+
+    style: str = "impressionist"
+    threshold: float = 100.0  # T: area error (mean RGB distance, 0..441) above which a cell is repainted
+    radii: tuple[float, ...] = (8.0, 4.0, 2.0)  # brush radii, painted largest first
+    curvature: float = 1.0  # f_c: 1 follows the gradient normal fully, 0 goes straight
+    blur: float = 0.5  # f_sigma: reference blurred with sigma = blur * R
+    alpha: float = 1.0  # stroke opacity
+    grid: float = 1.0  # f_g: grid step = grid * R
+    min_length: int = 4
+    max_length: int = 16
+    jitter_hue: float = 0.0
+    jitter_saturation: float = 0.0
+    jitter_value: float = 0.0
+    jitter_red: float = 0.0
+    jitter_green: float = 0.0
+    jitter_blue: float = 0.0
+    brush: str = "bristle"  # brush texture preset
+    relief: float = 0.5  # paint thickness at the stroke's start, in units of its radius
+    buildup: float = 0.5  # how much later strokes sit above earlier ones, in units of relief * largest radius
+    seed: int = 0
+
+    def __post_init__(self):
+        radii = self.radii
+        if isinstance(radii, (int, float)):
+            radii = (radii,)
+        try:
+            radii = tuple(float(check_number("radius", r, minimum=0.5, maximum=256)) for r in radii)
+        except TypeError:
+            raise InputError(f"radii must be a list of brush radii in pixels; got {self.radii!r}") from None
+        if not radii:
+            raise InputError("radii must name at least one brush radius; got none")
+        object.__setattr__(self, "radii", tuple(sorted(set(radii), reverse=True)))
+        check_number("threshold", self.threshold, minimum=0)
+        check_number("curvature", self.curvature, minimum=0, maximum=1)
+        check_number("blur", self.blur, minimum=0, maximum=16)
+        check_number("alpha", self.alpha, minimum=0, exclusive_minimum=True, maximum=1)
+        check_number("grid", self.grid, minimum=0, exclusive_minimum=True, maximum=16)
+        lo = check_number("min_length", self.min_length, minimum=0, maximum=1000, integer=True)
+        hi = check_number("max_length", self.max_length, minimum=0, maximum=1000, integer=True)
+        if lo > hi:
+            raise InputError(f"min_length must not exceed max_length; got min_length {lo} > max_length {hi}")
+        object.__setattr__(self, "min_length", lo)
+        object.__setattr__(self, "max_length", hi)
+        for name in ("jitter_hue", "jitter_saturation", "jitter_value", "jitter_red", "jitter_green", "jitter_blue"):
+            check_number(name, getattr(self, name), minimum=0, maximum=4)
+        check_choice("brush", self.brush, BRUSHES)
+        check_number("relief", self.relief, minimum=0, maximum=100)
+        check_number("buildup", self.buildup, minimum=0, maximum=100)
+        object.__setattr__(self, "seed", check_number("seed", self.seed, minimum=0, maximum=2**63 - 1, integer=True))
+
+    def replace(self, **changes) -> "PaintParams":
+        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
+        if unknown:
+            raise InputError(f"unknown paint parameter(s) {', '.join(unknown)}; known: {', '.join(PARAM_NAMES)}")
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["radii"] = list(self.radii)
+        return d
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "PaintParams":
+        unknown = sorted(set(data) - set(PARAM_NAMES))
+        if unknown:
+            raise InputError(f"unknown paint parameter(s) {', '.join(unknown)}; known: {', '.join(PARAM_NAMES)}")
+        d = dict(data)
+        if "radii" in d and isinstance(d["radii"], list):
+            d["radii"] = tuple(d["radii"])
+        return cls(**d)
+
+
+PARAM_NAMES = tuple(f.name for f in dataclasses.fields(PaintParams))
+
+#: Hertzmann (1998), section 4, table of styles. The unnamed parameters keep the impressionist values.
+STYLES: dict[str, dict] = {
+    "impressionist": dict(threshold=100, radii=(8, 4, 2), curvature=1, blur=0.5, alpha=1, grid=1, min_length=4, max_length=16),
+    "expressionist": dict(threshold=50, radii=(8, 4, 2), curvature=0.25, blur=0.5, alpha=0.7, grid=1, min_length=10, max_length=16,
+                          jitter_value=0.5),
+    "colorist-wash": dict(threshold=200, radii=(8, 4, 2), curvature=1, blur=0.5, alpha=0.5, grid=1, min_length=4, max_length=16,
+                          jitter_red=0.3, jitter_green=0.3, jitter_blue=0.3),
+    "pointillist": dict(threshold=100, radii=(4, 2), curvature=1, blur=0.5, alpha=1, grid=0.5, min_length=0, max_length=0,
+                        jitter_hue=0.3, jitter_value=1.0, brush="round"),
+}
+
+
+def style_params(style: str = "impressionist", **overrides) -> PaintParams:
+    """The preset ``style`` with ``overrides`` (parameters left None keep the preset's value)."""
+    check_choice("style", style, STYLES)
+    values = {**STYLES[style], **{k: v for k, v in overrides.items() if v is not None}}
+    values["style"] = style
+    unknown = sorted(set(values) - set(PARAM_NAMES))
+    if unknown:
+        raise InputError(f"unknown paint parameter(s) {', '.join(unknown)}; known: {', '.join(PARAM_NAMES)}")
+    return PaintParams(**values)

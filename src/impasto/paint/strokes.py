@@ -1,0 +1,272 @@
+"""Stroke placement and tracing (Hertzmann 1998), in NumPy, all strokes of a layer at once.
+
+Coordinates are image pixels: ``x`` to the right, ``y`` down, pixel ``(row r, col c)`` covers
+``[c, c+1) x [r, r+1)`` and its centre is ``(c + 0.5, r + 0.5)``. Colours are sRGB 0..255, as the paper
+measures its thresholds.
+
+Every stroke of a layer is traced against the same canvas (the one left by the layers before), as in
+the paper's ``paintLayer``, so a layer's strokes are independent and can be traced together: each step
+of :func:`trace_strokes` moves every stroke still growing by one control point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from PIL import Image, ImageFilter
+
+__all__ = [
+    "StrokeLayer",
+    "blurred",
+    "luminance_gradient",
+    "place_strokes",
+    "trace_strokes",
+    "jitter_colors",
+    "bspline_samples",
+    "bspline_beziers",
+]
+
+
+@dataclass
+class StrokeLayer:
+    """The strokes of one layer, in paint order.
+
+    points : (S, P, 2) float32, control points (x, y); rows past ``count`` repeat the last point
+    count : (S,) int32, control points per stroke (>= 1)
+    color : (S, 3) float32, sRGB 0..255 after jitter
+    radius : float, pixels
+    """
+
+    points: np.ndarray
+    count: np.ndarray
+    color: np.ndarray
+    radius: float
+
+    def __len__(self) -> int:
+        return int(self.count.shape[0])
+
+    def take(self, order: np.ndarray) -> "StrokeLayer":
+        return StrokeLayer(self.points[order], self.count[order], self.color[order], self.radius)
+
+
+def blurred(photo: np.ndarray, sigma: float) -> np.ndarray:
+    """The reference image of a layer: ``photo`` (uint8 (H, W, 3)) blurred by a Gaussian of std ``sigma`` px.
+
+    Returns float32 (H, W, 3), 0..255. Pillow's Gaussian (three box passes) is used: O(1) per pixel.
+    """
+    if sigma <= 0:
+        return photo.astype(np.float32)
+    img = Image.fromarray(photo).filter(ImageFilter.GaussianBlur(radius=float(sigma)))
+    return np.asarray(img, dtype=np.float32)
+
+
+def luminance_gradient(ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sobel gradient ``(d/dx, d/dy)`` of the luminance ``0.30 R + 0.59 G + 0.11 B`` (the paper's), edges clamped."""
+    lum = ref @ np.array([0.30, 0.59, 0.11], dtype=np.float32)
+    p = np.pad(lum, 1, mode="edge")
+    dx = p[:, 2:] - p[:, :-2]
+    dy = p[2:, :] - p[:-2, :]
+    gx = (dx[:-2] + 2 * dx[1:-1] + dx[2:]) * 0.125
+    gy = (dy[:, :-2] + 2 * dy[:, 1:-1] + dy[:, 2:]) * 0.125
+    return gx, gy
+
+
+def _cells(a: np.ndarray, step: int, fill) -> np.ndarray:
+    """View (H, W) as (rows of cells, cols of cells, step*step), padding the border cells with ``fill``."""
+    h, w = a.shape
+    hc, wc = -(-h // step), -(-w // step)
+    p = np.full((hc * step, wc * step), fill, dtype=a.dtype)
+    p[:h, :w] = a
+    return p.reshape(hc, step, wc, step).transpose(0, 2, 1, 3).reshape(hc, wc, step * step)
+
+
+def _cell_pixels(index: np.ndarray, rows: np.ndarray, cols: np.ndarray, step: int) -> np.ndarray:
+    """Pixel centres (x, y) of in-cell positions ``index`` in cells (rows, cols)."""
+    y = rows * step + index // step
+    x = cols * step + index % step
+    return np.stack([x + 0.5, y + 0.5], axis=1).astype(np.float32)
+
+
+def place_strokes(error: np.ndarray | None, step: int, threshold: float, rng: np.random.Generator,
+                  *, shape: tuple[int, int] | None = None, need: np.ndarray | None = None) -> np.ndarray:
+    """Stroke starts over a grid of ``step`` px cells, as (S, 2) pixel centres (x, y).
+
+    ``error`` (H, W) is the colour distance between the reference and the canvas. A cell whose mean
+    error exceeds ``threshold`` gets a stroke at its worst pixel. ``error=None`` is the unpainted
+    canvas (infinitely wrong everywhere): every cell gets a stroke at a random pixel of the cell
+    (``shape`` gives the size). ``need`` (H, W) bool restricts starts to cells with a needy pixel,
+    placed at the needy pixel nearest the cell's centre (used to close gaps in the first layer).
+    """
+    if need is not None:
+        h, w = need.shape
+        cells = _cells(need, step, False)
+        rows, cols = np.nonzero(cells.any(axis=2))
+        k = np.arange(step * step)
+        centre = (step - 1) / 2
+        dist = (k // step - centre) ** 2 + (k % step - centre) ** 2
+        score = np.where(cells[rows, cols], -dist[None, :], -np.inf)
+        return _cell_pixels(score.argmax(axis=1), rows, cols, step)
+    if error is None:
+        h, w = shape
+        hc, wc = -(-h // step), -(-w // step)
+        rows, cols = np.divmod(np.arange(hc * wc), wc)
+        # a random pixel of the cell, kept inside the image for border cells
+        ry = rng.integers(0, np.minimum(step, h - rows * step))
+        rx = rng.integers(0, np.minimum(step, w - cols * step))
+        return _cell_pixels(ry * step + rx, rows, cols, step)
+    cells = _cells(error, step, np.float32(np.nan))
+    with np.errstate(invalid="ignore"):
+        mean = np.nanmean(cells, axis=2)
+    rows, cols = np.nonzero(mean > threshold)
+    worst = np.nanargmax(cells[rows, cols], axis=1)
+    return _cell_pixels(worst, rows, cols, step)
+
+
+def _sample(img: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Nearest-pixel lookup of ``img`` at points ``p`` (N, 2) (x, y), clamped to the image."""
+    h, w = img.shape[:2]
+    c = np.clip(p[:, 0].astype(np.int64), 0, w - 1)
+    r = np.clip(p[:, 1].astype(np.int64), 0, h - 1)
+    return img[r, c]
+
+
+def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.ndarray, canvas: np.ndarray | None,
+                  gradient: tuple[np.ndarray, np.ndarray], *, curvature: float, min_length: int, max_length: int) -> StrokeLayer:
+    """Grow curved strokes from ``starts`` (the paper's ``makeSplineStroke``, for all at once).
+
+    Each step moves a stroke ``radius`` px along the normal of the luminance gradient (the sign that
+    keeps its direction, filtered by ``curvature``). A stroke stops after ``max_length`` steps; after
+    ``min_length`` steps it also stops where the canvas already matches the reference better than the
+    stroke's colour; and it stops where the gradient vanishes or the next point leaves the image.
+    ``canvas=None`` is the unpainted canvas, which never matches.
+    """
+    s = starts.shape[0]
+    h, w = ref.shape[:2]
+    gx, gy = gradient
+    pts = np.empty((s, max_length + 1, 2), dtype=np.float32)
+    pts[:, 0] = starts
+    count = np.ones(s, dtype=np.int32)
+    last = np.zeros((s, 2), dtype=np.float32)
+    active = np.arange(s)
+    for i in range(1, max_length + 1):
+        if active.size == 0:
+            break
+        p = pts[active, i - 1]
+        if i > min_length and canvas is not None:
+            r = _sample(ref, p)
+            done = np.linalg.norm(r - _sample(canvas, p), axis=1) < np.linalg.norm(r - color[active], axis=1)
+            keep = ~done
+            active, p = active[keep], p[keep]
+        g = np.stack([_sample(gx, p), _sample(gy, p)], axis=1)
+        mag = np.linalg.norm(g, axis=1)
+        keep = mag > 1e-6
+        active, p, g, mag = active[keep], p[keep], g[keep], mag[keep]
+        d = np.stack([-g[:, 1], g[:, 0]], axis=1) / mag[:, None]
+        lp = last[active]
+        d = np.where((np.sum(lp * d, axis=1) < 0)[:, None], -d, d)
+        d = curvature * d + (1.0 - curvature) * lp
+        n = np.linalg.norm(d, axis=1)
+        keep = n > 1e-6
+        active, p, d = active[keep], p[keep], d[keep] / n[keep, None]
+        q = p + radius * d
+        keep = (q[:, 0] >= 0) & (q[:, 0] < w) & (q[:, 1] >= 0) & (q[:, 1] < h)
+        active, q, d = active[keep], q[keep], d[keep]
+        pts[active, i] = q
+        last[active] = d
+        count[active] += 1
+    # pad each stroke with its last point, so every row is a valid (clamped) control polygon
+    idx = np.minimum(np.arange(max_length + 1)[None, :], (count - 1)[:, None])
+    pts = np.take_along_axis(pts, idx[:, :, None], axis=1)
+    return StrokeLayer(pts, count, color.astype(np.float32), float(radius))
+
+
+def _rgb_to_hsv(rgb: np.ndarray) -> np.ndarray:
+    mx, mn = rgb.max(axis=1), rgb.min(axis=1)
+    delta = mx - mn
+    safe = np.where(delta > 0, delta, 1.0)
+    r, g, b = rgb.T
+    hue = np.where(mx == r, ((g - b) / safe) % 6, np.where(mx == g, (b - r) / safe + 2, (r - g) / safe + 4)) / 6.0
+    hue = np.where(delta > 0, hue, 0.0)
+    sat = np.where(mx > 0, delta / np.where(mx > 0, mx, 1.0), 0.0)
+    return np.stack([hue, sat, mx], axis=1)
+
+
+def _hsv_to_rgb(hsv: np.ndarray) -> np.ndarray:
+    h, s, v = hsv.T
+    k = (np.array([5.0, 3.0, 1.0])[None, :] + h[:, None] * 6.0) % 6.0
+    return v[:, None] - v[:, None] * s[:, None] * np.clip(np.minimum(k, 4.0 - k), 0.0, 1.0)
+
+
+def jitter_colors(color: np.ndarray, rng: np.random.Generator, *, hue=0.0, saturation=0.0, value=0.0,
+                  red=0.0, green=0.0, blue=0.0) -> np.ndarray:
+    """Stroke colours (S, 3) sRGB 0..255 with the paper's random jitters (convention in :mod:`.params`)."""
+    if not any((hue, saturation, value, red, green, blue)):
+        return color
+    u = rng.random((color.shape[0], 6)) - 0.5
+    c = np.clip(color.astype(np.float64) / 255.0, 0, 1)
+    if hue or saturation or value:
+        hsv = _rgb_to_hsv(c)
+        hsv[:, 0] = (hsv[:, 0] + hue * u[:, 0]) % 1.0
+        hsv[:, 1] = np.clip(hsv[:, 1] * (1 + saturation * u[:, 1]), 0, 1)
+        hsv[:, 2] = np.clip(hsv[:, 2] * (1 + value * u[:, 2]), 0, 1)
+        c = _hsv_to_rgb(hsv)
+    c = c * (1 + np.array([red, green, blue]) * u[:, 3:])
+    return (np.clip(c, 0, 1) * 255.0).astype(np.float32)
+
+
+# Uniform cubic B-spline basis, rows = powers t^0..t^3, columns = the span's four control points.
+_BASIS = np.array([[1, 4, 1, 0], [-3, 0, 3, 0], [3, -6, 3, 0], [-1, 3, -3, 1]], dtype=np.float64) / 6.0
+
+
+def _clamped(points: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """Control polygons with the ends tripled, so the curve starts and ends at the end points: (S, P+4, 2)."""
+    s, p, _ = points.shape
+    first = points[:, :1]
+    last = points[np.arange(s), count - 1][:, None]
+    ext = np.concatenate([first, first, points, last, last], axis=1)
+    # rows past count already repeat the last point; the span count per stroke is count + 1
+    return ext
+
+
+def bspline_samples(layer: StrokeLayer, per_span: int) -> tuple[np.ndarray, np.ndarray]:
+    """The strokes' centre lines: clamped uniform cubic B-splines through their control points.
+
+    Returns ``(samples, n)``: samples (S, M, 2) float32 with M = (P + 1) * per_span + 1 (rows past
+    ``n`` repeat the end point) and ``n`` (S,) the valid samples per stroke, ``(count + 1) * per_span + 1``.
+    """
+    ctrl = _clamped(layer.points.astype(np.float64), layer.count)
+    spans = ctrl.shape[1] - 3
+    t = np.arange(per_span) / per_span
+    weights = np.stack([t**0, t, t**2, t**3], axis=1) @ _BASIS  # (k, 4)
+    windows = np.stack([ctrl[:, j:j + spans] for j in range(4)], axis=2)  # (S, spans, 4, 2)
+    body = np.einsum("kj,snjd->snkd", weights, windows).reshape(ctrl.shape[0], spans * per_span, 2)
+    n = (layer.count + 1) * per_span + 1
+    end = np.take_along_axis(ctrl, (layer.count + 3)[:, None, None].repeat(2, axis=2), axis=1)  # the last point
+    samples = np.concatenate([body, end], axis=1)
+    idx = np.minimum(np.arange(samples.shape[1])[None, :], (n - 1)[:, None])
+    samples = np.take_along_axis(samples, idx[:, :, None], axis=1)
+    samples[np.arange(len(n)), n - 1] = end[:, 0]
+    return samples.astype(np.float32), n.astype(np.int32)
+
+
+def bspline_beziers(points: np.ndarray) -> np.ndarray:
+    """Clamped B-splines as cubic Bezier segments (exact), for SVG.
+
+    ``points`` (P, 2) for one stroke or (S, P, 2) for strokes padded with their last point; returns
+    (P + 1, 4, 2) or (S, P + 1, 4, 2): segment ``j`` is the span between control points ``j - 1`` and
+    ``j`` of the tripled-end polygon (a stroke of ``n`` points uses its first ``n + 1`` segments).
+    """
+    p = np.asarray(points, dtype=np.float64)
+    one = p.ndim == 2
+    if one:
+        p = p[None]
+    ctrl = np.concatenate([p[:, :1], p[:, :1], p, p[:, -1:], p[:, -1:]], axis=1)
+    spans = ctrl.shape[1] - 3
+    w = np.stack([ctrl[:, j:j + spans] for j in range(4)], axis=2)  # (S, spans, 4, 2)
+    b0 = (w[:, :, 0] + 4 * w[:, :, 1] + w[:, :, 2]) / 6
+    b1 = (2 * w[:, :, 1] + w[:, :, 2]) / 3
+    b2 = (w[:, :, 1] + 2 * w[:, :, 2]) / 3
+    b3 = (w[:, :, 1] + 4 * w[:, :, 2] + w[:, :, 3]) / 6
+    out = np.stack([b0, b1, b2, b3], axis=2)
+    return out[0] if one else out
