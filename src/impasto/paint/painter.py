@@ -92,7 +92,7 @@ def _load_photo(photo) -> np.ndarray:
     if min(h, w) < MIN_PAINT_SIDE:
         raise InputError(f"{name} is {w}x{h} pixels; painting needs at least {MIN_PAINT_SIDE}x{MIN_PAINT_SIDE}")
     if h * w > MAX_PAINT_PIXELS:
-        raise InputError(f"{name} is {w}x{h} = {w * h:,} pixels, over the painter's limit of {MAX_PAINT_PIXELS:,}; "
+        raise InputError(f"{name} is {w}x{h} = {w * h:,} pixels, over the painter's limit of {MAX_PAINT_PIXELS:,} pixels; "
                          "scale it down first")
     return img
 
@@ -189,7 +189,7 @@ def _paint_batch(canvas, result: Painting, layer: int, batch: int, batches_max: 
                           value=params.jitter_value, red=params.jitter_red, green=params.jitter_green,
                           blue=params.jitter_blue)
     strokes = trace_strokes(starts, color, radius, ref, canvas_rgb, grad, curvature=params.curvature,
-                            min_length=params.min_length, max_length=params.max_length)
+                            min_length=params.min_length, max_length=params.max_length, rng=rng)
     strokes = strokes.take(rng.permutation(len(strokes)))
     s = len(strokes)
     base = top * (layer + np.arange(s) / s) / layers

@@ -132,7 +132,8 @@ def _sample(img: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.ndarray, canvas: np.ndarray | None,
-                  gradient: tuple[np.ndarray, np.ndarray], *, curvature: float, min_length: int, max_length: int) -> StrokeLayer:
+                  gradient: tuple[np.ndarray, np.ndarray], *, curvature: float, min_length: int, max_length: int,
+                  rng: np.random.Generator | None = None) -> StrokeLayer:
     """Grow curved strokes from ``starts`` (the paper's ``makeSplineStroke``, for all at once).
 
     Each step moves a stroke ``radius`` px along the normal of the luminance gradient (the sign that
@@ -140,6 +141,10 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
     ``min_length`` steps it also stops where the canvas already matches the reference better than the
     stroke's colour; and it stops where the gradient vanishes or the next point leaves the image.
     ``canvas=None`` is the unpainted canvas, which never matches.
+
+    Where the gradient vanishes (a flat area) the paper stops the stroke, which leaves round dabs all
+    over flat areas. With ``rng`` given, a stroke there keeps its direction instead (a random one if it
+    has none yet), and it is still stopped by the colour test and by ``max_length``.
     """
     s = starts.shape[0]
     h, w = ref.shape[:2]
@@ -160,12 +165,20 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
             active, p = active[keep], p[keep]
         g = np.stack([_sample(gx, p), _sample(gy, p)], axis=1)
         mag = np.linalg.norm(g, axis=1)
-        keep = mag > 1e-6
-        active, p, g, mag = active[keep], p[keep], g[keep], mag[keep]
-        d = np.stack([-g[:, 1], g[:, 0]], axis=1) / mag[:, None]
+        flat = mag <= 1e-6
+        if rng is None:
+            keep = ~flat
+            active, p, g, mag, flat = active[keep], p[keep], g[keep], mag[keep], flat[keep]
+        d = np.stack([-g[:, 1], g[:, 0]], axis=1) / np.where(flat, 1.0, mag)[:, None]
         lp = last[active]
+        if flat.any():  # keep going straight; a random direction on the first step
+            angle = rng.uniform(0, 2 * np.pi, int(flat.sum()))
+            fresh = np.stack([np.cos(angle), np.sin(angle)], axis=1).astype(np.float32)
+            has_dir = np.any(lp[flat] != 0, axis=1)
+            d[flat] = np.where(has_dir[:, None], lp[flat], fresh)
         d = np.where((np.sum(lp * d, axis=1) < 0)[:, None], -d, d)
-        d = curvature * d + (1.0 - curvature) * lp
+        first = ~np.any(lp != 0, axis=1)  # the first step has no direction to filter against
+        d = np.where(first[:, None], d, curvature * d + (1.0 - curvature) * lp)
         n = np.linalg.norm(d, axis=1)
         keep = n > 1e-6
         active, p, d = active[keep], p[keep], d[keep] / n[keep, None]

@@ -1,0 +1,377 @@
+"""The painter against known answers: synthetic photos, hand-made strokes, and the paper's styles."""
+
+import json
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from impasto.cli import main
+from impasto.errors import InputError
+from impasto.io import read_height
+from impasto.paint import STYLES, PaintParams, paint, style_params
+from impasto.paint.brush import brush_textures
+from impasto.paint.folder import FOLDER_FILES
+from impasto.paint.painter import CANVAS_COLOR
+from impasto.paint.strokes import StrokeLayer, bspline_beziers, bspline_samples, jitter_colors, place_strokes, trace_strokes
+
+
+def ramp(w=96, h=64, axis=1):
+    """A grey ramp 20..230 along ``axis`` (1: x, left to right), uint8 (h, w, 3)."""
+    t = np.linspace(20, 230, w if axis == 1 else h)
+    g = np.broadcast_to(t[None, :] if axis == 1 else t[:, None], (h, w))
+    return np.repeat(np.rint(g)[..., None], 3, axis=2).astype(np.uint8)
+
+
+def shapes(w=120, h=80, seed=3):
+    """Discs of saturated colours on a softly waving blue: much for every layer to correct, and a
+    gradient almost everywhere (as in a photo)."""
+    rng = np.random.default_rng(seed)
+    yy, xx = np.mgrid[0:h, 0:w]
+    img = np.zeros((h, w, 3), np.float64)
+    img[:] = (30, 60, 160)
+    img += (25 * np.sin(xx / 7.0 + 0.5 * np.sin(yy / 5.0)))[..., None]
+    for _ in range(14):
+        cx, cy, r = rng.uniform(0, w), rng.uniform(0, h), rng.uniform(3, 14)
+        img[(xx - cx) ** 2 + (yy - cy) ** 2 < r * r] = rng.uniform(0, 255, 3)
+    img[:, (xx[0] // 9) % 2 == 0] *= 0.8
+    return img.astype(np.uint8)
+
+
+def directions(result):
+    """Unit chord directions of every stroke segment, (N, 2)."""
+    out = []
+    for b in result.layers:
+        for k in range(len(b)):
+            p = b.points[k, : b.count[k]]
+            if len(p) > 1:
+                d = np.diff(p, axis=0)
+                out.append(d / np.linalg.norm(d, axis=1, keepdims=True))
+    return np.concatenate(out)
+
+
+# ---------------------------------------------------------------- strokes in NumPy
+def test_strokes_run_perpendicular_to_a_linear_gradient(gl):
+    for axis, expect in ((1, (0.0, 1.0)), (0, (1.0, 0.0))):
+        r = paint(ramp(axis=axis), radii=(6, 3), threshold=5)
+        d = directions(r)
+        assert len(d) > 50
+        angle = np.degrees(np.arccos(np.clip(np.abs(d @ np.array(expect)), 0, 1)))
+        assert angle.max() < 3.0, (axis, angle.max())
+
+
+def test_curvature_zero_keeps_the_first_direction():
+    # circles of luminance: the normal of the gradient goes round; f_c = 0 goes straight, f_c = 1 turns
+    h = w = 64
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    lum = np.hypot(xx - 32, yy - 32)
+    ref = np.repeat(lum[..., None], 3, axis=2)
+    gx, gy = np.gradient(lum, axis=1), np.gradient(lum, axis=0)
+    starts = np.array([[48.5, 32.5]], np.float32)
+    col = np.zeros((1, 3), np.float32)
+    turn = {}
+    for fc in (0.0, 1.0):
+        s = trace_strokes(starts, col, 4.0, ref, None, (gx, gy), curvature=fc, min_length=6, max_length=6)
+        assert s.count[0] == 7
+        d = np.diff(s.points[0], axis=0)
+        a = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+        turn[fc] = abs(np.degrees(a[-1] - a[0]))
+        assert np.allclose(np.linalg.norm(d, axis=1), 4.0, atol=1e-4)  # one radius per step
+    assert turn[0.0] < 1e-3 and turn[1.0] > 60
+
+
+def test_stroke_stops_where_the_canvas_already_matches():
+    ref = np.full((40, 40, 3), 100, np.float32)
+    grad = (np.full((40, 40), 1.0, np.float32), np.zeros((40, 40), np.float32))  # strokes run along y
+    canvas = ref.copy()
+    canvas[:20] = 0  # the top half is wrong on the canvas, the bottom half already right
+    starts = np.array([[10.5, 2.5]], np.float32)
+    color = np.array([[130, 100, 100]], np.float32)  # 30 away from the reference
+    s = trace_strokes(starts, color, 4.0, ref, canvas, grad, curvature=1, min_length=1, max_length=20)
+    ys = s.points[0, : s.count[0], 1]
+    assert np.allclose(np.diff(ys), 4.0)  # straight down, one radius a step
+    assert ys[-1] == 22.5  # the first point in the right half is the last (the test runs before each step)
+    # before min_length the colour test does not stop a stroke
+    s = trace_strokes(starts, color, 4.0, ref, canvas, grad, curvature=1, min_length=8, max_length=20)
+    assert s.count[0] == 9
+    # flat areas: the paper's rule stops at once; with an rng the stroke goes on, straight
+    zero = (np.zeros((40, 40), np.float32),) * 2
+    assert trace_strokes(starts, color, 4.0, ref, None, zero, curvature=1, min_length=0, max_length=5).count[0] == 1
+    go = trace_strokes(np.array([[20.5, 20.5]], np.float32), color, 2.0, ref, None, zero, curvature=1, min_length=0,
+                       max_length=5, rng=np.random.default_rng(0))
+    d = np.diff(go.points[0], axis=0)
+    assert go.count[0] == 6 and np.allclose(d, d[0], atol=1e-5)
+
+
+def test_placement_picks_the_worst_pixel_of_cells_over_threshold():
+    err = np.zeros((8, 12), np.float32)
+    err[1, 2] = 400  # cell (0, 0) of 4 px: mean 25
+    err[5, 9] = 2000  # cell (1, 2): mean 125
+    rng = np.random.default_rng(0)
+    starts = place_strokes(err, 4, 100.0, rng)
+    assert starts.tolist() == [[9.5, 5.5]]
+    assert place_strokes(err, 4, 10.0, rng).tolist() == [[2.5, 1.5], [9.5, 5.5]]
+
+
+def test_bezier_form_is_the_same_curve_as_the_bspline():
+    pts = np.array([[0, 0], [10, 0], [15, 8], [12, 20], [2, 25]], np.float32)
+    layer = StrokeLayer(pts[None], np.array([5], np.int32), np.zeros((1, 3), np.float32), 2.0)
+    samples, n = bspline_samples(layer, 4)
+    bez = bspline_beziers(pts.astype(np.float64))
+    t = np.array([0, 0.25, 0.5, 0.75])[:, None]
+    curve = []
+    for b0, b1, b2, b3 in bez:
+        curve.append((1 - t) ** 3 * b0 + 3 * (1 - t) ** 2 * t * b1 + 3 * (1 - t) * t**2 * b2 + t**3 * b3)
+    curve = np.concatenate(curve + [bez[-1, 3][None]])
+    assert n[0] == len(curve)
+    assert np.allclose(samples[0, : n[0]], curve, atol=1e-4)
+    assert np.allclose(curve[0], pts[0]) and np.allclose(curve[-1], pts[-1])  # clamped ends
+
+
+def test_jitter_conventions():
+    rng = np.random.default_rng(1)
+    c = np.tile(np.array([[200.0, 100.0, 50.0]], np.float32), (2000, 1))
+    assert jitter_colors(c, rng) is c
+    v = jitter_colors(c, rng, value=0.5)
+    ratio = v.max(axis=1) / 200.0
+    assert 0.74 < ratio.min() < 0.76 and 1.2 < ratio.max() < 1.25  # value x (1 +- 0.25)
+    # value jitter keeps hue and saturation
+    hsv = lambda a: (a.max(1) - a.min(1)) / a.max(1)
+    assert np.allclose(hsv(v), hsv(c), atol=0.02)
+    g = jitter_colors(c, rng, red=0.3)
+    assert np.allclose(g[:, 1:], c[:, 1:], atol=0.5) and 170 < g[:, 0].min() < 175
+
+
+# ---------------------------------------------------------------- the GPU canvas
+def _canvas(gl, size=(64, 48), brush="round"):
+    from impasto.gl.canvas import StrokeCanvas
+
+    return StrokeCanvas(size, brush_textures(brush), background=(0, 0, 0), ctx=gl)
+
+
+def _layer(points, radius, color=(255, 128, 0)):
+    pts = np.asarray(points, np.float32)
+    return StrokeLayer(pts[None], np.array([len(pts)], np.int32), np.asarray([color], np.float32), float(radius))
+
+
+def test_straight_stroke_covers_a_capsule(gl):
+    c = _canvas(gl)
+    try:
+        c.draw(_layer([[12, 24], [22, 24], [32, 24], [42, 24]], 6.0), alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1),
+               thickness=1.0, variant=np.zeros(1))
+        rgba = c.read_color()
+    finally:
+        c.release()
+    area = rgba[..., 3].sum()
+    expect = 30 * 12 + np.pi * 36  # capsule: 30 px long, radius 6
+    assert abs(area - expect) / expect < 0.02
+    assert np.allclose(rgba[24, 14:40, :3], (1.0, 128 / 255, 0.0), atol=1e-6)
+    assert rgba[24, 45, 3] > 0.99 and rgba[24, 49, 3] == 0.0  # round cap ends one radius past the end
+    assert rgba[17, 27, 3] == 0.0 and rgba[19, 27, 3] > 0.99  # half-width 6 either side of y = 24
+
+
+def test_hidden_stroke_leaves_no_relief_and_heights_do_not_add(gl):
+    under = _layer([[20, 24], [30, 24], [40, 24]], 5.0)
+    over = _layer([[14, 24], [30, 24], [48, 24]], 10.0, color=(0, 0, 255))
+    results = []
+    for layers in ((under, over), (over,)):
+        c = _canvas(gl)
+        try:
+            for k, layer in enumerate(layers):
+                c.draw(layer, alpha=1.0, depth=(1 - (k + 1) / 4, 1 - k / 4),
+                       base=np.array([2.0 * k]), thickness=3.0 if layer is under else 1.0, variant=np.zeros(1))
+            results.append((c.read_color(), c.read_height()))
+        finally:
+            c.release()
+    (rgba_a, h_a), (rgba_b, _) = results
+    inside = rgba_b[..., 3] > 0.999
+    assert inside.sum() > 500
+    # where the big stroke covers fully, the heights are its own: the hidden thick stroke left nothing
+    h_over_alone = results[1][1]
+    base_shift = 2.0  # the big stroke lay at base 2 when it came second
+    assert np.allclose(h_a[inside], h_over_alone[inside] + base_shift, atol=1e-5)
+    assert np.allclose(rgba_a[inside], rgba_b[inside], atol=1e-6)
+
+
+def test_a_translucent_stroke_never_blends_over_itself(gl):
+    # a stroke that doubles back over itself: with alpha 0.5 the overlap must stay at 0.5 coverage
+    loop = [[10, 24], [30, 24], [50, 24], [30, 25], [10, 26]]
+    c = _canvas(gl)
+    try:
+        c.draw(_layer(loop, 6.0), alpha=0.5, depth=(0.0, 1.0), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
+        a = c.read_color()[..., 3]
+    finally:
+        c.release()
+    assert a.max() <= 0.5 + 1e-6
+    assert (a > 0.499).sum() > 400
+
+
+def test_brush_textures_are_in_range_and_differ():
+    for name in ("bristle", "round", "knife"):
+        t = brush_textures(name)
+        assert t.shape == (4, 256, 64, 2) and t.dtype == np.float32
+        assert t.min() >= 0 and t.max() <= 1 and t[..., 1].max() == 1
+        assert np.all(np.mean(t[..., 0], axis=(1, 2)) > 0.8)  # mostly opaque
+    b = brush_textures("bristle")
+    assert not np.allclose(b[0], b[1])  # variants differ
+    across = b[0, 64, :, 1]
+    assert np.sum(np.diff(np.sign(np.diff(across))) != 0) > 12  # bristle ridges across the stroke
+    along = b[0, 40:200, 32, 1]
+    assert along[0] > along[-1]  # thinning as the paint runs out
+    assert np.array_equal(brush_textures("bristle"), b)  # made, not downloaded: the same every time
+
+
+# ---------------------------------------------------------------- the painter
+@pytest.mark.parametrize("style", sorted(STYLES))
+def test_first_layer_leaves_no_pixel_unpainted(gl, style):
+    params = style_params(style)
+    r = paint(shapes(), params=params.replace(radii=params.radii[:1]))
+    assert r.coverage.min() >= 0.5 * params.alpha - 1e-6
+    if params.alpha == 1:
+        canvas = np.all(r.painting == np.array(CANVAS_COLOR, np.uint8), axis=2)
+        assert not canvas.any()
+
+
+def test_colour_error_falls_from_layer_to_layer(gl):
+    # without colour jitter (jitter trades accuracy for style on purpose)
+    for style in ("impressionist", "expressionist", "pointillist"):
+        r = paint(shapes(), style=style, jitter_value=0.0, jitter_hue=0.0)
+        errors = [s.error for s in r.stats]
+        assert all(b < a for a, b in zip(errors, errors[1:])), (style, errors)
+
+
+def test_styles_differ_as_the_paper_says(gl):
+    photo = shapes(160, 100)
+    imp = paint(photo, style="impressionist")
+    exp = paint(photo, style="expressionist")
+    poi = paint(photo, style="pointillist")
+    mean_len = lambda r: np.mean(np.concatenate([b.count for b in r.layers]))
+    assert mean_len(exp) > mean_len(imp) + 2
+    assert all(np.all(b.count == 1) for b in poi.layers)  # dots
+    assert {b.radius for b in poi.layers} == {4.0, 2.0}
+    wash = paint(photo, style="colorist-wash")
+    assert len(wash.layers[0]) < len(imp.layers[0]) * 1.5 and wash.stats[-1].strokes < imp.stats[-1].strokes  # T 200 vs 100
+
+
+def test_heights_range_16_bit_and_relief_strength(gl, tmp_path):
+    r = paint(shapes(), seed=2)
+    assert r.height.dtype == np.float32 and r.height.min() >= 0 and r.height.max() == 1.0
+    assert 0 < r.height_scale < 0.2
+    from impasto.paint.folder import write_painting_folder
+
+    written = write_painting_folder(r, tmp_path / "out", preview=False)
+    assert [p.name for p in written] == [f for f in FOLDER_FILES if f != "preview.png"]
+    with Image.open(tmp_path / "out" / "height.png") as img:
+        assert img.mode.startswith("I;16") or img.mode == "I"
+    h = read_height(tmp_path / "out" / "height.png")
+    assert np.abs(h - r.height).max() <= 0.5 / 65535 + 1e-7
+    assert len(np.unique(h)) > 1000
+    flat = paint(shapes(), seed=2, relief=0.0, buildup=0.0)
+    assert flat.height_scale == 0.0 and np.all(flat.height == 0)
+    strong = paint(shapes(), seed=2, relief=1.0)
+    assert np.isclose(strong.height_scale / r.height_scale, 2.0, rtol=0.02)  # relief scales thickness
+    assert np.array_equal(strong.painting, r.painting)  # and leaves the colours alone
+
+
+def test_same_seed_same_bits_other_seed_other_painting(gl):
+    photo = shapes()
+    a = paint(photo, style="expressionist", seed=5)
+    b = paint(photo, style="expressionist", seed=5)
+    c = paint(photo, style="expressionist", seed=6)
+    assert np.array_equal(a.painting, b.painting) and np.array_equal(a.height, b.height)
+    assert all(np.array_equal(x.points, y.points) for x, y in zip(a.layers, b.layers))
+    assert not np.array_equal(a.painting, c.painting)
+
+
+def test_grey_and_rgba_photos_are_fine(gl):
+    grey = shapes()[..., 0]
+    assert paint(grey, radii=(4,)).painting.shape == grey.shape + (3,)
+    rgba = np.dstack([shapes(), np.full(shapes().shape[:2], 128, np.uint8)])
+    assert paint(rgba, radii=(4,)).painting.shape == rgba.shape[:2] + (3,)
+
+
+def test_bad_parameters_are_refused_by_name():
+    with pytest.raises(InputError, match="min_length must not exceed max_length"):
+        PaintParams(min_length=10, max_length=4)
+    with pytest.raises(InputError, match="radius"):
+        PaintParams(radii=(8, -2))
+    with pytest.raises(InputError, match="alpha"):
+        style_params("impressionist", alpha=0)
+    with pytest.raises(InputError, match="style must be one of"):
+        style_params("cubist")
+    with pytest.raises(InputError, match="unknown paint parameter"):
+        style_params("impressionist", radius=3)
+    assert PaintParams(radii=(2, 8, 4, 8)).radii == (8.0, 4.0, 2.0)  # largest first, once each
+
+
+# ---------------------------------------------------------------- the command line
+def test_paint_command_writes_the_folder_and_reproduces(gl, tmp_path, capsys):
+    photo = tmp_path / "photo.png"
+    Image.fromarray(shapes()).save(photo)
+    out = tmp_path / "painted"
+    assert main(["paint", str(photo), "-o", str(out), "--style", "expressionist", "--seed", "4", "--relief", "0.8"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == sorted(FOLDER_FILES)
+    params = json.loads((out / "params.json").read_text())
+    assert params["params"]["style"] == "expressionist" and params["params"]["relief"] == 0.8 and params["params"]["seed"] == 4
+    strokes = json.loads((out / "strokes.json").read_text())
+    assert len(strokes["strokes"]) == params["strokes"] > 100
+    assert [s["order"] for s in strokes["strokes"]] == list(range(params["strokes"]))
+    first = strokes["strokes"][0]
+    assert set(first) >= {"layer", "radius", "color", "opacity", "points", "order"} and first["opacity"] == 0.7
+    svg = ET.parse(out / "strokes.svg").getroot()
+    drawn = [e for e in svg.iter() if e.tag.endswith(("path", "circle"))]
+    assert len(drawn) == params["strokes"]
+    # repaint from params.json: the same bits
+    again = tmp_path / "again"
+    assert main(["paint", str(photo), "-o", str(again), "--params", str(out / "params.json")]) == 0
+    for name in ("painting.png", "height.png", "strokes.json"):
+        assert (again / name).read_bytes() == (out / name).read_bytes(), name
+    # the renderer takes the folder, with the relief it was painted with
+    assert main(["render", str(out), "-o", str(tmp_path / "r.png"), "--camera", "top", "--samples", "1"]) == 0
+    preview = np.asarray(Image.open(out / "preview.png"))
+    painting = np.asarray(Image.open(out / "painting.png"))
+    assert preview.shape == painting.shape and 3 < np.abs(preview.astype(int) - painting).mean() < 80
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--min-length", "12", "--max-length", "4"], "min_length must not exceed max_length"),
+        (["--radii", "8,-4"], "--radii must be at least 0.5"),
+        (["--alpha", "1.5"], "--alpha must be at most 1"),
+        (["--style", "cubist"], "invalid choice"),
+    ],
+)
+def test_paint_command_refuses_bad_parameters(tmp_path, capsys, args, message):
+    photo = tmp_path / "photo.png"
+    Image.fromarray(shapes()).save(photo)
+    out = tmp_path / "out"
+    try:
+        code = main(["paint", str(photo), "-o", str(out), *args])
+    except SystemExit as exc:  # argparse's usage errors
+        code = exc.code
+    assert code in (1, 2)
+    assert message in capsys.readouterr().err
+    assert not out.exists() and [p.name for p in tmp_path.iterdir()] == ["photo.png"]
+
+
+def test_paint_command_refuses_bad_photos(gl, tmp_path, capsys, monkeypatch):
+    cases = {}
+    (tmp_path / "notes.png").write_text("not an image")
+    cases["notes.png"] = "notes.png"
+    (tmp_path / "empty.png").write_bytes(b"")
+    cases["empty.png"] = "empty.png"
+    Image.fromarray(np.zeros((1, 1, 3), np.uint8)).save(tmp_path / "dot.png")
+    cases["dot.png"] = "is 1x1 pixels; painting needs at least 4x4"
+    Image.fromarray(shapes(100, 90)).save(tmp_path / "big.png")
+    cases["big.png"] = "over the painter's limit of 8,000 pixels"
+    cases["missing.png"] = "does not exist"
+    monkeypatch.setattr("impasto.paint.painter.MAX_PAINT_PIXELS", 8000)
+    for name, message in cases.items():
+        out = tmp_path / f"out-{name}"
+        assert main(["paint", str(tmp_path / name), "-o", str(out)]) == 1, name
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err, (name, err)
+        assert not out.exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary folders left
