@@ -10,11 +10,11 @@ from PIL import Image
 from impasto.cli import main
 from impasto.errors import InputError
 from impasto.io import read_height
-from impasto.paint import STYLES, PaintParams, paint, style_params
-from impasto.paint.brush import brush_textures
-from impasto.paint.folder import FOLDER_FILES
-from impasto.paint.painter import CANVAS_COLOR
-from impasto.paint.strokes import StrokeLayer, bspline_beziers, bspline_samples, jitter_colors, place_strokes, trace_strokes
+from impasto.painter import STYLES, PaintParams, paint, style_params
+from impasto.painter.brush import brush_textures
+from impasto.painter.folder import FOLDER_FILES
+from impasto.painter.layers import CANVAS_COLOR
+from impasto.painter.strokes import StrokeLayer, bspline_beziers, bspline_samples, jitter_colors, place_strokes, trace_strokes
 
 
 def ramp(w=96, h=64, axis=1):
@@ -258,7 +258,7 @@ def test_heights_range_16_bit_and_relief_strength(gl, tmp_path):
     r = paint(shapes(), seed=2)
     assert r.height.dtype == np.float32 and r.height.min() >= 0 and r.height.max() == 1.0
     assert 0 < r.height_scale < 0.2
-    from impasto.paint.folder import write_painting_folder
+    from impasto.painter.folder import write_painting_folder
 
     written = write_painting_folder(r, tmp_path / "out", preview=False)
     assert [p.name for p in written] == [f for f in FOLDER_FILES if f != "preview.png"]
@@ -367,7 +367,7 @@ def test_paint_command_refuses_bad_photos(gl, tmp_path, capsys, monkeypatch):
     Image.fromarray(shapes(100, 90)).save(tmp_path / "big.png")
     cases["big.png"] = "over the painter's limit of 8,000 pixels"
     cases["missing.png"] = "does not exist"
-    monkeypatch.setattr("impasto.paint.painter.MAX_PAINT_PIXELS", 8000)
+    monkeypatch.setattr("impasto.painter.layers.MAX_PAINT_PIXELS", 8000)
     for name, message in cases.items():
         out = tmp_path / f"out-{name}"
         assert main(["paint", str(tmp_path / name), "-o", str(out)]) == 1, name

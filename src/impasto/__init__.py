@@ -2,13 +2,15 @@
 
 A painting (the decal) and the relief of its paint (a heightfield) drawn as a lit 3D surface with
 OpenGL shaders: normal mapping, displacement mapping in the vertex shader, and both (Ryoo,
-"Surface Detailed Painterly Rendering Using Heightfield Map"). ``import impasto`` needs no OpenGL; the
-renderer creates its context when first used.
+"Surface Detailed Painterly Rendering Using Heightfield Map"), and a painter that makes both from any
+photo (Hertzmann 1998 strokes with Hertzmann 2002 paint texture). ``import impasto`` needs no OpenGL;
+the renderer and the painter create their context when first used.
 """
 
 from .errors import GLUnavailableError, ImpastoError, InputError, ShaderError
 from .heightfield import NORMAL_FILTERS, decode_normal_map, encode_normal_map, gradient_uv, normals
 from .io import read_height, read_painting, write_png
+from .painter import STYLES, PaintParams, Painting, paint
 from .render import build_settings, render
 from .scene import CAMERA_PRESETS, MODES, Camera, Light, Material, RenderSettings
 
@@ -17,6 +19,10 @@ __version__ = "0.1.0"
 __all__ = [
     "render",
     "build_settings",
+    "paint",
+    "Painting",
+    "PaintParams",
+    "STYLES",
     "RenderSettings",
     "Material",
     "Light",

@@ -21,8 +21,8 @@ from .scene import (
     Material,
     RenderSettings,
 )
-from .paint.folder import FOLDER_FILES
-from .paint.params import BRUSHES, PARAM_NAMES, STYLES, PaintParams
+from .painter.folder import FOLDER_FILES
+from .painter.params import BRUSHES, PARAM_NAMES, STYLES, PaintParams
 from .validate import check_number, parse_color255, parse_size, parse_vector
 
 __all__ = ["main", "build_parser"]
@@ -241,7 +241,7 @@ class _Progress:
 
 def _paint_params(args) -> PaintParams:
     from .io import read_folder_params
-    from .paint.params import style_params
+    from .painter.params import style_params
 
     given = {k: getattr(args, k) for k in PARAM_NAMES if k not in ("style",) and getattr(args, k, None) is not None}
     if args.params:
@@ -254,8 +254,8 @@ def _paint_params(args) -> PaintParams:
 
 
 def cmd_paint(args) -> int:
-    from .paint import paint
-    from .paint.folder import write_painting_folder
+    from .painter import paint
+    from .painter.folder import write_painting_folder
 
     params = _paint_params(args)
     out = Path(args.output)
@@ -276,8 +276,8 @@ def cmd_paint(args) -> int:
 def cmd_demo(args) -> int:
     from .figures import make_figures
     from .io import write_png
-    from .paint import paint
-    from .paint.folder import write_painting_folder
+    from .painter import paint
+    from .painter.folder import write_painting_folder
     from .render import build_settings, render
     from .samples import demo_photo_path
 

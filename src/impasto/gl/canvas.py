@@ -18,35 +18,50 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..paint.strokes import StrokeLayer, bspline_samples
+from ..painter.strokes import StrokeLayer, bspline_samples
 from .context import bind_default_framebuffer, get_context
 from .programs import build_program
 
 __all__ = ["StrokeCanvas", "tessellate"]
 
 _ROW = 4096  # texels per row of the per-stroke data texture (matches stroke.vert)
-_MAX_VERTICES = 1 << 22  # vertices per draw call, to bound memory on large photos
+_CHUNK = 1 << 15  # strokes tessellated and drawn at a time, to bound memory on large photos
 
 
 def _samples_per_span(radius: float) -> int:
-    """Centre-line samples between control points (spaced one radius apart): about one per 5 px.
+    """Centre-line samples between control points (spaced one radius apart): one up to R = 8 px.
 
-    llvmpipe's cost grows with the triangle count more than with the pixels, so the ribbon is as coarse
-    as the round look of a bend allows."""
-    return int(min(8, max(1, np.ceil(radius / 5.0))))
+    llvmpipe's cost grows with the triangle count (about 1 us each) far more than with the pixels, so
+    the ribbon is as coarse as the look of a bend allows: at 1 sample per span the B-spline's knot
+    points, side by side with 2 samples per span, looked the same at 250 %."""
+    return int(min(8, max(1, np.ceil(radius / 8.0))))
 
 
 def tessellate(layer: StrokeLayer, first_id: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Ribbons of a layer's strokes.
 
-    Returns ``(vertices, triangles, lengths)``: vertices (V, 5) float32 ``x, y, s, across, stroke id``
-    (pixels; ids from ``first_id``), triangles (T, 3) uint32 and each stroke's centre-line length (S,). Stroke ``k`` gets ``2 (n_k + 2)`` vertices: its
+    Returns ``(vertices, triangles)``: vertices (V, 6) float32 ``x, y, s, across, length, stroke id``
+    (pixels: ``s`` the arc length along the centre line, ``length`` the stroke's; ids from ``first_id``)
+    and triangles (T, 3) uint32. Stroke ``k`` gets ``2 (n_k + 2)`` vertices: its
     ``n_k`` centre-line samples plus one cap point before and after, each pushed to both sides.
     """
     r = layer.radius
     half = r + 1.0
-    samples, n = bspline_samples(layer, _samples_per_span(r))
+    per_span = _samples_per_span(r)
+    samples, n = bspline_samples(layer, per_span)
     s_count, m = samples.shape[:2]
+    if per_span == 1:
+        # drop the knots R/6 from each end (the tripled end points' short first and last spans) and, for
+        # dots, every sample: a dot is one quad between its two cap points
+        j = np.arange(m)[None, :]
+        dot = (layer.count == 1)[:, None]
+        keep = (j < n[:, None]) & ~dot & (j != 1) & (j != (n - 2)[:, None])
+        order = np.argsort(~keep, axis=1, kind="stable")
+        samples = np.take_along_axis(samples, order[:, :, None], axis=1)
+        n = keep.sum(axis=1).astype(np.int32)
+        # rows past n repeat the last kept point (or the dot's centre)
+        last = samples[np.arange(s_count), np.maximum(n - 1, 0)]
+        samples = np.where((j < n[:, None])[:, :, None], samples, last[:, None, :])
     seg = np.linalg.norm(np.diff(samples, axis=1), axis=2)
     arc = np.concatenate([np.zeros((s_count, 1), np.float32), np.cumsum(seg, axis=1)], axis=1)
     length = arc[:, -1]
@@ -73,19 +88,20 @@ def tessellate(layer: StrokeLayer, first_id: int = 0) -> tuple[np.ndarray, np.nd
     c, t, a = centre[valid], tang[valid], along[valid]
     ids = np.repeat(rows + first_id, n + 2).astype(np.float32)
     normal = np.stack([-t[:, 1], t[:, 0]], axis=1)
-    vert = np.empty((c.shape[0], 2, 5), np.float32)
+    vert = np.empty((c.shape[0], 2, 6), np.float32)
     vert[:, 0, :2] = c + normal * half
     vert[:, 1, :2] = c - normal * half
     vert[:, :, 2] = a[:, None]
     vert[:, 0, 3], vert[:, 1, 3] = half, -half
-    vert[:, :, 4] = ids[:, None]
+    vert[:, :, 4] = np.repeat(length, n + 2)[:, None]
+    vert[:, :, 5] = ids[:, None]
     # quads between consecutive points of the same stroke
     point = np.arange(c.shape[0])
     last_of_stroke = np.cumsum(n + 2) - 1
     starts = np.setdiff1d(point[:-1], last_of_stroke, assume_unique=True) if point.size else point
     q = 2 * starts.astype(np.uint32)
     tris = np.stack([q, q + 1, q + 2, q + 1, q + 3, q + 2], axis=1).reshape(-1, 3)
-    return vert.reshape(-1, 5), tris, length
+    return vert.reshape(-1, 6), tris
 
 
 class StrokeCanvas:
@@ -95,7 +111,7 @@ class StrokeCanvas:
     ----------
     size : (width, height)
     brush : ndarray (variants, along, across, 2) float32
-        Opacity and height maps (:func:`impasto.paint.brush.brush_textures`).
+        Opacity and height maps (:func:`impasto.painter.brush.brush_textures`).
     background : (3,) sRGB 0..255
         The bare canvas' colour (seen through translucent strokes).
     """
@@ -156,11 +172,11 @@ class StrokeCanvas:
         data[:, 0, :3] = layer.color / 255.0
         data[:, 0, 3] = alpha
         data[:, 1, 0] = layer.radius
+        data[:, 1, 1] = 0.0  # unused: the stroke's length comes with its vertices
         data[:, 1, 2] = base
         data[:, 1, 3] = thickness
         data[:, 2, 0] = far - (far - near) * (np.arange(s) + 1) / (s + 1)
         data[:, 2, 1] = variant
-        vertices, triangles, data[:, 1, 1] = tessellate(layer)
         flat = data.reshape(-1, 4)
         rows = -(-flat.shape[0] // _ROW)
         tex_data = np.zeros((rows * _ROW, 4), np.float32)
@@ -174,24 +190,20 @@ class StrokeCanvas:
             ctx.disable(mgl.CULL_FACE)
             ctx.depth_func = "<"
             ctx.blend_func = (mgl.SRC_ALPHA, mgl.ONE_MINUS_SRC_ALPHA, mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA)
-            table.use(0)
-            self.brush.use(1)
             self.program["strokes"].value = 0
-            self.program["brush"].value = 1
-            # draw in chunks of whole strokes, in order
-            tri_stroke = vertices[triangles[:, 0], 4].astype(np.int64)
-            bounds = np.searchsorted(tri_stroke, np.arange(0, s, max(1, s * _MAX_VERTICES // max(1, vertices.shape[0]))))
-            bounds = np.append(bounds, len(triangles))
-            for lo, hi in zip(bounds[:-1], bounds[1:]):
-                if hi <= lo:
-                    continue
-                tri = triangles[lo:hi]
-                vlo, vhi = int(tri.min()), int(tri.max()) + 1
-                vbo = ctx.buffer(vertices[vlo:vhi].tobytes())
-                ibo = ctx.buffer((tri - vlo).astype(np.uint32).tobytes())
-                vao = ctx.vertex_array(self.program, [(vbo, "2f 2f 1f", "in_position", "in_sv", "in_stroke")],
+            if "brush" in self.program:
+                self.program["brush"].value = 1
+            self.brush.use(1)
+            table.use(0)
+            # tessellate and draw in chunks of whole strokes, in order, to bound memory on large photos
+            for lo in range(0, s, _CHUNK):
+                hi = min(s, lo + _CHUNK)
+                vertices, triangles = tessellate(layer.take(slice(lo, hi)), first_id=lo)
+                vbo = ctx.buffer(vertices.tobytes())
+                ibo = ctx.buffer(triangles.tobytes())
+                vao = ctx.vertex_array(self.program, [(vbo, "2f 3f 1f", "in_position", "in_sv", "in_stroke")],
                                        index_buffer=ibo, index_element_size=4)
-                vao.render(mgl.TRIANGLES, vertices=(hi - lo) * 3)
+                vao.render(mgl.TRIANGLES, vertices=triangles.size)
                 vao.release()
                 vbo.release()
                 ibo.release()

@@ -1,10 +1,10 @@
 #version 330 core
 // A brush stroke's ribbon (impasto.gl.canvas): positions in image pixels (x right, y down),
-// in_sv = (arc length along the centre line, signed distance across it), both in pixels.
+// in_sv = (arc length along the centre line, signed distance across it, the stroke's length), pixels.
 // Per-stroke data lives in a float texture, three texels per stroke (see canvas.py).
 
 in vec2 in_position;
-in vec2 in_sv;
+in vec3 in_sv;
 in float in_stroke;
 
 uniform sampler2D strokes;
@@ -24,10 +24,10 @@ vec4 fetch(int k) {
 void main() {
     int id = int(in_stroke + 0.5);
     v_paint = fetch(3 * id);
-    v_shape = fetch(3 * id + 1);
+    v_shape = vec4(fetch(3 * id + 1).x, in_sv.z, fetch(3 * id + 1).zw);
     vec4 extra = fetch(3 * id + 2);
     v_variant = extra.y;
-    v_sv = in_sv;
+    v_sv = in_sv.xy;
     vec2 ndc = vec2(in_position.x / canvas_size.x * 2.0 - 1.0, 1.0 - in_position.y / canvas_size.y * 2.0);
     // later strokes are nearer (smaller depth): with depth test LESS a stroke never blends over itself
     gl_Position = vec4(ndc, extra.x * 2.0 - 1.0, 1.0);

@@ -20,7 +20,7 @@ from ..validate import check_choice, check_number
 
 __all__ = ["PaintParams", "STYLES", "BRUSHES", "MAX_PAINT_PIXELS", "style_params"]
 
-#: Brush textures impasto makes (see :mod:`impasto.paint.brush`).
+#: Brush textures impasto makes (see :mod:`impasto.painter.brush`).
 BRUSHES = ("bristle", "round", "knife")
 
 #: The largest photo ``impasto paint`` takes (width x height), stated in every refusal.

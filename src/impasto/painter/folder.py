@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io import _umask
-from .painter import CANVAS_COLOR, Painting
+from .layers import CANVAS_COLOR, Painting
 from .strokes import bspline_beziers
 
 __all__ = ["write_painting_folder", "FOLDER_FILES", "PREVIEW_LIGHT"]

@@ -6,6 +6,6 @@ writes what ``impasto paint`` writes.
 """
 
 from .params import BRUSHES, MAX_PAINT_PIXELS, STYLES, PaintParams, style_params
-from .painter import Painting, paint
+from .layers import Painting, paint
 
 __all__ = ["paint", "Painting", "PaintParams", "STYLES", "BRUSHES", "MAX_PAINT_PIXELS", "style_params"]

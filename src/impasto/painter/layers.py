@@ -5,7 +5,7 @@ For each brush radius R, largest first:
 1. the reference is the photo blurred with sigma = ``blur * R``;
 2. over a grid of step ``grid * R``, every cell whose mean colour error against the canvas exceeds
    ``threshold`` starts a stroke at its worst pixel (the first layer: every cell, at a random pixel);
-3. the strokes are traced against the canvas (:func:`~impasto.paint.strokes.trace_strokes`), given
+3. the strokes are traced against the canvas (:func:`~impasto.painter.strokes.trace_strokes`), given
    the reference colour at their start (jittered), shuffled, and composited on the GPU canvas;
 4. after the first layer, cells with a pixel no stroke reached get more strokes until none is left.
 
@@ -105,8 +105,8 @@ def paint(photo, style: str = "impressionist", seed: int | None = None, *, param
     ----------
     photo : path or array_like
         Any image Pillow reads, or an array (H, W[, 3|4]); grey and RGBA are fine (RGBA is composited
-        over white). At least 4x4 and at most :data:`~impasto.paint.params.MAX_PAINT_PIXELS` pixels.
-    style : one of :data:`~impasto.paint.params.STYLES`
+        over white). At least 4x4 and at most :data:`~impasto.painter.params.MAX_PAINT_PIXELS` pixels.
+    style : one of :data:`~impasto.painter.params.STYLES`
     seed : int, optional
         The random seed (default: the preset's, 0). The same seed gives the same painting, bit for bit.
     params : PaintParams, optional
@@ -146,7 +146,7 @@ def paint(photo, style: str = "impressionist", seed: int | None = None, *, param
                 canvas_rgb = None
                 starts = place_strokes(None, step, params.threshold, rng, shape=(h, w))
             else:
-                canvas_rgb = canvas.read_color()[..., :3] * 255.0
+                canvas_rgb = rgba[..., :3] * 255.0
                 error = np.linalg.norm(ref - canvas_rgb, axis=2)
                 starts = place_strokes(error, step, params.threshold, rng)
             count = 0
@@ -158,13 +158,12 @@ def paint(photo, style: str = "impressionist", seed: int | None = None, *, param
                     starts = place_strokes(None, max(1, step >> (round_ - 1)), 0.0, rng, need=need)
                 count += _paint_batch(canvas, result, li, len(result.layers), batches_max, starts, radius, ref, canvas_rgb,
                                       grad, params, rng, top, len(radii))
-            final = canvas.read_color()[..., :3] * 255.0
-            err = float(np.linalg.norm(photo_f - final, axis=2).mean())
+            rgba = canvas.read_color()
+            err = float(np.linalg.norm(photo_f - rgba[..., :3] * 255.0, axis=2).mean())
             result.stats.append(LayerStats(radius, count, time.perf_counter() - t0, err))
             if progress is not None:
                 progress("layer", {"layer": li + 1, "layers": len(radii), "radius": radius, "strokes": count,
                                    "seconds": result.stats[-1].seconds})
-        rgba = canvas.read_color()
         color, result.coverage = rgba[..., :3], np.ascontiguousarray(rgba[..., 3])
         height_px = canvas.read_height()
     finally:

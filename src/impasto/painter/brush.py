@@ -18,6 +18,8 @@ Heights are in [0, 1] (1 = the stroke's full thickness); opacity in [0, 1].
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..validate import check_choice
@@ -93,6 +95,11 @@ def brush_textures(name: str = "bristle", variants: int = BRUSH_VARIANTS, shape=
         (x = 0 at the start tip), axis 2 across it (y = -1 to 1).
     """
     check_choice("brush", name, BRUSHES)
+    return _brush_textures(name, variants, tuple(shape), seed).copy()  # made once per process
+
+
+@lru_cache(maxsize=8)
+def _brush_textures(name: str, variants: int, shape: tuple[int, int], seed: int) -> np.ndarray:
     along, across = shape
     x = np.linspace(0.0, 1.0, along)[:, None] * np.ones((1, across))
     y = np.ones((along, 1)) * np.linspace(-1.0, 1.0, across)[None, :]
