@@ -82,3 +82,15 @@ def test_height_png_writer_refuses_out_of_range(tmp_path):
     assert list(tmp_path.iterdir()) == []
     write_height_png(tmp_path / "h.png", np.array([[0.0, 0.5, 1.0]]))
     np.testing.assert_array_equal(np.asarray(Image.open(tmp_path / "h.png")), [[0, 32768, 65535]])
+
+
+def test_photo_exif_orientation_is_applied(tmp_path):
+    a = np.zeros((20, 40, 3), np.uint8)
+    a[:, :10] = 255  # white on the left as stored
+    im = Image.fromarray(a)
+    exif = im.getexif()
+    exif[0x0112] = 6  # "rotate 90 degrees clockwise to display"
+    im.save(tmp_path / "phone.jpg", exif=exif.tobytes(), quality=95)
+    shown = read_painting(tmp_path / "phone.jpg")
+    assert shown.shape == (40, 20, 3)
+    assert shown[:8].mean() > 240 and shown[-8:].mean() < 15  # the left edge is now at the top

@@ -229,12 +229,15 @@ class _Progress:
         self.total, self.width, self.tty = total, width, sys.stderr.isatty()
 
     def __call__(self, event: str, info: dict) -> None:
-        done = info["layer"]
-        bar = "#" * round(self.width * done / self.total)
-        line = (f"[{bar:<{self.width}}] layer {done}/{self.total}  R={info['radius']:g}px  "
-                f"{info['strokes']} strokes  {info['seconds']:.2f} s")
+        layer, finished = info["layer"], event == "layer"
+        if not (finished or self.tty):
+            return  # a log gets one line per layer
+        bar = "#" * round(self.width * (layer - (0 if finished else 0.5)) / self.total)
+        line = f"[{bar:<{self.width}}] layer {layer}/{self.total}  R={info['radius']:g}px  {info['strokes']} strokes"
+        if finished:
+            line += f"  {info['seconds']:.2f} s"
         if self.tty:
-            print("\r" + line, end="\n" if done == self.total else "", file=sys.stderr, flush=True)
+            print("\r" + line.ljust(72), end="\n" if finished else "", file=sys.stderr, flush=True)
         else:
             _say(line)
 

@@ -173,11 +173,17 @@ def as_height(array, name: str = "height") -> np.ndarray:
     return np.ascontiguousarray(out)
 
 
-def read_painting(path: PathLike) -> np.ndarray:
-    """Read a painting file (PNG, JPEG, TIFF, ...) as ``uint8 (H, W, 3)`` sRGB."""
+def read_painting(path: PathLike, role: str = "painting") -> np.ndarray:
+    """Read a painting or photo file (PNG, JPEG, TIFF, ...) as ``uint8 (H, W, 3)`` sRGB.
+
+    A camera's EXIF orientation is applied, so the image is the way up its viewer shows it. ``role``
+    names the file in error messages ("painting", "photo").
+    """
+    from PIL import ImageOps
+
     path = Path(path)
-    img = _open_image(path, "painting")
-    return as_painting(_image_to_array(img), name=f"painting file {str(path)!r}")
+    img = ImageOps.exif_transpose(_open_image(path, role))
+    return as_painting(_image_to_array(img), name=f"{role} file {str(path)!r}")
 
 
 def read_height(path: PathLike) -> np.ndarray:

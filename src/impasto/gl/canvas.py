@@ -25,7 +25,7 @@ from .programs import build_program
 __all__ = ["StrokeCanvas", "tessellate"]
 
 _ROW = 4096  # texels per row of the per-stroke data texture (matches stroke.vert)
-_CHUNK = 1 << 15  # strokes tessellated and drawn at a time, to bound memory on large photos
+_CHUNK = 1 << 14  # strokes tessellated and drawn at a time, to bound memory on large photos
 
 
 def _samples_per_span(radius: float) -> int:
@@ -155,13 +155,13 @@ class StrokeCanvas:
         fbo.release()
 
     def draw(self, layer: StrokeLayer, *, alpha: float, depth: tuple[float, float], base: np.ndarray,
-             thickness: float, variant: np.ndarray) -> None:
+             thickness: float, variant: np.ndarray, progress=None) -> None:
         """Composite ``layer``'s strokes in order.
 
         ``depth`` = (near, far) is this batch's slice of the depth range: stroke ``k`` of ``S`` lies at
         ``far - (far - near) (k + 1) / (S + 1)``, so each batch must get a slice nearer than the last.
         ``base`` (S,) is each stroke's base height and ``thickness`` its relief (pixels); ``variant`` (S,)
-        picks the brush texture.
+        picks the brush texture. ``progress(done)`` is called after each chunk of strokes is sent.
         """
         ctx, mgl = self.ctx, self._mgl
         s = len(layer)
@@ -207,6 +207,8 @@ class StrokeCanvas:
                 vao.release()
                 vbo.release()
                 ibo.release()
+                if progress is not None:
+                    progress(hi)
         finally:
             ctx.disable(mgl.BLEND | mgl.DEPTH_TEST)
             table.release()

@@ -87,7 +87,7 @@ def _load_photo(photo) -> np.ndarray:
     if isinstance(photo, np.ndarray):
         img, name = as_painting(photo, "photo"), "photo array"
     else:
-        img, name = read_painting(photo), f"photo {str(photo)!r}"
+        img, name = read_painting(photo, role="photo"), f"photo {str(photo)!r}"
     h, w = img.shape[:2]
     if min(h, w) < MIN_PAINT_SIDE:
         raise InputError(f"{name} is {w}x{h} pixels; painting needs at least {MIN_PAINT_SIDE}x{MIN_PAINT_SIDE}")
@@ -112,7 +112,9 @@ def paint(photo, style: str = "impressionist", seed: int | None = None, *, param
     params : PaintParams, optional
         Every parameter at once (then ``style``, ``seed`` and ``overrides`` must be left out).
     progress : callable(event, info), optional
-        Called with ``("layer", {...})`` after each layer.
+        Called with ``("strokes", info)`` as strokes are sent to the canvas and ``("layer", info)`` after
+        each layer; ``info`` has ``layer`` (1-based), ``layers``, ``radius``, ``strokes`` (so far in this
+        layer) and, for ``"layer"``, ``seconds``.
     **overrides
         Any :class:`PaintParams` field, e.g. ``radii=(16, 8, 4)``, ``threshold=50``, ``relief=0.8``.
 
@@ -156,8 +158,12 @@ def paint(photo, style: str = "impressionist", seed: int | None = None, *, param
                     if not need.any():
                         break
                     starts = place_strokes(None, max(1, step >> (round_ - 1)), 0.0, rng, need=need)
+                report = None
+                if progress is not None:
+                    def report(done, before=count, li=li, radius=radius):
+                        progress("strokes", {"layer": li + 1, "layers": len(radii), "radius": radius, "strokes": before + done})
                 count += _paint_batch(canvas, result, li, len(result.layers), batches_max, starts, radius, ref, canvas_rgb,
-                                      grad, params, rng, top, len(radii))
+                                      grad, params, rng, top, len(radii), report)
             rgba = canvas.read_color()
             err = float(np.linalg.norm(photo_f - rgba[..., :3] * 255.0, axis=2).mean())
             result.stats.append(LayerStats(radius, count, time.perf_counter() - t0, err))
@@ -177,7 +183,7 @@ def paint(photo, style: str = "impressionist", seed: int | None = None, *, param
 
 
 def _paint_batch(canvas, result: Painting, layer: int, batch: int, batches_max: int, starts, radius, ref, canvas_rgb,
-                 grad, params: PaintParams, rng, top: float, layers: int) -> int:
+                 grad, params: PaintParams, rng, top: float, layers: int, progress=None) -> int:
     """Trace strokes from ``starts``, shuffle them and composite them; returns how many."""
     if len(starts) == 0:
         return 0
@@ -195,7 +201,8 @@ def _paint_batch(canvas, result: Painting, layer: int, batch: int, batches_max: 
     variant = rng.integers(0, canvas.variants, s).astype(np.float32)
     # batch k draws in the depth slice [1 - (k + 1) / N, 1 - k / N): every batch nearer than the last
     depth = (1.0 - (batch + 1) / batches_max, 1.0 - batch / batches_max)
-    canvas.draw(strokes, alpha=params.alpha, depth=depth, base=base, thickness=params.relief * radius, variant=variant)
+    canvas.draw(strokes, alpha=params.alpha, depth=depth, base=base, thickness=params.relief * radius, variant=variant,
+                progress=progress)
     result.layers.append(strokes)
     result.layer_index.append(layer)
     result.variants.append(variant.astype(np.int32))
