@@ -146,7 +146,6 @@ class StrokeCanvas:
         self.relief.write(np.zeros((self.height, self.width, 4), np.float32).tobytes())
         self._clear_depth()
         self.program["canvas_size"].value = (float(self.width), float(self.height))
-        self.strokes_drawn = 0
 
     def _clear_depth(self):
         fbo = self.ctx.framebuffer(depth_attachment=self.depth)  # clears the depth alone
@@ -212,7 +211,6 @@ class StrokeCanvas:
         finally:
             ctx.disable(mgl.BLEND | mgl.DEPTH_TEST)
             table.release()
-        self.strokes_drawn += s
 
     def _read(self, attachment: int) -> np.ndarray:
         raw = self.fbo.read(components=4, attachment=attachment, dtype="f4")

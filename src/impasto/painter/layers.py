@@ -66,6 +66,7 @@ class Painting:
     layer_index : list of int, the layer each batch belongs to
     params : the :class:`PaintParams` used
     stats : one :class:`LayerStats` per layer
+    variants : one (S,) int32 array per batch, the brush texture variant of each stroke
     """
 
     painting: np.ndarray
@@ -122,24 +123,49 @@ def paint(photo, style: str = "impressionist", seed: int | None = None, *, param
     -------
     Painting
     """
-    from ..gl.canvas import StrokeCanvas
-
     if params is None:
         params = style_params(style, seed=seed, **overrides)
     elif overrides or seed is not None:
         raise InputError("give either params or style/seed/overrides, not both")
     img = _load_photo(photo)
-    h, w = img.shape[:2]
-    rng = np.random.default_rng(params.seed)
-    brush = brush_textures(params.brush)
-    canvas = StrokeCanvas((w, h), brush, background=CANVAS_COLOR)
-    radii = params.radii
-    batches_max = len(radii) + _FILL_ROUNDS
-    top = params.buildup * params.relief * radii[0]
-    result = Painting(np.empty(0), np.empty(0), 0.0, np.empty(0), [], [], params)
-    photo_f = img.astype(np.float32)
-    try:
-        for li, radius in enumerate(radii):
+    with _Painter(img, params, progress) as painter:
+        return painter.run()
+
+
+class _Painter:
+    """One painting in progress: the GPU canvas, the random stream and the strokes so far."""
+
+    def __init__(self, img: np.ndarray, params: PaintParams, progress):
+        from ..gl.canvas import StrokeCanvas
+
+        self.img, self.params, self.progress = img, params, progress
+        h, w = img.shape[:2]
+        self.rng = np.random.default_rng(params.seed)
+        self.canvas = StrokeCanvas((w, h), brush_textures(params.brush), background=CANVAS_COLOR)
+        self.layers = len(params.radii)
+        self.batches_max = self.layers + _FILL_ROUNDS
+        self.top = params.buildup * params.relief * params.radii[0]  # base height of the last stroke, pixels
+        self.result = Painting(np.empty(0), np.empty(0), 0.0, np.empty(0), [], [], params)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.canvas.release()
+        return False
+
+    def _report(self, event: str, layer: int, strokes: int, **extra) -> None:
+        if self.progress is not None:
+            self.progress(event, {"layer": layer + 1, "layers": self.layers, "radius": self.params.radii[layer],
+                                  "strokes": strokes, **extra})
+
+    def run(self) -> Painting:
+        params, canvas, rng, result = self.params, self.canvas, self.rng, self.result
+        img = self.img
+        h, w = img.shape[:2]
+        photo_f = img.astype(np.float32)
+        rgba = None
+        for li, radius in enumerate(params.radii):
             t0 = time.perf_counter()
             ref = blurred(img, params.blur * radius)
             grad = luminance_gradient(ref)
@@ -149,61 +175,52 @@ def paint(photo, style: str = "impressionist", seed: int | None = None, *, param
                 starts = place_strokes(None, step, params.threshold, rng, shape=(h, w))
             else:
                 canvas_rgb = rgba[..., :3] * 255.0
-                error = np.linalg.norm(ref - canvas_rgb, axis=2)
-                starts = place_strokes(error, step, params.threshold, rng)
-            count = 0
-            for round_ in range(_FILL_ROUNDS + 1 if li == 0 else 1):
-                if round_ > 0:  # close the first layer's gaps: cells holding a pixel no stroke reached
-                    need = canvas.read_color()[..., 3] < 0.5 * params.alpha
-                    if not need.any():
-                        break
-                    starts = place_strokes(None, max(1, step >> (round_ - 1)), 0.0, rng, need=need)
-                report = None
-                if progress is not None:
-                    def report(done, before=count, li=li, radius=radius):
-                        progress("strokes", {"layer": li + 1, "layers": len(radii), "radius": radius, "strokes": before + done})
-                count += _paint_batch(canvas, result, li, len(result.layers), batches_max, starts, radius, ref, canvas_rgb,
-                                      grad, params, rng, top, len(radii), report)
+                starts = place_strokes(np.linalg.norm(ref - canvas_rgb, axis=2), step, params.threshold, rng)
+            count = self._batch(li, starts, radius, ref, canvas_rgb, grad, 0)
+            for round_ in range(1, _FILL_ROUNDS + 1 if li == 0 else 1):
+                # close the first layer's gaps: cells holding a pixel no stroke reached, on a finer grid each round
+                need = canvas.read_color()[..., 3] < 0.5 * params.alpha
+                if not need.any():
+                    break
+                starts = place_strokes(None, max(1, step >> (round_ - 1)), 0.0, rng, need=need)
+                count += self._batch(li, starts, radius, ref, canvas_rgb, grad, count, fill=True)
             rgba = canvas.read_color()
             err = float(np.linalg.norm(photo_f - rgba[..., :3] * 255.0, axis=2).mean())
             result.stats.append(LayerStats(radius, count, time.perf_counter() - t0, err))
-            if progress is not None:
-                progress("layer", {"layer": li + 1, "layers": len(radii), "radius": radius, "strokes": count,
-                                   "seconds": result.stats[-1].seconds})
-        color, result.coverage = rgba[..., :3], np.ascontiguousarray(rgba[..., 3])
-        height_px = canvas.read_height()
-    finally:
-        canvas.release()
-    result.painting = np.clip(np.rint(color * 255.0), 0, 255).astype(np.uint8)
-    units = np.maximum(height_px, 0.0) / float(h)
-    scale = float(units.max())
-    result.height = (units / scale).astype(np.float32) if scale > 0 else np.zeros((h, w), np.float32)
-    result.height_scale = scale
-    return result
+            self._report("layer", li, count, seconds=result.stats[-1].seconds)
+        result.coverage = np.ascontiguousarray(rgba[..., 3])
+        result.painting = np.clip(np.rint(rgba[..., :3] * 255.0), 0, 255).astype(np.uint8)
+        units = np.maximum(canvas.read_height(), 0.0) / float(h)
+        scale = float(units.max())
+        result.height = (units / scale).astype(np.float32) if scale > 0 else np.zeros((h, w), np.float32)
+        result.height_scale = scale
+        return result
 
-
-def _paint_batch(canvas, result: Painting, layer: int, batch: int, batches_max: int, starts, radius, ref, canvas_rgb,
-                 grad, params: PaintParams, rng, top: float, layers: int, progress=None) -> int:
-    """Trace strokes from ``starts``, shuffle them and composite them; returns how many."""
-    if len(starts) == 0:
-        return 0
-    h, w = ref.shape[:2]
-    c = np.clip(starts[:, 0].astype(np.int64), 0, w - 1)
-    r = np.clip(starts[:, 1].astype(np.int64), 0, h - 1)
-    color = jitter_colors(ref[r, c], rng, hue=params.jitter_hue, saturation=params.jitter_saturation,
-                          value=params.jitter_value, red=params.jitter_red, green=params.jitter_green,
-                          blue=params.jitter_blue)
-    strokes = trace_strokes(starts, color, radius, ref, canvas_rgb, grad, curvature=params.curvature,
-                            min_length=params.min_length, max_length=params.max_length, rng=rng)
-    strokes = strokes.take(rng.permutation(len(strokes)))
-    s = len(strokes)
-    base = top * (layer + np.arange(s) / s) / layers
-    variant = rng.integers(0, canvas.variants, s).astype(np.float32)
-    # batch k draws in the depth slice [1 - (k + 1) / N, 1 - k / N): every batch nearer than the last
-    depth = (1.0 - (batch + 1) / batches_max, 1.0 - batch / batches_max)
-    canvas.draw(strokes, alpha=params.alpha, depth=depth, base=base, thickness=params.relief * radius, variant=variant,
-                progress=progress)
-    result.layers.append(strokes)
-    result.layer_index.append(layer)
-    result.variants.append(variant.astype(np.int32))
-    return s
+    def _batch(self, layer: int, starts, radius, ref, canvas_rgb, grad, before: int, fill: bool = False) -> int:
+        """Trace strokes from ``starts``, shuffle them and composite them; returns how many."""
+        params, rng = self.params, self.rng
+        if len(starts) == 0:
+            return 0
+        h, w = ref.shape[:2]
+        c = np.clip(starts[:, 0].astype(np.int64), 0, w - 1)
+        r = np.clip(starts[:, 1].astype(np.int64), 0, h - 1)
+        color = jitter_colors(ref[r, c], rng, hue=params.jitter_hue, saturation=params.jitter_saturation,
+                              value=params.jitter_value, red=params.jitter_red, green=params.jitter_green,
+                              blue=params.jitter_blue)
+        strokes = trace_strokes(starts, color, radius, ref, canvas_rgb, grad, curvature=params.curvature,
+                                min_length=params.min_length, max_length=params.max_length, rng=rng)
+        strokes = strokes.take(rng.permutation(len(strokes)))
+        s = len(strokes)
+        # base heights rise with paint order over the layer's share of [0, top]; gap-closing strokes come last
+        fraction = np.ones(s) if fill else np.arange(s) / s
+        base = self.top * (layer + fraction) / self.layers
+        variant = rng.integers(0, self.canvas.variants, s).astype(np.float32)
+        # batch k draws in the depth slice [1 - (k + 1) / N, 1 - k / N): every batch nearer than the last
+        k = len(self.result.layers)
+        depth = (1.0 - (k + 1) / self.batches_max, 1.0 - k / self.batches_max)
+        self.canvas.draw(strokes, alpha=params.alpha, depth=depth, base=base, thickness=params.relief * radius,
+                         variant=variant, progress=lambda done: self._report("strokes", layer, before + done))
+        self.result.layers.append(strokes)
+        self.result.layer_index.append(layer)
+        self.result.variants.append(variant.astype(np.int32))
+        return s
