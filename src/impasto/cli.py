@@ -121,6 +121,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
     p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield: 8/16-bit PNG, TIFF, float TIFF or .npy")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output image (.png, .jpg, .tif)")
+    p.add_argument("--settings", metavar="FILE", help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
+    p.add_argument("--save-settings", metavar="FILE", help="also write the settings this render used (.json or .toml)")
     add_render_options(p)
 
     p = sub.add_parser("normals", help="write the normal map of a heightfield",
@@ -179,15 +181,37 @@ def _say(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
+def _settings(args):
+    """The settings a render or figures command asked for: a settings file (if any), then a painting
+    folder's own height scale (unless given), then the options on the command line."""
+    from .io import read_folder_params
+    from .render import build_settings
+    from .settings_file import load_settings
+
+    base = load_settings(args.settings) if getattr(args, "settings", None) else None
+    options = _render_options(args)
+    if base is None and options.get("height_scale") is None and args.height is None and Path(args.painting).is_dir():
+        params = read_folder_params(args.painting)
+        if params and params.get("height_scale") is not None:
+            options["height_scale"] = check_number("height_scale in params.json", params["height_scale"], minimum=0)
+    return build_settings(base, **options)
+
+
 def cmd_render(args) -> int:
     from .io import check_output_path, write_image
     from .render import render
+    from .settings_file import check_settings_path, save_settings
 
     out = check_output_path(args.output)
+    if args.save_settings:
+        check_settings_path(args.save_settings)  # refuse a bad name before any work
     t = time.perf_counter()
-    img = render(args.painting, args.height, **_render_options(args))
+    settings = _settings(args)
+    img = render(args.painting, args.height, settings=settings)
     write_image(out, img)
     _say(f"wrote {out} ({img.shape[1]}x{img.shape[0]}, {time.perf_counter() - t:.2f} s)")
+    if args.save_settings:
+        _say(f"wrote {save_settings(args.save_settings, settings)}")
     return 0
 
 
@@ -204,17 +228,8 @@ def cmd_normals(args) -> int:
 
 def cmd_figures(args) -> int:
     from .figures import make_figures
-    from .render import build_settings
 
-    options = _render_options(args)
-    if options.get("height_scale") is None and args.height is None:
-        from .io import read_folder_params
-
-        folder = Path(args.painting)
-        params = read_folder_params(folder) if folder.is_dir() else None
-        if params and params.get("height_scale") is not None:
-            options["height_scale"] = check_number("height_scale in params.json", params["height_scale"], minimum=0)
-    settings = build_settings(**options)
+    settings = _settings(args)
     files = make_figures(args.painting, args.height, args.output, settings=settings, panel_width=args.panel_width,
                          progress=lambda name: _say(f"rendering {name} ..."))
     for f in files:

@@ -1,0 +1,119 @@
+"""Render settings as files: JSON or TOML (by suffix), read back into the same :class:`RenderSettings`.
+
+What the viewer saves with ``--save-settings`` is what ``impasto render --settings FILE`` reads, so a
+render reproduces what the user saw. The layout mirrors the dataclasses::
+
+    mode = "both"            # every RenderSettings field; absent ones keep their defaults
+    height_scale = 0.05
+    size = [1280, 720]       # omitted when None (TOML has no null)
+    [material]  ambient, diffuse, specular, shininess, blend
+    [light]     kind, direction, position
+    [camera]    preset, azimuth, elevation, distance, fov
+
+Colours: ``background`` is sRGB in [0, 1]; material colours are linear (as in :mod:`impasto.scene`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+from .errors import InputError
+from .io import atomic_path
+from .scene import Camera, Light, Material, RenderSettings
+
+__all__ = ["settings_to_dict", "settings_from_dict", "save_settings", "load_settings", "check_settings_path",
+           "SETTINGS_SUFFIXES"]
+
+SETTINGS_SUFFIXES = (".json", ".toml")
+_PARTS = {"material": Material, "light": Light, "camera": Camera}
+
+
+def _plain(value):
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def settings_to_dict(settings: RenderSettings) -> dict:
+    """A JSON/TOML-ready dict of ``settings``; fields that are None are left out."""
+    out = {}
+    for f in dataclasses.fields(settings):
+        value = getattr(settings, f.name)
+        if f.name in _PARTS:
+            part = {g.name: _plain(getattr(value, g.name)) for g in dataclasses.fields(value)}
+            out[f.name] = {k: v for k, v in part.items() if v is not None}
+        elif value is not None:
+            out[f.name] = _plain(value)
+    return out
+
+
+def _build(kind, data, where: str):
+    if not isinstance(data, dict):
+        raise InputError(f"{where} must be a table of settings; got {type(data).__name__}")
+    names = [f.name for f in dataclasses.fields(kind)]
+    unknown = sorted(set(data) - set(names))
+    if unknown:
+        raise InputError(f"{where} has unknown setting(s) {', '.join(unknown)}; known: {', '.join(names)}")
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
+    return kind, values
+
+
+def settings_from_dict(data: dict, where: str = "settings") -> RenderSettings:
+    """The :class:`RenderSettings` a dict describes (from :func:`settings_to_dict` or a file)."""
+    kind, values = _build(RenderSettings, data, where)
+    for name, part in _PARTS.items():
+        if name in values:
+            sub, sub_values = _build(part, data[name], f"{where} [{name}]")
+            values[name] = sub(**sub_values)
+    try:
+        return kind(**values)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    except TypeError as exc:
+        raise InputError(f"{where}: {exc}") from None
+
+
+def check_settings_path(path) -> str:
+    """The suffix of a settings file name (.json or .toml), or an error naming the file."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in SETTINGS_SUFFIXES:
+        raise InputError(f"settings file {str(path)!r} must end in .json or .toml; got {path.suffix or 'no suffix'!r}")
+    return suffix
+
+
+def save_settings(path, settings: RenderSettings) -> Path:
+    """Write ``settings`` to ``path`` (.json or .toml), atomically."""
+    path = Path(path)
+    suffix = check_settings_path(path)
+    data = settings_to_dict(settings)
+    if suffix == ".json":
+        text = json.dumps(data, indent=2) + "\n"
+    else:
+        import tomli_w
+
+        text = tomli_w.dumps(data)
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return path
+
+
+def load_settings(path) -> RenderSettings:
+    """Read settings written by :func:`save_settings` (or by hand) from a .json or .toml file."""
+    path = Path(path)
+    suffix = check_settings_path(path)
+    if not path.is_file():
+        raise InputError(f"settings file {str(path)!r} does not exist")
+    try:
+        text = path.read_text(encoding="utf-8")
+        if suffix == ".json":
+            data = json.loads(text)
+        else:
+            import tomllib
+
+            data = tomllib.loads(text)
+    except (UnicodeDecodeError, ValueError) as exc:  # JSONDecodeError and TOMLDecodeError are ValueErrors
+        raise InputError(f"settings file {str(path)!r} is not valid {suffix[1:].upper()}: {exc}") from None
+    return settings_from_dict(data, where=f"settings file {str(path)!r}")
