@@ -10,6 +10,7 @@ from pathlib import Path
 from .errors import ImpastoError, InputError
 from .heightfield import NORMAL_FILTERS
 from .mesh import BUILTIN_MESHES
+from .navigation import KEY_BINDINGS
 from .render import RENDER_OPTIONS
 from .scene import (
     CAMERA_PRESETS,
@@ -125,6 +126,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--save-settings", metavar="FILE", help="also write the settings this render used (.json or .toml)")
     add_render_options(p)
 
+    p = sub.add_parser("view", help="open the painting in a window: orbit, zoom, move the light, change every setting",
+                       description="The painting in real time, through the same renderer as 'impasto render'. "
+                                   "Keys: " + ", ".join(f"{k} {t.split(':')[0]}" for k, (_, t) in KEY_BINDINGS.items()) + ".")
+    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
+    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield: 8/16-bit PNG, TIFF, float TIFF or .npy")
+    p.add_argument("--settings", metavar="FILE", help="start from these render settings (.json or .toml); options given here override them")
+    p.add_argument("--save-settings", metavar="FILE", help="on closing, write the settings of the last view (.json or .toml) for 'impasto render --settings'")
+    p.add_argument("--window", type=_arg(lambda t: parse_size("--window", t)), default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
+    p.add_argument("--frames", type=_int("--frames", minimum=1), metavar="N", help="close after N frames (scripted runs)")
+    p.add_argument("--screenshot", metavar="FILE", help="on closing, write the last view to FILE (.png), at the window's resolution")
+    p.add_argument("--no-panel", action="store_true", help="start with the settings panel hidden")
+    add_render_options(p)
+
     p = sub.add_parser("normals", help="write the normal map of a heightfield",
                        description="The normal map the renderer shades with, as an RGB PNG.")
     p.add_argument("height", metavar="HEIGHT")
@@ -212,6 +226,33 @@ def cmd_render(args) -> int:
     _say(f"wrote {out} ({img.shape[1]}x{img.shape[0]}, {time.perf_counter() - t:.2f} s)")
     if args.save_settings:
         _say(f"wrote {save_settings(args.save_settings, settings)}")
+    return 0
+
+
+def cmd_view(args) -> int:
+    from .io import check_output_path, resolve_inputs
+    from .settings_file import check_settings_path
+    from .viewer import Viewer
+
+    if args.screenshot:
+        check_output_path(args.screenshot, kinds=(".png",))
+    if args.save_settings:
+        check_settings_path(args.save_settings)
+    inputs = resolve_inputs(args.painting, args.height)  # bad files end here, before any window opens
+    if not args.settings:
+        if args.camera is None:
+            args.camera = "oblique"  # a viewer starts in 3D
+        if args.samples is None:
+            args.samples = 1  # multisampling costs llvmpipe dearly; --samples 4 (and a saved view) keeps it
+    settings = _settings(args)
+    viewer = Viewer(inputs.painting, inputs.height, settings, size=args.window, frames=args.frames,
+                    screenshot=args.screenshot, save_settings=args.save_settings, panel=not args.no_panel,
+                    title=f"impasto - {Path(args.painting).name}")
+    frames = viewer.run()
+    _say(f"impasto view: {frames} frames, {viewer.clock.frame_ms:.1f} ms a frame ({viewer.clock.fps:.1f} fps)")
+    for path in (args.screenshot, args.save_settings):
+        if path:
+            print(path)
     return 0
 
 
@@ -322,7 +363,7 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    handler = {"paint": cmd_paint, "render": cmd_render, "normals": cmd_normals, "figures": cmd_figures, "demo": cmd_demo}[args.command]
+    handler = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "normals": cmd_normals, "figures": cmd_figures, "demo": cmd_demo}[args.command]
     try:
         return handler(args)
     except ImpastoError as exc:

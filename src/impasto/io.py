@@ -227,6 +227,8 @@ def resolve_inputs(painting, height=None) -> Inputs:
             if scale is not None:
                 scale = check_number(f"height_scale in {str(folder / 'params.json')!r}", scale, minimum=0)
             return Inputs(read_painting(p), read_height(h), str(p), str(h), scale)
+        elif isinstance(painting, (str, os.PathLike)) and not Path(painting).exists():
+            raise InputError(f"painting file or folder {str(painting)!r} does not exist")
         else:
             raise InputError("a heightfield is needed: give PAINTING HEIGHT, or a folder written by 'impasto paint'")
     if isinstance(painting, (str, os.PathLike)):

@@ -139,12 +139,29 @@ class Renderer:
     def grid_for(self, settings: RenderSettings) -> int:
         return settings.grid if settings.grid is not None else default_grid(self.height.shape[0])
 
-    def mesh(self, settings: RenderSettings) -> _GpuMesh:
+    def _mesh_key(self, settings: RenderSettings):
         grid = self.grid_for(settings)
-        key = (settings.mesh, grid if settings.mesh in BUILTIN_MESHES else None)
+        return (settings.mesh, grid if settings.mesh in BUILTIN_MESHES else None)
+
+    def has_mesh(self, settings: RenderSettings) -> bool:
+        """Whether the mesh ``settings`` asks for is already on the GPU."""
+        return self._mesh_key(settings) in self._meshes
+
+    def build_mesh(self, settings: RenderSettings) -> Mesh:
+        """The CPU mesh ``settings`` asks for, without touching OpenGL: safe on another thread (the viewer
+        builds a new grid there and hands it to :meth:`add_mesh`, so its window stays responsive)."""
+        return build_mesh(settings.mesh, self.grid_for(settings), self.aspect)
+
+    def add_mesh(self, settings: RenderSettings, mesh: Mesh) -> None:
+        """Upload ``mesh`` (from :meth:`build_mesh` with the same settings) for later draws."""
+        key = self._mesh_key(settings)
         if key not in self._meshes:
-            self._meshes[key] = _GpuMesh(self.ctx, build_mesh(settings.mesh, grid, self.aspect))
-        return self._meshes[key]
+            self._meshes[key] = _GpuMesh(self.ctx, mesh)
+
+    def mesh(self, settings: RenderSettings) -> _GpuMesh:
+        if not self.has_mesh(settings):
+            self.add_mesh(settings, self.build_mesh(settings))
+        return self._meshes[self._mesh_key(settings)]
 
     def gradient(self, normal_filter: str):
         """The heightfield's slope texture for ``normal_filter`` (RG32F, heightfield size, mipmapped)."""
@@ -282,9 +299,11 @@ class Renderer:
             gm.vao(wire, lines=True).render(mgl.LINES)
         return view
 
-    def render(self, settings: RenderSettings | None = None) -> np.ndarray:
-        """Render to an array ``uint8 (H, W, 3)``, sRGB, row 0 at the top."""
-        settings = settings if settings is not None else RenderSettings()
+    def render_target(self, settings: RenderSettings):
+        """Render into the renderer's own sRGB target and return that (single-sample) framebuffer.
+
+        :meth:`render` reads it back; the viewer copies it to its window, so both show the same pixels.
+        """
         if not isinstance(settings, RenderSettings):
             raise InputError(f"settings must be an impasto.RenderSettings; got {type(settings).__name__}")
         size = self.output_size(settings)
@@ -295,6 +314,13 @@ class Renderer:
         if resolve is not None:
             self.ctx.copy_framebuffer(resolve, fbo)
             fbo = resolve
+        return fbo
+
+    def render(self, settings: RenderSettings | None = None) -> np.ndarray:
+        """Render to an array ``uint8 (H, W, 3)``, sRGB, row 0 at the top."""
+        settings = settings if settings is not None else RenderSettings()
+        fbo = self.render_target(settings)
+        size = fbo.size
         data = fbo.read(components=3, alignment=1)
         error = self.ctx.error
         if error != "GL_NO_ERROR":

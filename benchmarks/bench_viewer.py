@@ -1,0 +1,132 @@
+"""Frames per second in the viewer's window, per mode and triangle count, against the window's floor.
+
+Run:  python benchmarks/bench_viewer.py [--window 1280x720] [--frames 12]
+(under Xvfb where there is no screen: it starts one itself when DISPLAY is unset and Xvfb is installed)
+
+Each row is the viewer's own frame (``Viewer.frame``: render into the sRGB target, copy it to the
+window, draw the ImGui panel) plus the buffer swap, timed to ``ctx.finish()``; the median of
+``--frames`` frames after three warm-up frames, no multisampling. Floor rows measure, in the same
+window: the copy + panel + swap alone (what the window adds), and the same triangles drawn with the
+pass-through shader of ``bench_render.py`` (what llvmpipe needs for the geometry alone).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+
+def _with_display(argv) -> int | None:
+    """Re-run this script under a private Xvfb when there is no DISPLAY; None when one is there."""
+    if os.environ.get("DISPLAY"):
+        return None
+    xvfb = shutil.which("Xvfb")
+    if xvfb is None:
+        sys.exit("no DISPLAY and no Xvfb: install xvfb (apt-get install xvfb) or run with a screen")
+    number = next(n for n in range(90, 120) if not Path(f"/tmp/.X11-unix/X{n}").exists())
+    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1920x1080x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        for _ in range(100):
+            if Path(f"/tmp/.X11-unix/X{number}").exists():
+                break
+            time.sleep(0.05)
+        return subprocess.call([sys.executable, __file__, *argv], env=dict(os.environ, DISPLAY=f":{number}"))
+    finally:
+        proc.terminate()
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    code = _with_display(argv)
+    if code is not None:
+        return code
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--window", default="1280x720")
+    ap.add_argument("--frames", type=int, default=12)
+    ap.add_argument("--grids", default="100,256,512", help="plane segments along the height (2 N^2 triangles)")
+    args = ap.parse_args(argv)
+    w, h = (int(v) for v in args.window.lower().split("x"))
+
+    import numpy as np
+
+    from impasto.gl.programs import build_program
+    from impasto.gl.renderer import _set
+    from impasto.scene import Camera, RenderSettings
+    from impasto.viewer import Viewer
+
+    rng = np.random.default_rng(0)
+    n = 512
+    y, x = np.mgrid[0:n, 0:n]
+    height = (0.5 + 0.25 * np.sin(x / 9.0) * np.cos(y / 13.0) + 0.05 * rng.random((n, n))).astype(np.float32)
+    painting = rng.integers(0, 256, (n, n, 3)).astype(np.uint8)
+    base = RenderSettings(camera=Camera("oblique"), samples=1, height_scale=0.05)
+    v = Viewer(painting, height, base, size=(w, h), panel=True)
+    ctx = v.ctx
+
+    def timed(fn):
+        for _ in range(3):
+            fn()
+        ctx.finish()
+        out = []
+        for _ in range(args.frames):
+            t = time.perf_counter()
+            fn()
+            ctx.finish()
+            out.append(time.perf_counter() - t)
+        return statistics.median(out)
+
+    def viewer_frame():
+        v.frame()
+        v.wnd.swap_buffers()
+
+    rows = []
+    floor_prog = build_program(ctx, "passthrough.vert", "wire.frag")
+    for grid in (int(g) for g in args.grids.split(",")):
+        settings = base.replace(grid=grid)
+        gm = v.renderer.mesh(settings)
+        triangles = len(gm.mesh.triangles)
+        v.nav.settings = settings
+        v.frame()  # the mesh is ready (built above), so frames draw it at once
+
+        def window_only():
+            v._gui()
+            v.wnd.swap_buffers()
+
+        target, _ = v.renderer._target(v._render_size(), 0)
+
+        def passthrough():
+            target.use()
+            ctx.clear(0, 0, 0, 1, depth=1.0)
+            view = v.renderer.view(settings.replace(size=v._render_size()), v._render_size())
+            _set(floor_prog, "u_view_proj", view.view_proj)
+            _set(floor_prog, "u_wire_color", (1.0, 1.0, 1.0))
+            gm.vao(floor_prog).render()
+
+        rows.append((triangles, "floor: copy + panel + swap", timed(window_only)))
+        rows.append((triangles, "floor: pass-through geometry", timed(passthrough)))
+        for mode in ("texture", "normal", "displacement", "both"):
+            v.nav.settings = settings.replace(mode=mode)
+            rows.append((triangles, mode, timed(viewer_frame)))
+    v.pool.shutdown()
+    v.renderer.release()
+    v.wnd.destroy()
+
+    renderer = ctx.info.get("GL_RENDERER") or "unknown renderer"
+    print(f"impasto viewer benchmark: {w}x{h} window, no MSAA, panel shown, {renderer}, {os.cpu_count()} CPU cores")
+    print()
+    print("| triangles | frame | ms / frame | frames / s |")
+    print("|---:|:---|---:|---:|")
+    for triangles, what, sec in rows:
+        print(f"| {triangles:,} | {what} | {1000 * sec:.1f} | {1 / sec:.1f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,376 @@
+"""The interactive window: the painting in real time, through the same renderer as ``impasto render``.
+
+Each frame the :class:`~impasto.gl.Renderer` draws the current :class:`~impasto.scene.RenderSettings`
+into its own sRGB target (exactly what ``impasto render`` reads back) and that image is copied to the
+window unchanged; a Dear ImGui panel (imgui-bundle) floats over it. Mouse and keys go through
+:class:`~impasto.navigation.Navigator`, which is tested without a window. A new grid or mesh is built
+on a worker thread while the old one keeps drawing, so the window stays responsive.
+
+Optional dependencies (``pip install 'impasto[viewer]'``): moderngl-window, glfw and imgui-bundle; they
+are imported only here.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ImpastoError, InputError
+from .mesh import BUILTIN_MESHES
+from .navigation import KEY_BINDINGS, Navigator, help_text
+from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Camera, Material, RenderSettings
+from .heightfield import NORMAL_FILTERS
+
+__all__ = ["Viewer", "view", "ViewerUnavailableError"]
+
+_INSTALL = "the viewer needs its optional dependencies: pip install 'impasto[viewer]' (moderngl-window, glfw, imgui-bundle)"
+_DOUBLE_CLICK_S = 0.35
+_PANEL_WIDTH = 330
+
+
+class ViewerUnavailableError(ImpastoError):
+    """The window cannot be opened: missing dependencies or no display."""
+
+
+@dataclass
+class FrameClock:
+    """Frame times over the last ``window`` frames (seconds)."""
+
+    window: int = 30
+    times: list = field(default_factory=list)
+
+    def tick(self, seconds: float) -> None:
+        self.times.append(seconds)
+        del self.times[: -self.window]
+
+    @property
+    def frame_ms(self) -> float:
+        return 1000.0 * float(np.mean(self.times)) if self.times else 0.0
+
+    @property
+    def fps(self) -> float:
+        return 1000.0 / self.frame_ms if self.times and self.frame_ms > 0 else 0.0
+
+
+def _import_window():
+    try:
+        import moderngl_window  # noqa: F401
+        from imgui_bundle import imgui
+        from moderngl_window.context.glfw import Window
+        from moderngl_window.integrations.imgui_bundle import ModernglWindowRenderer
+    except ImportError as exc:
+        raise ViewerUnavailableError(f"{_INSTALL} ({exc})") from None
+    return Window, imgui, ModernglWindowRenderer
+
+
+class Viewer:
+    """A window showing ``painting`` with ``height`` under ``settings``.
+
+    ``frames``: close after that many frames (scripted runs, tests, benchmarks); ``screenshot``: write
+    the last frame there as PNG when closing; ``save_settings``: write the settings seen last there.
+    """
+
+    def __init__(self, painting, height, settings: RenderSettings, *, size=(1280, 720), title="impasto",
+                 frames: int | None = None, screenshot=None, save_settings=None, panel: bool = True,
+                 height_name: str = ""):
+        Window, imgui, ImguiRenderer = _import_window()
+        self.imgui = imgui
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # glfw warns, then raises: the error below says it once
+                self.wnd = Window(title=title, size=tuple(size), gl_version=(3, 3), vsync=False, resizable=True)
+        except Exception as exc:  # glfw raises its own errors when there is no display
+            raise ViewerUnavailableError(f"no window could be opened ({exc}); on a machine without a screen run "
+                                         "it under Xvfb (xvfb-run impasto view ...)") from None
+        from .gl import Renderer
+
+        self.ctx = self.wnd.ctx
+        self.renderer = Renderer(painting, height, ctx=self.ctx)
+        self.frames, self.screenshot_path, self.save_settings_path = frames, screenshot, save_settings
+        self.show_panel, self.show_help = panel, False
+        start = settings.replace(size=None)
+        lo, hi = self.renderer.mesh(start).mesh.bounds
+        framed = self.renderer.view(start.replace(camera=Camera("oblique")), self._render_size())
+        distance = float(np.linalg.norm(np.asarray(framed.eye) - (np.asarray(lo) + np.asarray(hi)) / 2))
+        self.nav = Navigator(start, default_distance=distance)  # zoom is relative to the framed distance
+        self.drawn = start  # the settings of the frame on screen (its mesh is ready)
+        self.pending: concurrent.futures.Future | None = None
+        self.pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
+        self.clock = FrameClock()
+        self.message = ""
+        self.mesh_file = ""
+        self._last_click = (0.0, 0, 0)
+        self._drag_button = None
+        imgui.create_context()
+        imgui.get_io().set_ini_filename("")  # no imgui.ini written into the user's folder
+        self.gui = ImguiRenderer(self.wnd)
+        self._bind_events()
+
+    # ------------------------------------------------------------------ events
+    def _bind_events(self):
+        w = self.wnd
+        w.key_event_func = self._key
+        w.mouse_position_event_func = self.gui.mouse_position_event
+        w.mouse_press_event_func = self._press
+        w.mouse_release_event_func = self._release
+        w.mouse_drag_event_func = self._drag
+        w.mouse_scroll_event_func = self._scroll
+        w.unicode_char_entered_func = self.gui.unicode_char_entered
+        w.resize_func = self.gui.resize
+        self._keys = {}
+        for name in KEY_BINDINGS:
+            code = getattr(w.keys, "NUMBER_" + name if name.isdigit() else name.upper(), None)
+            if code is not None:
+                self._keys[code] = name
+
+    def _gui_wants_mouse(self) -> bool:
+        return self.show_panel and self.imgui.get_io().want_capture_mouse
+
+    def _key(self, key, action, modifiers):
+        self.gui.key_event(key, action, modifiers)
+        if action != self.wnd.keys.ACTION_PRESS or (self.show_panel and self.imgui.get_io().want_capture_keyboard):
+            return
+        name = self._keys.get(key)
+        if name is None:
+            return
+        action_name = self.nav.key(name)
+        if action_name == "screenshot":
+            self.message = f"wrote {self.screenshot()}"
+        elif action_name == "help":
+            self.show_help = not self.show_help
+        elif action_name == "quit":
+            self.wnd.close()
+
+    def _press(self, x, y, button):
+        self.gui.mouse_press_event(x, y, button)
+        if self._gui_wants_mouse():
+            return
+        now = time.perf_counter()
+        t, px, py = self._last_click
+        if now - t < _DOUBLE_CLICK_S and abs(x - px) < 4 and abs(y - py) < 4:
+            self.nav.double_click()
+        self._last_click = (now, x, y)
+        self._drag_button = button
+
+    def _release(self, x, y, button):
+        self.gui.mouse_release_event(x, y, button)
+        self._drag_button = None
+
+    def _drag(self, x, y, dx, dy):
+        self.gui.mouse_drag_event(x, y, dx, dy)
+        if self._drag_button is None:
+            return
+        light = self._drag_button == self.wnd.mouse.right or self.wnd.modifiers.shift
+        (self.nav.move_light if light else self.nav.orbit)(dx, dy)
+
+    def _scroll(self, x_offset, y_offset):
+        self.gui.mouse_scroll_event(x_offset, y_offset)
+        if not self._gui_wants_mouse():
+            self.nav.zoom(y_offset)
+
+    # ------------------------------------------------------------------ frames
+    def _render_size(self) -> tuple[int, int]:
+        w, h = self.wnd.buffer_size
+        return max(1, int(w)), max(1, int(h))
+
+    def _settings_to_draw(self) -> RenderSettings:
+        """The wanted settings if their mesh is ready; otherwise start building it and keep the last mesh."""
+        want = self.nav.settings
+        if self.renderer.has_mesh(want):
+            return want
+        if self.pending is None:
+            self.pending_settings = want
+            self.pending = self.pool.submit(self.renderer.build_mesh, want)
+        if self.pending.done():
+            try:
+                self.renderer.add_mesh(self.pending_settings, self.pending.result())
+                self.message = ""
+            except ImpastoError as exc:
+                self.message = str(exc)
+                self.nav.settings = self.nav.settings.replace(mesh=self.drawn.mesh, grid=self.drawn.grid)
+            self.pending = None
+            return self._settings_to_draw()
+        self.message = "building the mesh ..."
+        return self.nav.settings.replace(mesh=self.drawn.mesh, grid=self.drawn.grid)
+
+    def frame(self) -> None:
+        t0 = time.perf_counter()
+        settings = self._settings_to_draw().replace(size=self._render_size())
+        target = self.renderer.render_target(settings)
+        self.drawn = settings
+        screen = self.wnd.fbo
+        # a raw copy: the target's bytes are sRGB already and the window shows bytes as they are
+        self.ctx.disable_direct(0x8DB9)  # GL_FRAMEBUFFER_SRGB
+        self.ctx.copy_framebuffer(screen, target)
+        self.ctx.enable_direct(0x8DB9)
+        screen.use()
+        if self.show_panel or self.show_help:
+            self._gui()
+        self.clock.tick(time.perf_counter() - t0)
+
+    def read_screen(self) -> np.ndarray:
+        """The window's back buffer as drawn by the last :meth:`frame` (before the swap): uint8 (H, W, 3), top row first."""
+        screen = self.wnd.fbo
+        w, h = screen.size
+        # copied out first: moderngl reads a default framebuffer through GL_COLOR_ATTACHMENT0, which it lacks
+        rb = self.ctx.renderbuffer((w, h), 4)
+        copy = self.ctx.framebuffer([rb])
+        try:
+            self.ctx.disable_direct(0x8DB9)
+            self.ctx.copy_framebuffer(copy, screen)
+            self.ctx.enable_direct(0x8DB9)
+            data = copy.read(components=3, alignment=1)
+        finally:
+            screen.use()
+            copy.release()
+            rb.release()
+        return np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
+
+    def _gui(self):
+        imgui = self.imgui
+        self.ctx.disable_direct(0x8DB9)
+        imgui.new_frame()
+        if self.show_panel:
+            imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
+            imgui.set_next_window_size((_PANEL_WIDTH, 0), imgui.Cond_.first_use_ever)
+            imgui.begin("impasto")
+            self._panel()
+            imgui.end()
+        if self.show_help:
+            imgui.set_next_window_pos((_PANEL_WIDTH + 24, 8), imgui.Cond_.always)
+            imgui.begin("help", flags=imgui.WindowFlags_.always_auto_resize)
+            imgui.text(help_text())
+            imgui.end()
+        imgui.render()
+        self.gui.render(imgui.get_draw_data())
+        self.ctx.enable_direct(0x8DB9)
+
+    def _panel(self):
+        imgui, nav = self.imgui, self.nav
+        s = nav.settings
+        imgui.text(f"{self.clock.frame_ms:6.1f} ms  {self.clock.fps:5.1f} fps  {self._render_size()[0]}x{self._render_size()[1]}")
+        if self.message:
+            imgui.text_wrapped(self.message)
+        changes = {}
+
+        def combo(label, value, options):
+            changed, index = imgui.combo(label, options.index(value), list(options))
+            return options[index] if changed else value
+
+        changes["mode"] = combo("mode", s.mode, MODES)
+        vertex = imgui.checkbox("vertex normals (displacement)", s.mode == "displacement")
+        if vertex[0]:
+            changes["mode"] = "displacement" if vertex[1] else "both"
+        changes["height_scale"] = imgui.slider_float("height scale", s.height_scale, 0.0, 0.3, "%.4f")[1]
+        changes["midlevel"] = imgui.slider_float("midlevel", s.midlevel, 0.0, 1.0)[1]
+        changes["normal_filter"] = combo("normal filter", s.normal_filter, NORMAL_FILTERS)
+        changes["wireframe"] = combo("wireframe", s.wireframe, WIREFRAME)
+        changes["shading"] = combo("shading", s.shading, SHADING)
+        grid = s.grid if s.grid is not None else self.renderer.grid_for(s)
+        changed, grid = imgui.slider_int("grid", grid, 1, 1024)
+        if changed:
+            changes["grid"] = grid
+        meshes = list(BUILTIN_MESHES) + ["file"]
+        current = s.mesh if s.mesh in BUILTIN_MESHES else "file"
+        picked = combo("mesh", current, tuple(meshes))
+        if picked != current and picked != "file":
+            changes["mesh"] = picked
+        _, self.mesh_file = imgui.input_text("mesh file", self.mesh_file)
+        if imgui.button("load mesh file") and self.mesh_file:
+            if Path(self.mesh_file).is_file():
+                changes["mesh"] = self.mesh_file
+            else:
+                self.message = f"mesh file {self.mesh_file!r} does not exist"
+        imgui.separator()
+        m = s.material
+        mat = dict(
+            ambient=imgui.slider_float("ambient", m.ambient, 0.0, 1.0)[1],
+            diffuse=tuple(imgui.color_edit3("diffuse", list(m.diffuse))[1]),
+            specular=tuple(imgui.color_edit3("specular", list(m.specular))[1]),
+            shininess=imgui.slider_float("shininess", m.shininess, 1.0, 256.0, "%.0f", imgui.SliderFlags_.logarithmic)[1],
+            blend=imgui.slider_float("blend (0: lighting only)", m.blend, 0.0, 1.0)[1],
+        )
+        if imgui.button("specular enhancement"):
+            mat.update(specular=(1.0, 1.0, 1.0), shininess=64.0, blend=0.0)
+        imgui.same_line()
+        if imgui.button("painting"):
+            mat = dict(vars(Material()))
+        changes["material"] = Material(**mat)
+        imgui.separator()
+        az, el = nav.light_angles()
+        ch_az, az2 = imgui.slider_float("light azimuth", az % 360.0, 0.0, 360.0, "%.0f")
+        ch_el, el2 = imgui.slider_float("light elevation", el, 1.0, 90.0, "%.0f")
+        for label, elev in (("raking 10", 10.0), ("raking 25", 25.0), ("overhead", 90.0)):
+            if imgui.button(label):
+                ch_el, el2 = True, elev
+            imgui.same_line()
+        imgui.new_line()
+        imgui.separator()
+        for preset in CAMERA_PRESETS:
+            if imgui.button(preset):
+                nav.camera_preset(preset)
+            imgui.same_line()
+        if imgui.button("reset"):
+            nav.reset()
+        if imgui.button("screenshot"):
+            self.message = f"wrote {self.screenshot()}"
+        imgui.same_line()
+        if imgui.button("help"):
+            self.show_help = not self.show_help
+        s2 = nav.settings
+        updated = s2.replace(**{k: v for k, v in changes.items() if getattr(s2, k) != v})
+        nav.settings = updated
+        if ch_az or ch_el:
+            nav.set_light(az2, el2)
+
+    # ------------------------------------------------------------------ outputs
+    def screenshot(self, path=None) -> Path:
+        """Write what is on screen, at full resolution, through ``Renderer.render`` (``impasto render``'s pixels)."""
+        from .io import write_png
+
+        path = Path(path or self.screenshot_path or f"impasto-{time.strftime('%Y%m%d-%H%M%S')}.png")
+        img = self.renderer.render(self.drawn)
+        self.wnd.fbo.use()
+        return write_png(path, img)
+
+    def run(self) -> int:
+        count = 0
+        try:
+            while not self.wnd.is_closing:
+                self.frame()
+                count += 1
+                if self.frames is not None and count >= self.frames:
+                    self.last_screen = self.read_screen()
+                    self.wnd.swap_buffers()
+                    break
+                self.wnd.swap_buffers()
+            if self.screenshot_path:
+                self.screenshot(self.screenshot_path)
+            if self.save_settings_path:
+                from .settings_file import save_settings
+
+                save_settings(self.save_settings_path, self.drawn.replace(size=None))
+        finally:
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            self.renderer.release()
+            self.wnd.destroy()
+        return count
+
+
+def view(painting, height=None, settings: RenderSettings | None = None, **kwargs) -> int:
+    """Open the viewer on a painting and heightfield (paths, arrays, or a painting folder); returns frames shown."""
+    from .io import resolve_inputs
+
+    inputs = resolve_inputs(painting, height)
+    if settings is None:
+        settings = RenderSettings(camera=Camera("oblique"))
+        if inputs.height_scale is not None:
+            settings = settings.replace(height_scale=inputs.height_scale)
+    if not isinstance(settings, RenderSettings):
+        raise InputError(f"settings must be an impasto.RenderSettings; got {type(settings).__name__}")
+    return Viewer(inputs.painting, inputs.height, settings, **kwargs).run()

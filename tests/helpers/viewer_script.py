@@ -1,0 +1,75 @@
+"""Drives the viewer through its window events in a process of its own (a glfw window's GL context
+must not share a process with the tests' EGL context). Prints one JSON object of what it saw.
+
+    python viewer_script.py PAINTING_DIR
+"""
+
+import json
+import sys
+import time
+
+import numpy as np
+
+from impasto.io import resolve_inputs
+from impasto.render import render
+from impasto.scene import Camera, RenderSettings
+from impasto.viewer import Viewer
+
+inputs = resolve_inputs(sys.argv[1])
+start = RenderSettings(camera=Camera("oblique"), height_scale=0.02, samples=1, grid=32)
+v = Viewer(inputs.painting, inputs.height, start, size=(320, 200), panel=False)
+out = {}
+keys, mouse = v.wnd.keys, v.wnd.mouse
+
+v.frame()
+screen = v.read_screen()
+ref = render(inputs.painting, inputs.height, settings=v.drawn)
+out["screen_equals_render"] = bool(np.array_equal(screen, ref))
+out["screen_size"] = list(screen.shape)
+
+# left drag orbits, right drag moves the light, the wheel zooms, through the window's own callbacks
+v.wnd.mouse_press_event_func(160, 100, mouse.left)
+v.wnd.mouse_drag_event_func(185, 100, 25, 0)
+v.wnd.mouse_release_event_func(185, 100, mouse.left)
+out["azimuth_after_drag"] = v.nav.settings.camera.azimuth
+v.wnd.mouse_press_event_func(160, 100, mouse.right)
+v.wnd.mouse_drag_event_func(160, 130, 0, 30)
+v.wnd.mouse_release_event_func(160, 130, mouse.right)
+out["light_after_drag"] = list(v.nav.light_angles())
+v.wnd.mouse_scroll_event_func(0, 2)
+out["distance_after_scroll"] = v.nav.settings.camera.distance
+v.wnd.key_event_func(keys.M, keys.ACTION_PRESS, v.wnd.modifiers)
+out["mode_after_m"] = v.nav.settings.mode
+v.wnd.key_event_func(keys.W, keys.ACTION_PRESS, v.wnd.modifiers)
+out["wireframe_after_w"] = v.nav.settings.wireframe
+v.frame()
+out["drawn_after_input"] = v.drawn.mode
+# double click resets
+v.wnd.mouse_press_event_func(100, 50, mouse.left)
+v.wnd.mouse_release_event_func(100, 50, mouse.left)
+v.wnd.mouse_press_event_func(100, 50, mouse.left)
+v.wnd.mouse_release_event_func(100, 50, mouse.left)
+out["reset_by_double_click"] = v.nav.settings == start
+
+# a new grid is built off the GUI thread: frames go on with the old mesh until it is ready
+v.nav.settings = v.nav.settings.replace(grid=700)
+v.frame()
+out["first_frame_grid"] = v.drawn.grid
+t0 = time.perf_counter()
+while v.drawn.grid != 700 and time.perf_counter() - t0 < 60:
+    v.frame()
+out["grid_eventually"] = v.drawn.grid
+
+# a bad mesh file: the message is shown, the old mesh stays
+v.nav.settings = v.nav.settings.replace(mesh="/no/such/mesh.obj")
+for _ in range(50):
+    v.frame()
+    if v.pending is None and v.message and "building" not in v.message:
+        break
+out["bad_mesh_message"] = v.message
+out["mesh_after_bad_file"] = v.drawn.mesh
+out["gl_error"] = v.ctx.error
+v.pool.shutdown()
+v.renderer.release()
+v.wnd.destroy()
+print(json.dumps(out))

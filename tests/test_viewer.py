@@ -1,0 +1,102 @@
+"""The viewer in a real window under Xvfb (installed by .ci/run): its pixels are impasto render's, its
+events reach the navigation, grids are rebuilt off the GUI thread, bad files never crash it.
+
+Each window runs in its own process: a glfw window's GL context must not share a process with the
+EGL context the other tests use."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+HELPER = Path(__file__).parent / "helpers" / "viewer_script.py"
+
+
+@pytest.fixture(scope="module")
+def display():
+    """A DISPLAY for the windows: the one given, or an Xvfb started here (failing in CI if there is none)."""
+    if not os.environ.get("CI"):
+        pytest.importorskip("moderngl_window", reason="the viewer's optional dependencies are not installed")
+    if os.environ.get("DISPLAY"):
+        yield os.environ["DISPLAY"]
+        return
+    xvfb = shutil.which("Xvfb")
+    if xvfb is None:
+        if os.environ.get("CI"):
+            pytest.fail("Xvfb is not installed: .ci/run installs it (apt-get install xvfb)")
+        pytest.skip("no DISPLAY and no Xvfb to test the viewer's window")
+    for number in range(90, 110):
+        if not Path(f"/tmp/.X11-unix/X{number}").exists() and not Path(f"/tmp/.X{number}-lock").exists():
+            break
+    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1280x1024x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for _ in range(100):
+        if Path(f"/tmp/.X11-unix/X{number}").exists():
+            break
+        time.sleep(0.05)
+    try:
+        yield f":{number}"
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    rng = np.random.default_rng(1)
+    d = tmp_path_factory.mktemp("painted")
+    Image.fromarray(rng.integers(0, 255, (40, 60, 3), dtype=np.uint8)).save(d / "painting.png")
+    yy, xx = np.mgrid[0:40, 0:60]
+    h = (0.5 + 0.5 * np.sin(xx / 4.0) * np.cos(yy / 5.0)) * 65535
+    Image.fromarray(h.astype(np.uint16)).save(d / "height.png")
+    return d
+
+
+def run(args, display, **kw):
+    env = dict(os.environ, DISPLAY=display)
+    return subprocess.run([sys.executable, *args], env=env, capture_output=True, text=True, timeout=300, **kw)
+
+
+def test_screenshot_and_saved_settings_reproduce_with_impasto_render(display, folder, tmp_path):
+    shot, saved = tmp_path / "shot.png", tmp_path / "seen.toml"
+    p = run(["-m", "impasto.cli", "view", str(folder), "--frames", "3", "--window", "200x120", "--screenshot", str(shot),
+             "--save-settings", str(saved), "--light-elevation", "20", "--mode", "both", "--samples", "1"], display)
+    assert p.returncode == 0, p.stderr
+    assert "frames" in p.stderr and str(shot) in p.stdout
+    out = tmp_path / "render.png"
+    p = run(["-m", "impasto.cli", "render", str(folder), "--settings", str(saved), "--size", "200x120", "-o", str(out)], display)
+    assert p.returncode == 0, p.stderr
+    a, b = np.asarray(Image.open(shot)), np.asarray(Image.open(out))
+    assert a.shape == (120, 200, 3) and np.array_equal(a, b)
+    assert a.std() > 5  # a painting, not an empty frame
+
+
+def test_window_events_grid_rebuild_and_bad_mesh(display, folder):
+    p = run([str(HELPER), str(folder)], display)
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    assert out["screen_equals_render"] and out["screen_size"] == [200, 320, 3]
+    assert out["azimuth_after_drag"] == pytest.approx(-90 - 25 * 0.4)
+    assert out["light_after_drag"][1] == pytest.approx(50 - 30 * 0.4)
+    assert out["distance_after_scroll"] is not None
+    assert out["mode_after_m"] == "texture" and out["wireframe_after_w"] == "overlay" and out["drawn_after_input"] == "texture"
+    assert out["reset_by_double_click"]
+    assert out["first_frame_grid"] == 32 and out["grid_eventually"] == 700  # the old mesh kept drawing meanwhile
+    assert "nor an existing file" in out["bad_mesh_message"] and out["mesh_after_bad_file"] == "plane"
+    assert out["gl_error"] == "GL_NO_ERROR"
+
+
+def test_bad_files_exit_with_a_message_and_no_window(display, tmp_path):
+    (tmp_path / "p.png").write_text("not a picture")
+    for args, message in (([str(tmp_path / "missing")], "does not exist"),
+                          ([str(tmp_path / "p.png"), str(tmp_path / "p.png")], "is not an image"),
+                          ([str(tmp_path)], "is not an impasto painting folder")):
+        p = run(["-m", "impasto.cli", "view", *args, "--frames", "1"], display)
+        assert p.returncode == 1 and message in p.stderr and "Traceback" not in p.stderr, p.stderr
