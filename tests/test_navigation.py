@@ -114,3 +114,25 @@ def test_navigated_views_render(gl):
     covered = lambda img: (img.max(axis=2) > 0).mean()
     assert not np.array_equal(before, after)
     assert covered(after) > covered(before)  # zoomed in and higher: the painting fills more of the frame
+
+
+def test_pan_moves_the_painting_with_the_mouse(gl):
+    import numpy as np
+
+    from impasto import render
+
+    painting = np.zeros((40, 60, 3), np.uint8)
+    painting[:, 20:22] = 255  # a white stripe at columns 20-21
+    height = np.zeros((40, 60))
+    nav = Navigator(RenderSettings(samples=1, mode="texture", background=(0.0, 0.0, 0.0)))  # top: pixel-exact
+    nav.pan(12, 0, view_height_px=40)  # drag 12 px right in a 40 px tall view: the painting follows
+    assert nav.settings.camera.pan == pytest.approx((-12 / 40, 0.0))
+    img = render(painting, height, settings=nav.settings)
+    cols = np.nonzero(img[20, :, 0] > 128)[0]
+    assert cols.tolist() == [32, 33]
+    nav.pan(0, 8, view_height_px=40)  # and down
+    img = render(painting, height, settings=nav.settings)
+    rows = np.nonzero(img[:, 33, 0] > 128)[0]
+    assert rows.min() == 8 and nav.settings.camera.pan[1] == pytest.approx(8 / 40)
+    nav.orbit(10, 0)
+    assert nav.settings.camera.pan == pytest.approx((-12 / 40, 8 / 40))  # orbiting keeps the pan

@@ -14,7 +14,7 @@ ODD = RenderSettings(
     size=(64, 40), samples=2, wireframe="overlay", background=(0.5, 0.25, 0.0), shading="normals",
     material=Material(ambient=0.1, diffuse=(0.9, 0.8, 0.7), specular=(0.5, 0.5, 0.5), shininess=12, blend=0.3),
     light=Light.point((0.3, -0.2, 1.5)),
-    camera=Camera("grazing", azimuth=-60, elevation=25, distance=3.0, fov=40),
+    camera=Camera("grazing", azimuth=-60, elevation=25, distance=3.0, fov=40, pan=(0.1, -0.2)),
 )
 
 

@@ -106,6 +106,7 @@ def frame_camera(camera: Camera, bounds_min, bounds_max, size: tuple[int, int], 
     aspect = size[0] / size[1]
     to_eye, right, up = _basis(c["azimuth"], c["elevation"])
     forward = -to_eye
+    pan = right * c["pan"][0] + up * c["pan"][1]
     rel = corners - center
     if c["orthographic"]:
         half_w = float(np.abs(rel @ right).max())
@@ -119,7 +120,7 @@ def frame_camera(camera: Camera, bounds_min, bounds_max, size: tuple[int, int], 
             half_h = c["distance"] / 2.0
             half_w = half_h * aspect
         dist = 2.0 * radius + 1.0
-        eye = center + to_eye * dist
+        eye = center + to_eye * dist + pan
         view = look_at(eye, forward, up)
         proj = orthographic(-half_w, half_w, -half_h, half_h, dist - radius * 1.05 - 1e-3, dist + radius * 1.05 + 1e-3)
         return View(view, proj, eye, forward, True)
@@ -164,4 +165,6 @@ def frame_camera(camera: Camera, bounds_min, bounds_max, size: tuple[int, int], 
         fit[0, 0] = fit[1, 1] = k
         fit[0, 3], fit[1, 3] = -k * mid[0], -k * mid[1]
         proj = fit @ proj
-    return View(view, proj, eye, forward, False)
+    if c["pan"] != (0.0, 0.0):
+        view = look_at(eye + pan, forward, up)  # after framing, so the pan is not framed away
+    return View(view, proj, eye + pan, forward, False)

@@ -3,7 +3,7 @@
 
 Conventions: ``dx`` to the right and ``dy`` down, in screen pixels (as windows report them). Dragging
 right turns the painting to the right (the camera's azimuth decreases), dragging down tilts the camera
-down towards the painting's plane; scrolling up zooms in. With the light modifier the same drags move
+down towards the painting's plane; scrolling up zooms in; panning moves the painting with the mouse. With the light modifier the same drags move
 the light: right turns its azimuth clockwise as seen from the front, down lowers it (a more raking light).
 """
 
@@ -43,7 +43,8 @@ KEY_BINDINGS: dict[str, tuple[str, str]] = {
 def help_text() -> str:
     """The help overlay: mouse first, then every key binding."""
     lines = [
-        "left drag: orbit    right drag / shift + left drag: move the light    wheel: zoom",
+        "left drag: orbit    right drag / shift + left drag: move the light",
+        "middle drag / ctrl + left drag: pan    wheel: zoom",
         "double click: reset",
     ]
     lines += [f"{key:>6}  {text}" for key, (_, text) in KEY_BINDINGS.items()]
@@ -81,7 +82,7 @@ class Navigator:
         lo, hi = ELEVATION_RANGE
         self.settings = self.settings.replace(camera=Camera(
             preset, azimuth=(azimuth + 180.0) % 360.0 - 180.0, elevation=min(hi, max(lo, elevation)),
-            distance=distance, fov=cam.fov))
+            distance=distance, fov=cam.fov, pan=cam.pan))
 
     def orbit(self, dx: float, dy: float) -> None:
         az, el, _ = self._camera_angles()
@@ -94,7 +95,22 @@ class Navigator:
         d = min(10.0 * self.default_distance, max(0.2 * self.default_distance, d))
         cam = self.settings.camera
         self.settings = self.settings.replace(camera=Camera(cam.preset, azimuth=cam.azimuth, elevation=cam.elevation,
-                                                            distance=d, fov=cam.fov))
+                                                            distance=d, fov=cam.fov, pan=cam.pan))
+
+    def pan(self, dx: float, dy: float, view_height_px: float) -> None:
+        """Move the view with the drag: the painting follows the mouse (``view_height_px``: the window's height)."""
+        cam = self.settings.camera
+        r = cam.resolved()
+        if r["orthographic"]:
+            visible = r["distance"] if r["distance"] is not None else 1.0  # the top view frames the 1-unit painting
+        else:
+            distance = r["distance"] if r["distance"] is not None else self.default_distance
+            visible = 2.0 * distance * math.tan(math.radians(r["fov"]) / 2.0)
+        k = visible / max(1.0, float(view_height_px))
+        px, py = r["pan"]
+        self.settings = self.settings.replace(camera=Camera(cam.preset, azimuth=cam.azimuth, elevation=cam.elevation,
+                                                            distance=cam.distance, fov=cam.fov,
+                                                            pan=(px - k * dx, py + k * dy)))
 
     def camera_preset(self, preset: str) -> None:
         self.settings = self.settings.replace(camera=Camera(preset))

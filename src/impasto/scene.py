@@ -113,7 +113,8 @@ class Camera:
     edge (azimuth -90), 45 and 20 degrees above its plane. Presets frame the *flat* painting (or the
     undisplaced mesh), whatever the height scale, so that views at different height scales line up
     pixel for pixel. ``distance`` (object units from the painting's centre) overrides the framing;
-    ``fov`` is the vertical field of view in degrees.
+    ``fov`` is the vertical field of view in degrees; ``pan`` moves the camera along the image's right
+    and up axes (object units), as a viewer's pan does.
     """
 
     preset: str = "top"
@@ -121,6 +122,7 @@ class Camera:
     elevation: float | None = None
     distance: float | None = None
     fov: float | None = None
+    pan: tuple[float, float] | None = None  # the view moved along the image's right and up axes (object units)
 
     _DEFAULTS = {
         "top": dict(azimuth=-90.0, elevation=90.0, fov=30.0, orthographic=True),
@@ -141,6 +143,8 @@ class Camera:
             if fov >= 179:
                 raise InputError(f"fov must be below 179 degrees; got {fov:g}")
             object.__setattr__(self, "fov", fov)
+        if self.pan is not None:
+            object.__setattr__(self, "pan", check_vector("pan", self.pan, 2))
 
     def resolved(self) -> dict:
         """The preset's values with the overrides applied: azimuth, elevation, fov, orthographic, distance."""
@@ -150,6 +154,7 @@ class Camera:
             if value is not None:
                 d[key] = value
         d["distance"] = self.distance
+        d["pan"] = self.pan if self.pan is not None else (0.0, 0.0)
         return d
 
 

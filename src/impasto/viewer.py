@@ -165,8 +165,13 @@ class Viewer:
         self.gui.mouse_drag_event(x, y, dx, dy)
         if self._drag_button is None:
             return
-        light = self._drag_button == self.wnd.mouse.right or self.wnd.modifiers.shift
-        (self.nav.move_light if light else self.nav.orbit)(dx, dy)
+        mods = self.wnd.modifiers
+        if self._drag_button == self.wnd.mouse.middle or mods.ctrl:
+            self.nav.pan(dx, dy, self._render_size()[1])
+        elif self._drag_button == self.wnd.mouse.right or mods.shift:
+            self.nav.move_light(dx, dy)
+        else:
+            self.nav.orbit(dx, dy)
 
     def _scroll(self, x_offset, y_offset):
         self.gui.mouse_scroll_event(x_offset, y_offset)
