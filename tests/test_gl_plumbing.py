@@ -20,9 +20,9 @@ def test_compose_injects_defines_after_version_and_resolves_includes():
     lines = src.splitlines()
     assert lines[0].startswith("#version 330")
     assert lines[1:3] == ["#define PIXEL_NORMALS 1", "#define ORTHOGRAPHIC 1"]
-    assert "#include" not in src and "vec3 blinn_phong(" in src and "vec3 height_normal(" in src
+    assert "#include" not in src and "vec3 blinn_phong(" in src and "vec3 impasto_height_normal(" in src
     files = list(dict.fromkeys(f for f, _ in origin))
-    assert files == ["surface.frag", "include/height_normal.glsl", "include/blinn_phong.glsl", "include/srgb.glsl"]
+    assert files == ["surface.frag", "include/impasto.glsl", "include/blinn_phong.glsl"]
     assert len(origin) == len(lines)
     k = next(i for i, line in enumerate(lines) if "vec3 blinn_phong(" in line)
     assert origin[k][0] == "include/blinn_phong.glsl" and "vec3 blinn_phong(" in programs.shader_source(origin[k][0]).splitlines()[origin[k][1] - 1]
@@ -35,15 +35,15 @@ def test_compile_error_names_the_file_line_and_source(gl, monkeypatch):
 
     def broken(name):
         text = real(name)
-        if name == "include/blinn_phong.glsl":
-            text = text.replace("float diffuse = max(n_dot_l, 0.0);", "float diffuse = max(n_dot_l, 0.0) + undefined_thing;")
+        if name == "include/impasto.glsl":
+            text = text.replace("    float spec = 0.0;", "    float spec = undefined_thing;")
         return text
 
     monkeypatch.setattr(programs, "shader_source", broken)
     with pytest.raises(ShaderError) as info:
         programs.build_program(gl, "surface.vert", "surface.frag", ())
     message = str(info.value)
-    assert "include/blinn_phong.glsl:16" in message
+    assert "include/impasto.glsl:75" in message
     assert "undefined_thing" in message
 
 
@@ -58,3 +58,56 @@ def test_no_context_says_what_to_install(monkeypatch):
     monkeypatch.setattr(moderngl, "create_standalone_context", fail)
     with pytest.raises(GLUnavailableError, match="apt-get install libegl1"):
         context.create_context()
+
+
+def test_glsl_library_works_standalone(gl, tmp_path):
+    """impasto.glsl in someone else's program: no impasto composer, its own #version and main()."""
+    import numpy as np
+
+    from impasto.cli import main
+
+    assert main(["glsl", "-o", str(tmp_path / "impasto.glsl")]) == 0
+    lib = (tmp_path / "impasto.glsl").read_text()
+    code = "\n".join(line.split("//")[0] for line in lib.splitlines())
+    assert "#version" not in code and "uniform " not in code and " in " not in code  # functions only
+    vs = "#version 330\n" + lib + """
+in vec2 pos;
+uniform sampler2D heights;
+out vec2 uv;
+void main() {
+    uv = pos * 0.5 + 0.5;
+    vec3 p = impasto_displace(vec3(pos, 0.0), vec3(0.0, 0.0, 1.0), textureLod(heights, uv, 0.0).r, 0.5, 0.5);
+    gl_Position = vec4(p.xy, 0.0, 1.0);
+}"""
+    fs = "#version 330\n" + lib + """
+in vec2 uv;
+uniform sampler2D heights;
+out vec4 color;
+void main() {
+    ivec2 t = ivec2(uv * vec2(textureSize(heights, 0)));
+    vec3 n = impasto_height_normal(vec3(0, 0, 1), vec3(1, 0, 0), vec3(0, 1, 0), impasto_slope_central(heights, t), 0.5);
+    vec3 l = normalize(vec3(0.0, 0.6, 0.8));
+    vec3 rgb = impasto_blinn_phong(n, l, vec3(0, 0, 1), vec3(0.5), 0.0, vec3(1.0), vec3(0.0), 32.0, 1.0);
+    color = vec4(rgb, 1.0);
+}"""
+    prog = gl.program(vertex_shader=vs, fragment_shader=fs)
+    rows = 16
+    ramp = np.repeat(((np.arange(rows)[::-1] + 0.5) / rows)[:, None], rows, axis=1).astype("f4")  # rises up: dh/dv = 1
+    tex = gl.texture((rows, rows), 1, np.ascontiguousarray(ramp[::-1]).tobytes(), dtype="f4")
+    tex.use(0)
+    prog["heights"].value = 0
+    target = gl.texture((8, 8), 4, dtype="f4")
+    fbo = gl.framebuffer([target])
+    fbo.use()
+    vbo = gl.buffer(np.array([-1, -1, 1, -1, -1, 1, 1, 1], "f4").tobytes())
+    vao = gl.vertex_array(prog, [(vbo, "2f", "pos")])
+    vao.render(mode=gl.TRIANGLE_STRIP)
+    out = np.frombuffer(fbo.read(components=4, dtype="f4"), "f4").reshape(8, 8, 4)
+    n = np.array([0.0, -0.5, 1.0]) / np.sqrt(1.25)  # normalize(-s dh/du, -s dh/dv, 1) with s = 0.5, dh/dv = 1
+    expect = 0.5 * max(n @ np.array([0.0, 0.6, 0.8]), 0.0)
+    assert np.allclose(out[2:-2, 2:-2, :3], expect, atol=1e-4)  # inside: away from the clamped edges
+    for obj in (vao, vbo, fbo, target, tex, prog):
+        obj.release()
+    from impasto.gl.context import bind_default_framebuffer
+
+    bind_default_framebuffer(gl)

@@ -139,6 +139,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-panel", action="store_true", help="start with the settings panel hidden")
     add_render_options(p)
 
+    p = sub.add_parser("export", help="write the painting as a glTF 2.0 asset (.glb or .gltf) for engines and 3D tools",
+                       description="The displaced mesh (positions, normals, tangents, UVs), the painting as baseColorTexture and "
+                                   "the heightfield's normal map as normalTexture, lit the way impasto's 'both' mode lights it.")
+    p.add_argument("painting", metavar="PAINTING", help="the painting image, or a folder written by 'impasto paint'")
+    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="painting.glb (one file) or painting.gltf (+ .bin and PNGs beside it)")
+    p.add_argument("--grid", type=_int("--grid", minimum=1, maximum=8192), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256)")
+    p.add_argument("--height-scale", type=_num("--height-scale"), metavar="S", help="relief in object units, the painting 1 unit tall (default 0.05, or the folder's)")
+    p.add_argument("--midlevel", type=_num("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
+    p.add_argument("--size-cm", type=_arg(lambda t: parse_vector("--size-cm", t, 2, minimum=0)), metavar="W,H", help="real size of the painting in centimetres (glTF is in metres; default: 1 unit = 1 m)")
+    p.add_argument("--flat", action="store_true", help="an undisplaced plane with the normal map (low-polygon)")
+    p.add_argument("--mesh", default="plane", metavar="|".join(BUILTIN_MESHES) + "|FILE", help="surface to paint on (default plane)")
+    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central")
+    p.add_argument("--shininess", type=_num("--shininess", minimum=0), default=Material().shininess, metavar="N", help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
+
+    p = sub.add_parser("maps", help="write the texture set engines expect: base colour, normal (OpenGL, DirectX), height, AO",
+                       description="basecolor.png, normal_opengl.png, normal_directx.png, 16-bit height.png, ao.png, maps.json "
+                                   "(scale, midlevel) and README.txt (Blender, three.js, Unity, Unreal).")
+    p.add_argument("painting", metavar="PAINTING")
+    p.add_argument("height", metavar="HEIGHT", nargs="?")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing)")
+    p.add_argument("--height-scale", type=_num("--height-scale"), metavar="S", help="relief in object units (default 0.05, or the folder's)")
+    p.add_argument("--midlevel", type=_num("--midlevel"), default=0.0, metavar="M")
+    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central")
+
+    p = sub.add_parser("glsl", help="write impasto.glsl: the paper's displacement, normal-from-height and Blinn-Phong for your own shaders",
+                       description="The standalone GLSL library impasto's renderer is built from (functions only, GLSL 3.30+).")
+    p.add_argument("-o", "--output", metavar="FILE", help="where to write it (default: print it)")
+
     p = sub.add_parser("normals", help="write the normal map of a heightfield",
                        description="The normal map the renderer shades with, as an RGB PNG.")
     p.add_argument("height", metavar="HEIGHT")
@@ -256,6 +285,45 @@ def cmd_view(args) -> int:
     return 0
 
 
+def cmd_export(args) -> int:
+    from .export import export_gltf
+
+    t = time.perf_counter()
+    files = export_gltf(args.painting, args.height, args.output, grid=args.grid, height_scale=args.height_scale,
+                        midlevel=args.midlevel, size_cm=args.size_cm, flat=args.flat, mesh=args.mesh,
+                        normal_filter=args.normal_filter, material=Material(shininess=args.shininess), progress=_say)
+    size = sum(f.stat().st_size for f in files)
+    _say(f"wrote {len(files)} file(s), {size / 1e6:.1f} MB, in {time.perf_counter() - t:.2f} s")
+    for f in files:
+        print(f)
+    return 0
+
+
+def cmd_maps(args) -> int:
+    from .export import export_maps
+
+    files = export_maps(args.painting, args.height, args.output, height_scale=args.height_scale, midlevel=args.midlevel,
+                        normal_filter=args.normal_filter)
+    for f in files:
+        print(f)
+    return 0
+
+
+def cmd_glsl(args) -> int:
+    from .gl.programs import glsl_library
+    from .io import atomic_path
+
+    text = glsl_library()
+    if not args.output:
+        print(text, end="")
+        return 0
+    out = Path(args.output)
+    with atomic_path(out) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    print(out)
+    return 0
+
+
 def cmd_normals(args) -> int:
     from .heightfield import encode_normal_map, normals
     from .io import check_output_path, read_height, write_png
@@ -363,7 +431,7 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    handler = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "normals": cmd_normals, "figures": cmd_figures, "demo": cmd_demo}[args.command]
+    handler = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps, "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "demo": cmd_demo}[args.command]
     try:
         return handler(args)
     except ImpastoError as exc:

@@ -28,6 +28,7 @@ __all__ = [
     "paper_normals",
     "normals",
     "encode_normal_map",
+    "slopes_from_normals",
     "decode_normal_map",
 ]
 
@@ -146,6 +147,20 @@ def normals(height, height_scale: float = 0.05, normal_filter: str = "central", 
     du, dv = gradient_uv(h, normal_filter)
     n = np.stack([-s * du / a, -s * dv, np.ones(du.shape)], axis=-1)
     return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+
+def slopes_from_normals(n: np.ndarray, height_scale: float, aspect: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The slopes ``dh/du, dh/dv`` that :func:`normals` turns into ``n`` (H, W, 3): its inverse.
+
+    ``n = normalize(-s dh/du / a, -s dh/dv, 1)`` gives ``dh/du = -a n_x / (s n_z)``, ``dh/dv = -n_y / (s n_z)``.
+    """
+    n = np.asarray(n, dtype=np.float64)
+    s = check_number("height_scale", height_scale)
+    if s == 0:
+        raise InputError("height_scale must not be 0 to recover slopes from normals")
+    a = n.shape[1] / n.shape[0] if aspect is None else check_number("aspect", aspect, minimum=0, exclusive_minimum=True)
+    nz = np.maximum(n[..., 2], 1e-6)
+    return -a * n[..., 0] / (s * nz), -n[..., 1] / (s * nz)
 
 
 def encode_normal_map(n: np.ndarray, convention: str = "opengl", bits: int = 8) -> np.ndarray:

@@ -14,10 +14,16 @@ from importlib import resources
 
 from ..errors import ShaderError
 
-__all__ = ["shader_source", "compose", "build_program"]
+__all__ = ["shader_source", "compose", "build_program", "glsl_library"]
 
 _INCLUDE = re.compile(r'^\s*#include\s+"([A-Za-z0-9_./-]+)"\s*$')
 _DEFINE_NAME = re.compile(r"^[A-Z][A-Z0-9_]*$")
+
+
+def glsl_library() -> str:
+    """The text of ``impasto.glsl``: the paper's displacement, normal-from-height and Blinn-Phong as a
+    standalone GLSL library (functions only; paste or include it in any GLSL 3.30+ program)."""
+    return shader_source("include/impasto.glsl")
 
 
 @lru_cache(maxsize=None)

@@ -163,6 +163,22 @@ class Renderer:
             self.add_mesh(settings, self.build_mesh(settings))
         return self._meshes[self._mesh_key(settings)]
 
+    def use_slopes(self, du: np.ndarray, dv: np.ndarray) -> None:
+        """Shade per-pixel normals from these slopes ``dh/du, dh/dv`` (H, W) instead of the heightfield's,
+        for every normal filter: e.g. slopes recovered from a normal map
+        (:func:`impasto.heightfield.slopes_from_normals`), to render an exported asset as it ships."""
+        du, dv = np.asarray(du, np.float32), np.asarray(dv, np.float32)
+        if du.shape != dv.shape or du.ndim != 2:
+            raise InputError(f"slopes must be two (H, W) arrays of one shape; got {du.shape} and {dv.shape}")
+        data = np.ascontiguousarray(np.stack([du, dv], axis=-1)[::-1])  # texture row 0 is the bottom
+        tex = self.ctx.texture((du.shape[1], du.shape[0]), 2, data.tobytes(), dtype="f4")
+        tex.build_mipmaps()
+        tex.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
+        tex.repeat_x = tex.repeat_y = False
+        for old in self._gradients.values():
+            old.release()
+        self._gradients = {f: tex for f in ("central", "sobel", "scharr", "paper")}
+
     def gradient(self, normal_filter: str):
         """The heightfield's slope texture for ``normal_filter`` (RG32F, heightfield size, mipmapped)."""
         if normal_filter not in self._gradients:
@@ -332,7 +348,7 @@ class Renderer:
         """Free the GPU resources (the context itself is shared and stays)."""
         for gm in self._meshes.values():
             gm.release()
-        for tex in self._gradients.values():
+        for tex in set(self._gradients.values()):
             tex.release()
         for fbo in self._gradient_fbos:
             fbo.release()

@@ -2,9 +2,8 @@
 // The painted surface's colour: the paper's Blinn-Phong on the decal, in linear RGB; the sRGB
 // framebuffer encodes the output. Defines: PIXEL_NORMALS (normal from the heightfield's slope texture),
 // FILTER_PAPER (the paper's normal formula instead), POINT_LIGHT, ORTHOGRAPHIC, SHADING_NORMALS.
-#include "height_normal.glsl"
+#include "impasto.glsl"
 #include "blinn_phong.glsl"
-#include "srgb.glsl"
 
 in vec3 v_position;
 in vec3 v_normal;
@@ -31,14 +30,14 @@ void main()
     mat3 tbn = mat3(normalize(v_grad_u), normalize(v_grad_v), n);
     n = normalize(tbn * vec3(slope, 1.0));
 #else
-    n = height_normal(n, v_grad_u, v_grad_v, slope, u_height_scale);
+    n = impasto_height_normal(n, v_grad_u, v_grad_v, slope, u_height_scale);
 #endif
 #endif
     if (!gl_FrontFacing) {
         n = -n;
     }
 #ifdef SHADING_NORMALS
-    f_color = vec4(srgb_to_linear(n * 0.5 + 0.5), 1.0);
+    f_color = vec4(impasto_srgb_to_linear(n * 0.5 + 0.5), 1.0);
 #else
 #ifdef POINT_LIGHT
     vec3 l = normalize(u_light - v_position);

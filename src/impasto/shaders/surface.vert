@@ -2,7 +2,7 @@
 // The painted surface: displacement by the heightfield (the paper's vertex texture fetch).
 // Defines: DISPLACED (move vertices along the normal by s * (h - midlevel)); PIXEL_NORMALS (the
 // fragment shader normal-maps from the heightfield, so pass the tangent gradients on).
-#include "height_normal.glsl"
+#include "impasto.glsl"
 
 in vec3 in_position;
 in vec3 in_normal;
@@ -34,14 +34,14 @@ void main()
     vec3 p = in_position;
     vec3 n = in_normal;
 #ifdef DISPLACED
-    p += in_normal * (u_height_scale * (height_at(in_uv) - u_midlevel));
+    p = impasto_displace(p, in_normal, height_at(in_uv), u_height_scale, u_midlevel);
 #ifndef PIXEL_NORMALS
     // The displaced mesh's own vertex normal: the slope over one vertex spacing (Fig. 8, left).
     vec2 du = vec2(u_vertex_step.x, 0.0);
     vec2 dv = vec2(0.0, u_vertex_step.y);
     vec2 dh = vec2(height_at(in_uv + du) - height_at(in_uv - du),
                    height_at(in_uv + dv) - height_at(in_uv - dv)) / (2.0 * u_vertex_step);
-    n = height_normal(in_normal, in_grad_u, in_grad_v, dh, u_height_scale);
+    n = impasto_height_normal(in_normal, in_grad_u, in_grad_v, dh, u_height_scale);
 #endif
 #endif
     v_position = p;

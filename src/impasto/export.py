@@ -1,0 +1,374 @@
+"""Assets for game engines and 3D tools: glTF 2.0 (binary .glb or .gltf with separate files) and the
+texture set engines expect (``impasto maps``).
+
+The exported surface is impasto's ``both`` mode: the mesh displaced by the heightfield at the chosen
+grid, with the *undisplaced* surface's normals and tangents, and a tangent-space normal map of the whole
+heightfield. That is how the renderer shades it (per-pixel normal = the mesh's normal bent by the
+heightfield's slope), so a glTF viewer shows the same relief and counts it once: the geometry moves the
+silhouette, the normal map alone lights the detail. ``flat=True`` exports the undisplaced plane with the
+same normal map (impasto's ``normal`` mode), for low-polygon use.
+
+Conventions: glTF is in metres with +Y up, and impasto's object space has the painting in the x-y plane
+facing +z, so the painting stands upright facing a glTF viewer's default camera (1 unit = 1 m unless
+``size_cm`` says otherwise); texture coordinates are flipped to glTF's top-left origin; the normal map is OpenGL / glTF style (green = up); base colour is sRGB, the normal
+map linear. The Blinn-Phong shininess n becomes a roughness ``(2 / (n + 2)) ** 0.25`` (Beckmann
+alpha = sqrt(2 / (n + 2)), roughness = sqrt(alpha)), metallic 0.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import io as _io
+import json
+import math
+import struct
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .heightfield import _bilinear_clamped, encode_normal_map, normals
+from .io import atomic_path, resolve_inputs
+from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh
+from .scene import Material
+from .validate import check_choice, check_number
+
+__all__ = ["export_gltf", "export_maps", "roughness_from_shininess", "displaced_mesh", "ambient_occlusion",
+           "GLTF_SUFFIXES"]
+
+GLTF_SUFFIXES = (".glb", ".gltf")
+_FLOAT, _UINT = 5126, 5125
+_ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
+_LINEAR, _LINEAR_MIPMAP_LINEAR, _CLAMP = 9729, 9987, 33071
+
+
+def roughness_from_shininess(shininess: float) -> float:
+    """glTF roughness for a Blinn-Phong exponent: ``(2 / (n + 2)) ** 0.25`` (n = 32: 0.49)."""
+    n = check_number("shininess", shininess, minimum=0)
+    return float((2.0 / (n + 2.0)) ** 0.25)
+
+
+def _grid_vertices(mesh: str, grid: int, aspect: float) -> int:
+    if mesh == "plane":
+        return (grid + 1) * (max(1, int(round(grid * aspect))) + 1)
+    if mesh in BUILTIN_MESHES:
+        return (grid + 1) * (2 * grid + 1)
+    return 0  # a file: its own size
+
+
+def displaced_mesh(mesh: Mesh, height: np.ndarray, height_scale: float, midlevel: float = 0.0) -> np.ndarray:
+    """Positions (N, 3) float32 of ``mesh`` moved along its normals by ``height_scale (h - midlevel)``.
+
+    ``h`` is sampled at the vertices' UVs as the vertex shader samples it (bilinear between texel
+    centres, edges clamped; v = 0 is the bottom row).
+    """
+    rows, cols = height.shape
+    u, v = mesh.uvs[:, 0].astype(np.float64), mesh.uvs[:, 1].astype(np.float64)
+    h = _bilinear_clamped(height.astype(np.float64), u * cols - 0.5, (1.0 - v) * rows - 0.5)
+    offset = height_scale * (h - midlevel)
+    return (mesh.positions + mesh.normals * offset[:, None]).astype(np.float32)
+
+
+def _tangents(mesh: Mesh) -> np.ndarray:
+    """glTF tangents (N, 4): dP/du in the tangent plane, w = +1 where (N x T) points along dP/dv."""
+    gu, gv, n = mesh.grad_u, mesh.grad_v, mesh.normals  # float32
+    # dP/du and dP/dv are the dual basis of the gradients (the same 2x2 inverse, other way round)
+    a, b, c = (gu * gu).sum(1), (gu * gv).sum(1), (gv * gv).sum(1)
+    det = a * c - b * b
+    ok = det > 1e-12
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0).astype(np.float32)
+    tu = (c * inv)[:, None] * gu - (b * inv)[:, None] * gv
+    tv = (a * inv)[:, None] * gv - (b * inv)[:, None] * gu
+    t = tu - n * (tu * n).sum(1, keepdims=True)
+    length = np.sqrt((t * t).sum(1))
+    bad = ~(length > 1e-6)
+    if bad.any():  # degenerate points (a sphere's poles): any unit vector normal to N
+        nb = n[bad]
+        axis = np.where(np.abs(nb[:, :1]) < 0.9, np.float32([[1, 0, 0]]), np.float32([[0, 1, 0]]))
+        t[bad] = np.cross(nb, axis)
+        length[bad] = np.sqrt((t[bad] * t[bad]).sum(1))
+    t /= length[:, None]
+    bitangent = np.stack([n[:, 1] * t[:, 2] - n[:, 2] * t[:, 1], n[:, 2] * t[:, 0] - n[:, 0] * t[:, 2],
+                          n[:, 0] * t[:, 1] - n[:, 1] * t[:, 0]], axis=1)
+    w = np.where((bitangent * tv).sum(1) < 0, np.float32(-1), np.float32(1))
+    return np.ascontiguousarray(np.concatenate([t, w[:, None]], axis=1), dtype=np.float32)
+
+
+def _png_bytes(array: np.ndarray) -> bytes:
+    from PIL import Image
+
+    buf = _io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(array)).save(buf, format="PNG", compress_level=4)
+    return buf.getvalue()
+
+
+class _Buffer:
+    """The binary buffer being written: bufferViews 4-byte aligned, accessors with the validator's min/max."""
+
+    def __init__(self):
+        self.parts: list[bytes] = []
+        self.size = 0
+        self.views: list[dict] = []
+        self.accessors: list[dict] = []
+
+    def view(self, data: bytes, target: int | None = None) -> int:
+        pad = (-self.size) % 4
+        if pad:
+            self.parts.append(b"\0" * pad)
+            self.size += pad
+        view = {"buffer": 0, "byteOffset": self.size, "byteLength": len(data)}
+        if target is not None:
+            view["target"] = target
+        self.parts.append(data)
+        self.size += len(data)
+        self.views.append(view)
+        return len(self.views) - 1
+
+    def accessor(self, array: np.ndarray, kind: str, target: int, minmax: bool = False) -> int:
+        comp = _UINT if array.dtype == np.uint32 else _FLOAT
+        acc = {"bufferView": self.view(np.ascontiguousarray(array).tobytes(), target), "componentType": comp,
+               "count": int(array.shape[0]), "type": kind}
+        if minmax:
+            acc["min"] = [float(x) for x in array.min(axis=0)]
+            acc["max"] = [float(x) for x in array.max(axis=0)]
+        self.accessors.append(acc)
+        return len(self.accessors) - 1
+
+    def blob(self) -> bytes:
+        data = b"".join(self.parts)
+        return data + b"\0" * ((-len(data)) % 4)
+
+
+def normal_aspect_for(size_cm, aspect: float, mesh: str) -> float:
+    """The width / height the normal map's slopes are measured in: the real one for a plane of ``size_cm``."""
+    if size_cm is not None and mesh == "plane":
+        return float(size_cm[0]) / float(size_cm[1])
+    return aspect
+
+
+def export_gltf(painting, height=None, out="painting.glb", *, grid: int | None = None, height_scale: float | None = None,
+                midlevel: float = 0.0, size_cm=None, flat: bool = False, mesh: str = "plane",
+                normal_filter: str = "central", material: Material | None = None, progress=None) -> list[Path]:
+    """Write ``painting`` + ``height`` as a glTF 2.0 asset; returns the files written (the .glb, or the
+    .gltf with its .bin and textures).
+
+    Parameters
+    ----------
+    painting, height : paths, arrays, or a painting folder (then its height scale is the default)
+    out : path ending in .glb or .gltf
+    grid : mesh segments along the painting's height (default: heightfield rows, at most 256)
+    height_scale : object units per unit of height (the painting is 1 unit tall; default 0.05 or the folder's)
+    size_cm : (width, height) of the painting in centimetres (glTF is in metres); default 1 unit = 1 m
+    flat : export the undisplaced plane with the normal map
+    mesh : ``plane``, ``sphere``, ``cylinder``, ``torus`` or a mesh file with UVs
+    """
+    out = Path(out)
+    suffix = out.suffix.lower()
+    if suffix not in GLTF_SUFFIXES:
+        raise InputError(f"output {str(out)!r} must end in .glb or .gltf; got {out.suffix or 'no suffix'!r}")
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"output folder {str(parent)!r} does not exist")
+    check_choice("normal_filter", normal_filter, ("central", "sobel", "scharr"))
+    inputs = resolve_inputs(painting, height)
+    if height_scale is None:
+        height_scale = inputs.height_scale if inputs.height_scale is not None else 0.05
+    s = check_number("height_scale", height_scale)
+    mid = check_number("midlevel", midlevel)
+    ph, pw = inputs.painting.shape[:2]
+    aspect = pw / ph
+    rows = grid if grid is not None else max(1, min(inputs.height.shape[0], 256))
+    rows = int(check_number("grid", rows, minimum=1, maximum=8192, integer=True))
+    count = _grid_vertices(mesh, rows, aspect)
+    if count > MAX_VERTICES:
+        raise InputError(f"grid {rows} makes {count:,} vertices, over the export limit of {MAX_VERTICES:,}; choose a smaller --grid")
+    if size_cm is not None:
+        wcm, hcm = (check_number("size_cm", v, minimum=0, exclusive_minimum=True) for v in size_cm)
+    material = material if material is not None else Material()
+
+    t0 = time.perf_counter()
+    nmap = encode_normal_map(normals(inputs.height, s, normal_filter, aspect=normal_aspect_for(size_cm, aspect, mesh)), "opengl", 8)
+    # the two PNGs encode on worker threads (Pillow releases the GIL) while the mesh is built
+    pool = concurrent.futures.ThreadPoolExecutor(max_workers=2)
+    pngs = {"basecolor.png": pool.submit(_png_bytes, inputs.painting), "normal.png": pool.submit(_png_bytes, nmap)}
+    pool.shutdown(wait=False)
+    m = build_mesh(mesh, rows, aspect)
+    positions = m.positions if flat else displaced_mesh(m, inputs.height, s, mid)
+    scale = np.ones(3, np.float32)
+    if size_cm is not None:
+        if mesh == "plane":
+            scale[:] = (wcm / 100.0 / aspect, hcm / 100.0, hcm / 100.0)
+        else:
+            scale[:] = hcm / 100.0
+    positions = positions * scale
+    world_normals = m.normals
+    tangents = _tangents(m)
+    uv = np.stack([m.uvs[:, 0], 1.0 - m.uvs[:, 1]], axis=1).astype(np.float32)  # glTF: v down from the top
+    if progress:
+        progress(f"mesh {len(positions):,} vertices, {len(m.triangles):,} triangles ({time.perf_counter() - t0:.2f} s)")
+
+    buf = _Buffer()
+    attributes = {
+        "POSITION": buf.accessor(positions.astype(np.float32), "VEC3", _ARRAY_BUFFER, minmax=True),
+        "NORMAL": buf.accessor(world_normals.astype(np.float32), "VEC3", _ARRAY_BUFFER),
+        "TANGENT": buf.accessor(tangents, "VEC4", _ARRAY_BUFFER),
+        "TEXCOORD_0": buf.accessor(uv, "VEC2", _ARRAY_BUFFER),
+    }
+    indices = buf.accessor(np.ascontiguousarray(m.triangles, np.uint32).reshape(-1, 1)[:, 0], "SCALAR", _ELEMENT_ARRAY_BUFFER)
+    images_png = {name: job.result() for name, job in pngs.items()}
+    stem = out.stem
+    files: dict[str, bytes] = {}
+    images = []
+    for name, data in images_png.items():
+        if suffix == ".glb":
+            images.append({"bufferView": buf.view(data), "mimeType": "image/png", "name": name[:-4]})
+        else:
+            uri = f"{stem}_{name}"
+            files[uri] = data
+            images.append({"uri": uri, "name": name[:-4]})
+    doc = {
+        "asset": {"version": "2.0", "generator": "impasto"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "name": "painting"}],
+        "meshes": [{"name": m.name, "primitives": [{"attributes": attributes, "indices": indices, "material": 0, "mode": 4}]}],
+        "materials": [{
+            "name": "painting",
+            "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0.0,
+                                     "roughnessFactor": roughness_from_shininess(material.shininess)},
+            "normalTexture": {"index": 1, "scale": 1.0},
+        }],
+        "samplers": [{"magFilter": _LINEAR, "minFilter": _LINEAR_MIPMAP_LINEAR, "wrapS": _CLAMP, "wrapT": _CLAMP}],
+        "images": images,
+        "textures": [{"sampler": 0, "source": 0}, {"sampler": 0, "source": 1}],
+        "accessors": buf.accessors,
+        "bufferViews": buf.views,
+        "extras": {"impasto": {"height_scale": s, "midlevel": mid, "grid": rows, "flat": bool(flat), "mesh": str(mesh),
+                               "size_cm": list(size_cm) if size_cm is not None else None}},
+    }
+    blob = buf.blob()
+    written = []
+    if suffix == ".glb":
+        doc["buffers"] = [{"byteLength": len(blob)}]
+        js = json.dumps(doc, separators=(",", ":")).encode("utf-8")
+        js += b" " * ((-len(js)) % 4)
+        total = 12 + 8 + len(js) + 8 + len(blob)
+        with atomic_path(out) as tmp:
+            with open(tmp, "wb") as f:
+                f.write(struct.pack("<4sII", b"glTF", 2, total))
+                f.write(struct.pack("<I4s", len(js), b"JSON") + js)
+                f.write(struct.pack("<I4s", len(blob), b"BIN\0") + blob)
+        written.append(out)
+    else:
+        bin_name = f"{stem}.bin"
+        doc["buffers"] = [{"byteLength": len(blob), "uri": bin_name}]
+        files[bin_name] = blob
+        for name, data in files.items():
+            with atomic_path(parent / name) as tmp:
+                tmp.write_bytes(data)
+            written.append(parent / name)
+        with atomic_path(out) as tmp:
+            tmp.write_text(json.dumps(doc, indent=1), encoding="utf-8")
+        written.insert(0, out)
+    return written
+
+
+def ambient_occlusion(height, height_scale: float, aspect: float | None = None, directions: int = 16,
+                      radius: float = 0.05) -> np.ndarray:
+    """Ambient occlusion of the displaced plane from its heightfield (horizon-based), (H, W) float32 in [0, 1].
+
+    For each of ``directions`` azimuths the horizon angle is the steepest rise of the surface within
+    ``radius`` (object units; the painting is 1 tall) seen from each pixel, and AO is the mean of
+    ``1 - sin(horizon)``: 1 where nothing rises around a point, lower in grooves and at the foot of ridges.
+    """
+    h = np.asarray(height, np.float64)
+    rows, cols = h.shape
+    a = cols / rows if aspect is None else aspect
+    z = check_number("height_scale", height_scale) * h
+    px = 1.0 / rows  # object units per texel vertically (and a / cols = 1 / rows horizontally for square texels)
+    steps = max(1, int(math.ceil(radius / px)))
+    ao = np.zeros_like(z)
+    pad = np.pad(z, steps, mode="edge")
+    for k in range(directions):
+        ang = 2 * math.pi * k / directions
+        dx, dy = math.cos(ang), math.sin(ang)
+        best = np.zeros_like(z)
+        for step in range(1, steps + 1):
+            ox, oy = int(round(dx * step)), int(round(dy * step))
+            if ox == 0 and oy == 0:
+                continue
+            shifted = pad[steps - oy: steps - oy + rows, steps + ox: steps + ox + cols]
+            dist = math.hypot(ox * a / cols, oy / rows)
+            best = np.maximum(best, (shifted - z) / dist)
+        ao += 1.0 - np.sin(np.arctan(best))
+    return (ao / directions).astype(np.float32)
+
+
+_MAPS_README = """impasto texture set for {name}
+=================================
+
+basecolor.png        sRGB colour (the painting)
+normal_opengl.png    tangent-space normal map, OpenGL / glTF convention (green = up, "Y+")
+normal_directx.png   the same with green flipped (DirectX, "Y-")
+height.png           16-bit grey displacement, h in [0, 1]
+ao.png               ambient occlusion baked from the heightfield (linear, 1 = open)
+
+Displacement: offset = {scale:g} * (h - {midlevel:g}) along the normal, in units where the painting
+is 1 tall ({width_units:g} x 1). Normal maps were made at that scale, so they match the displacement.
+
+Blender: Principled BSDF. basecolor.png -> Base Color (sRGB); normal_opengl.png (Non-Color) -> Normal Map
+  node (Tangent Space) -> Normal; height.png (Non-Color) -> Displacement node (Midlevel {midlevel:g},
+  Scale {scale:g} x your object's height) -> Material Output Displacement (Cycles: Displacement and Bump);
+  ao.png can multiply Base Color for Eevee.
+three.js: MeshStandardMaterial({{ map (colorSpace = SRGBColorSpace), normalMap: normal_opengl.png,
+  displacementMap: height.png, displacementScale: {scale:g}, displacementBias: {bias:g}, aoMap: ao.png }})
+  (aoMap reads the second uv set unless the material's aoMap channel is set to 0).
+Unity (URP/HDRP Lit): Base Map = basecolor.png (sRGB); Normal Map = normal_opengl.png imported as
+  "Normal map" (Unity uses the OpenGL convention); Height Map = height.png (HDRP: Pixel/Vertex
+  displacement, amplitude {scale:g}); Occlusion = ao.png.
+Unreal: Base Color = basecolor.png (sRGB); Normal = normal_directx.png (Unreal uses DirectX), texture
+  group Normal map; World Position Offset or Nanite displacement from height.png x {scale:g};
+  Ambient Occlusion = ao.png.
+"""
+
+
+def export_maps(painting, height=None, out_dir="maps", *, height_scale: float | None = None, midlevel: float = 0.0,
+                normal_filter: str = "central") -> list[Path]:
+    """Write the texture set (:data:`_MAPS_README` lists it) into ``out_dir``; returns the files."""
+    from .io import write_height_png, write_png
+
+    inputs = resolve_inputs(painting, height)
+    if height_scale is None:
+        height_scale = inputs.height_scale if inputs.height_scale is not None else 0.05
+    s = check_number("height_scale", height_scale)
+    mid = check_number("midlevel", midlevel)
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output {str(out)!r} exists and is not a folder")
+    hmin, hmax = float(inputs.height.min()), float(inputs.height.max())
+    if hmin < 0 or hmax > 1:
+        raise InputError(f"heightfield {inputs.height_name} has values in [{hmin:g}, {hmax:g}]; the 16-bit map needs [0, 1]")
+    out.mkdir(parents=True, exist_ok=True)
+    ph, pw = inputs.painting.shape[:2]
+    aspect = pw / ph
+    n = normals(inputs.height, s, normal_filter, aspect=aspect)
+    files = [
+        write_png(out / "basecolor.png", inputs.painting),
+        write_png(out / "normal_opengl.png", encode_normal_map(n, "opengl", 8)),
+        write_png(out / "normal_directx.png", encode_normal_map(n, "directx", 8)),
+    ]
+    files.append(write_height_png(out / "height.png", inputs.height))
+    ao = ambient_occlusion(inputs.height, s, aspect=aspect)
+    files.append(write_png(out / "ao.png", np.clip(np.rint(ao * 255), 0, 255).astype(np.uint8)))
+    info = {"height_scale": s, "midlevel": mid, "aspect": aspect, "normal_filter": normal_filter,
+            "normal_conventions": {"normal_opengl.png": "green = +v (up)", "normal_directx.png": "green = -v"},
+            "height": "16-bit, h = value / 65535; offset = height_scale * (h - midlevel), painting 1 unit tall"}
+    with atomic_path(out / "maps.json") as tmp:
+        tmp.write_text(json.dumps(info, indent=2), encoding="utf-8")
+    files.append(out / "maps.json")
+    text = _MAPS_README.format(name=Path(inputs.painting_name).name, scale=s, midlevel=mid, bias=-s * mid, width_units=aspect)
+    with atomic_path(out / "README.txt") as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    files.append(out / "README.txt")
+    return files

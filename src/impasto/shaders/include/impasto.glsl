@@ -1,0 +1,91 @@
+// impasto.glsl: the paper's surface detail as a standalone GLSL library (GLSL 3.30 core and later).
+//
+// Drop this file into your own OpenGL program (it has no #version, no uniforms, no inputs or outputs,
+// only functions; every name starts with impasto_) and call what you need. impasto's own renderer is
+// built from these same functions. Conventions (impasto's DESIGN.md):
+//   - heights h are in [0, 1]; a surface point moves along its unit normal N by s * (h - midlevel),
+//     s in object units (impasto's painting is 1 unit tall);
+//   - slopes dh = (dh/du, dh/dv) are per texture-coordinate unit, u to the right, v up (OpenGL);
+//   - grad_u, grad_v are the surface gradients of the texture coordinates: the dual basis of
+//     dP/du, dP/dv in the tangent plane. On a plane x in [-a/2, a/2], y in [-1/2, 1/2] with
+//     u = x/a + 1/2, v = y + 1/2 they are (1/a, 0, 0) and (0, 1, 0);
+//   - lighting is in linear RGB; decode sRGB colour textures first (or sample them as sRGB).
+//
+// Vertex shader, displacement mapping (the paper's vertex texture fetch):
+//     float h = textureLod(heights, uv, 0.0).r;
+//     position = impasto_displace(position, normal, h, s, midlevel);
+// Fragment shader, normal mapping from the heightfield itself:
+//     vec2 dh = impasto_slope_central(heights, ivec2(uv * vec2(textureSize(heights, 0))));
+//     vec3 n = impasto_height_normal(normalize(normal), grad_u, grad_v, dh, s);
+//     vec3 rgb = impasto_blinn_phong(n, l, v, decal, 0.2, vec3(1.0), vec3(0.25), 32.0, 1.0);
+
+// Displacement: the point moved along its unit normal by s * (h - midlevel).
+vec3 impasto_displace(vec3 position, vec3 normal, float h, float s, float midlevel)
+{
+    return position + normal * (s * (h - midlevel));
+}
+
+// One texel of a heightfield, the coordinates clamped to its edges (a painting does not tile).
+float impasto_height_texel(sampler2D heights, ivec2 texel)
+{
+    ivec2 last = textureSize(heights, 0) - 1;
+    return texelFetch(heights, clamp(texel, ivec2(0), last), 0).r;
+}
+
+// Slope (dh/du, dh/dv) at a texel by central differences, per texture-coordinate unit.
+vec2 impasto_slope_central(sampler2D heights, ivec2 p)
+{
+    float dx = (impasto_height_texel(heights, p + ivec2(1, 0)) - impasto_height_texel(heights, p - ivec2(1, 0))) * 0.5;
+    float dy = (impasto_height_texel(heights, p + ivec2(0, 1)) - impasto_height_texel(heights, p - ivec2(0, 1))) * 0.5;
+    return vec2(dx, dy) * vec2(textureSize(heights, 0));
+}
+
+// Slope by a 3x3 derivative stencil (side, centre, side) / norm: Sobel (1, 2, 1) / 8 or Scharr (3, 10, 3) / 32,
+// normalised so that a linear ramp gives its exact slope.
+vec2 impasto_slope_3x3(sampler2D heights, ivec2 p, float side, float centre, float norm)
+{
+    float dx = (side * (impasto_height_texel(heights, p + ivec2(1, 1)) - impasto_height_texel(heights, p + ivec2(-1, 1)))
+              + centre * (impasto_height_texel(heights, p + ivec2(1, 0)) - impasto_height_texel(heights, p + ivec2(-1, 0)))
+              + side * (impasto_height_texel(heights, p + ivec2(1, -1)) - impasto_height_texel(heights, p + ivec2(-1, -1)))) / norm;
+    float dy = (side * (impasto_height_texel(heights, p + ivec2(1, 1)) - impasto_height_texel(heights, p + ivec2(1, -1)))
+              + centre * (impasto_height_texel(heights, p + ivec2(0, 1)) - impasto_height_texel(heights, p + ivec2(0, -1)))
+              + side * (impasto_height_texel(heights, p + ivec2(-1, 1)) - impasto_height_texel(heights, p + ivec2(-1, -1)))) / norm;
+    return vec2(dx, dy) * vec2(textureSize(heights, 0));
+}
+
+vec2 impasto_slope_sobel(sampler2D heights, ivec2 p) { return impasto_slope_3x3(heights, p, 1.0, 2.0, 8.0); }
+vec2 impasto_slope_scharr(sampler2D heights, ivec2 p) { return impasto_slope_3x3(heights, p, 3.0, 10.0, 32.0); }
+
+// Normal of the displaced surface: n = normalize(N - s * (dh/du * grad_u + dh/dv * grad_v)).
+// On the plane this is exactly normalize(-s dh/dx, -s dh/dy, 1), the normal of z = s h(x, y), so
+// normal mapping and displacement mapping agree.
+vec3 impasto_height_normal(vec3 N, vec3 grad_u, vec3 grad_v, vec2 dh, float s)
+{
+    return normalize(N - s * (dh.x * grad_u + dh.y * grad_v));
+}
+
+// The paper's Blinn-Phong, in linear RGB. n, l, v: unit normal, towards the light, towards the eye.
+//   color = diffuse * (max(N.L, 0) + ambient) * mix(1, decal, blend) + specular * spec
+//   spec  = N.L > 0 ? pow(max(N.H, 0), shininess) : 0,   H = normalize(L + V)
+// blend = 0 drops the decal: the lighting-only view (the paper's Fig. 4c).
+vec3 impasto_blinn_phong(vec3 n, vec3 l, vec3 v, vec3 decal, float ambient, vec3 diffuse, vec3 specular,
+                         float shininess, float blend)
+{
+    float n_dot_l = dot(n, l);
+    float spec = 0.0;
+    if (n_dot_l > 0.0) {
+        spec = pow(max(dot(n, normalize(l + v)), 0.0), shininess);
+    }
+    return diffuse * (max(n_dot_l, 0.0) + ambient) * mix(vec3(1.0), decal, blend) + specular * spec;
+}
+
+// sRGB transfer functions (IEC 61966-2-1).
+vec3 impasto_srgb_to_linear(vec3 c)
+{
+    return mix(c / 12.92, pow((c + 0.055) / 1.055, vec3(2.4)), step(0.04045, c));
+}
+
+vec3 impasto_linear_to_srgb(vec3 c)
+{
+    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+}

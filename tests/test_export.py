@@ -1,0 +1,202 @@
+"""Exports: every file passes the Khronos glTF Validator, reads back with the right geometry and textures,
+and renders in impasto's own renderer as the heightfield does; the texture set is consistent."""
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from impasto.cli import main
+from impasto.errors import InputError
+from impasto.export import ambient_occlusion, export_gltf, export_maps, roughness_from_shininess
+from impasto.heightfield import decode_normal_map, normals, slopes_from_normals
+from impasto.io import read_height
+
+trimesh = pytest.importorskip("trimesh")
+
+VALIDATOR = Path(__file__).resolve().parents[1] / "tools" / "gltf-validator"
+
+
+def validate(path: Path) -> dict:
+    """The Khronos validator's report; fails (never skips) when the validator is not installed."""
+    node = shutil.which("node")
+    if node is None or not (VALIDATOR / "node_modules" / "gltf-validator").is_dir():
+        pytest.fail("the Khronos glTF Validator is missing: run `npm ci --prefix tools/gltf-validator` (.ci/run does)")
+    p = subprocess.run([node, str(VALIDATOR / "validate.js"), str(path)], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout)
+
+
+def assert_valid(path: Path):
+    report = validate(path)
+    issues = report["issues"]
+    bad = [m for m in issues["messages"] if m["severity"] <= 1]  # 0 error, 1 warning
+    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, bad
+
+
+@pytest.fixture
+def inputs(tmp_path):
+    rows, cols = 48, 72
+    rng = np.random.default_rng(4)
+    painting = rng.integers(0, 255, (rows, cols, 3), dtype=np.uint8)
+    v = 1.0 - (np.arange(rows) + 0.5) / rows
+    u = (np.arange(cols) + 0.5) / cols
+    U, V = np.meshgrid(u, v)
+    height = 0.5 + 0.4 * np.sin(2 * np.pi * 2 * U) * np.sin(2 * np.pi * 1.5 * V)
+    Image.fromarray(painting).save(tmp_path / "p.png")
+    Image.fromarray(np.rint(height * 65535).astype(np.uint16)).save(tmp_path / "h.png")
+    return tmp_path / "p.png", tmp_path / "h.png", painting, read_height(tmp_path / "h.png")
+
+
+def load(path):
+    scene = trimesh.load(path)
+    (geom,) = scene.geometry.values()
+    return geom
+
+
+@pytest.mark.parametrize("kind", ["glb", "gltf", "flat", "sphere", "cylinder", "torus", "size", "file"])
+def test_every_export_passes_the_validator_and_reads_back(inputs, tmp_path, kind):
+    p, h, painting, height = inputs
+    out = tmp_path / ("painting.gltf" if kind == "gltf" else "painting.glb")
+    opts = dict(grid=24, height_scale=0.1)
+    if kind == "flat":
+        opts["flat"] = True
+    if kind in ("sphere", "cylinder", "torus"):
+        opts["mesh"] = kind
+    if kind == "size":
+        opts["size_cm"] = (60.0, 40.0)
+    if kind == "file":
+        from impasto.mesh import torus
+
+        t = torus(12)
+        trimesh.Trimesh(t.positions, t.triangles, visual=trimesh.visual.TextureVisuals(uv=t.uvs), process=False).export(tmp_path / "t.obj")
+        opts["mesh"] = str(tmp_path / "t.obj")
+    files = export_gltf(p, h, out, **opts)
+    assert files[0] == out and all(f.exists() for f in files)
+    if kind == "gltf":
+        assert sorted(f.name for f in files) == ["painting.bin", "painting.gltf", "painting_basecolor.png", "painting_normal.png"]
+    assert_valid(out)
+    g = load(out)
+    material = g.visual.material
+    assert material.baseColorTexture.size == (72, 48) and material.normalTexture.size == (72, 48)
+    assert np.array_equal(np.asarray(material.baseColorTexture.convert("RGB")), painting)
+    assert material.roughnessFactor == pytest.approx(roughness_from_shininess(32)) and material.metallicFactor == 0
+    lo, hi = g.vertices.min(0), g.vertices.max(0)
+    if kind in ("glb", "gltf", "flat", "size"):
+        assert len(g.vertices) == 25 * 37  # (grid + 1) x (grid * aspect + 1)
+        k = 0.4 if kind == "size" else 1.0  # 40 cm tall
+        half = (0.30, 0.20) if kind == "size" else (0.75, 0.5)  # 60 x 40 cm, or the 1-unit-tall plane
+        assert lo[:2] == pytest.approx([-half[0], -half[1]], abs=1e-6) and hi[:2] == pytest.approx(half, abs=1e-6)
+        if kind == "flat":
+            assert lo[2] == hi[2] == 0
+        else:
+            # the relief: 0.1 x the heights at the vertices, within 0.1 x [min, max] of the heightfield
+            assert height.min() * 0.1 * k - 1e-6 <= lo[2] and hi[2] <= height.max() * 0.1 * k + 1e-6
+            assert hi[2] - lo[2] > 0.06 * k
+
+
+def test_tangent_frame_and_green_channel_follow_gltf(tmp_path):
+    rows, cols = 32, 32
+    v = 1.0 - (np.arange(rows) + 0.5) / rows
+    ramp = np.repeat(v[:, None], cols, axis=1)  # rises towards the top of the painting
+    out = export_gltf(np.full((rows, cols, 3), 128, np.uint8), ramp, tmp_path / "r.glb", grid=8, height_scale=0.2)[0]
+    assert_valid(out)
+    doc = _gltf_json(out)
+    prim = doc["meshes"][0]["primitives"][0]
+    assert set(prim["attributes"]) == {"POSITION", "NORMAL", "TANGENT", "TEXCOORD_0"}
+    tangents = _accessor(out, doc, prim["attributes"]["TANGENT"])
+    assert np.allclose(tangents, [1, 0, 0, 1], atol=1e-6)  # +x, w = +1 on the plane (PITFALLS)
+    g = load(out)
+    nmap = np.asarray(g.visual.material.normalTexture.convert("RGB"))
+    # the surface faces down the slope: n = normalize(0, -0.2 dh/dv, 1) with dh/dv = 1, green = up
+    green = (1 - 0.2 / np.sqrt(1.04)) / 2 * 255
+    assert np.all(np.abs(nmap[4:-4, 4:-4, 1] - green) <= 1)
+    assert abs(nmap[4:-4, 4:-4, 0].astype(float).mean() - 128) < 2
+
+
+def _gltf_json(path):
+    data = Path(path).read_bytes()
+    length = int.from_bytes(data[12:16], "little")
+    return json.loads(data[20:20 + length])
+
+
+def _accessor(path, doc, index):
+    data = Path(path).read_bytes()
+    jlen = int.from_bytes(data[12:16], "little")
+    blob = data[20 + jlen + 8:]
+    acc = doc["accessors"][index]
+    view = doc["bufferViews"][acc["bufferView"]]
+    n = {"VEC4": 4, "VEC3": 3, "VEC2": 2, "SCALAR": 1}[acc["type"]]
+    arr = np.frombuffer(blob, np.float32, count=acc["count"] * n, offset=view["byteOffset"])
+    return arr.reshape(acc["count"], n)
+
+
+def test_flat_export_renders_like_the_heightfield(gl, inputs, tmp_path):
+    from impasto.gl import Renderer
+    from impasto.scene import RenderSettings
+
+    p, h, painting, height = inputs
+    s = 0.08
+    out = export_gltf(p, h, tmp_path / "flat.glb", grid=8, height_scale=s, flat=True)[0]
+    g = load(out)
+    nmap = np.asarray(g.visual.material.normalTexture.convert("RGB"))
+    du, dv = slopes_from_normals(decode_normal_map(nmap), s, aspect=72 / 48)
+    settings = RenderSettings(mode="normal", height_scale=s, samples=1)
+    direct = Renderer(painting, height)
+    shipped = Renderer(painting, np.zeros_like(height))
+    shipped.use_slopes(du, dv)
+    try:
+        a, b = direct.render(settings), shipped.render(settings)
+    finally:
+        direct.release()
+        shipped.release()
+    diff = np.abs(a.astype(int) - b.astype(int))
+    assert diff.mean() < 0.6 and np.percentile(diff, 99) <= 3  # 8-bit normal map quantisation only
+
+
+def test_bad_input_and_grid_limit(inputs, tmp_path):
+    p, h, _, _ = inputs
+    with pytest.raises(InputError, match="must end in .glb or .gltf"):
+        export_gltf(p, h, tmp_path / "x.obj")
+    with pytest.raises(InputError, match="over the export limit of 20,000,000"):
+        export_gltf(p, h, tmp_path / "x.glb", grid=8000)
+    with pytest.raises(InputError, match="does not exist"):
+        export_gltf(tmp_path / "missing.png", h, tmp_path / "x.glb")
+    with pytest.raises(InputError, match="folder"):
+        export_gltf(p, h, tmp_path / "no" / "x.glb")
+    assert not list(tmp_path.glob("x.*")) and not list(tmp_path.glob(".x.*"))
+    code = main(["export", str(p), str(h), "-o", str(tmp_path / "y.glb"), "--grid", "8000"])
+    assert code == 1 and not (tmp_path / "y.glb").exists()
+
+
+def test_maps_are_consistent(inputs, tmp_path):
+    p, h, painting, height = inputs
+    out = tmp_path / "maps"
+    assert main(["maps", str(p), str(h), "-o", str(out), "--height-scale", "0.1", "--midlevel", "0.5"]) == 0
+    names = sorted(f.name for f in out.iterdir())
+    assert names == ["README.txt", "ao.png", "basecolor.png", "height.png", "maps.json", "normal_directx.png", "normal_opengl.png"]
+    gl_map = np.asarray(Image.open(out / "normal_opengl.png"))
+    dx_map = np.asarray(Image.open(out / "normal_directx.png"))
+    assert np.array_equal(gl_map[..., [0, 2]], dx_map[..., [0, 2]]) and np.all(np.abs(gl_map[..., 1].astype(int) + dx_map[..., 1] - 255) <= 1)
+    n = normals(height, 0.1, aspect=72 / 48)
+    assert np.abs(decode_normal_map(gl_map) - n).max() < 0.01
+    assert np.abs(read_height(out / "height.png") - height).max() < 1e-6
+    info = json.loads((out / "maps.json").read_text())
+    assert info["height_scale"] == 0.1 and info["midlevel"] == 0.5
+    text = (out / "README.txt").read_text()
+    for tool in ("Blender", "three.js", "Unity", "Unreal"):
+        assert tool in text
+
+
+def test_ambient_occlusion_known_answers():
+    flat = np.full((40, 40), 0.3)
+    assert np.allclose(ambient_occlusion(flat, 0.1), 1.0)
+    groove = np.ones((40, 40))
+    groove[:, 18:22] = 0.0  # a trench 4 px wide, 0.1 units deep (the painting 1 unit = 40 px tall)
+    ao = ambient_occlusion(groove, 0.1, radius=0.1)
+    assert ao[20, 20] < 0.7 and ao[20, 5] > 0.99  # dark at the bottom of the trench, open far from it
+    assert ao[20, 17] == pytest.approx(1.0)  # on the rim nothing rises
