@@ -12,7 +12,7 @@ from PIL import Image
 
 from impasto.cli import main
 from impasto.errors import InputError
-from impasto.export import ambient_occlusion, export_gltf, export_maps, roughness_from_shininess
+from impasto.export import ambient_occlusion, export_gltf, roughness_from_shininess
 from impasto.heightfield import decode_normal_map, normals, slopes_from_normals
 from impasto.io import read_height
 

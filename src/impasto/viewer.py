@@ -26,7 +26,7 @@ from .navigation import KEY_BINDINGS, Navigator, help_text
 from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Camera, Material, RenderSettings
 from .heightfield import NORMAL_FILTERS
 
-__all__ = ["Viewer", "view", "ViewerUnavailableError"]
+__all__ = ["Viewer", "ViewerUnavailableError"]
 
 _INSTALL = "the viewer needs its optional dependencies: pip install 'impasto[viewer]' (moderngl-window, glfw, imgui-bundle)"
 _DOUBLE_CLICK_S = 0.35
@@ -365,17 +365,3 @@ class Viewer:
             self.renderer.release()
             self.wnd.destroy()
         return count
-
-
-def view(painting, height=None, settings: RenderSettings | None = None, **kwargs) -> int:
-    """Open the viewer on a painting and heightfield (paths, arrays, or a painting folder); returns frames shown."""
-    from .io import resolve_inputs
-
-    inputs = resolve_inputs(painting, height)
-    if settings is None:
-        settings = RenderSettings(camera=Camera("oblique"))
-        if inputs.height_scale is not None:
-            settings = settings.replace(height_scale=inputs.height_scale)
-    if not isinstance(settings, RenderSettings):
-        raise InputError(f"settings must be an impasto.RenderSettings; got {type(settings).__name__}")
-    return Viewer(inputs.painting, inputs.height, settings, **kwargs).run()
