@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ImpastoError, InputError
+from .errors import ImpastoError
 from .mesh import BUILTIN_MESHES
 from .navigation import KEY_BINDINGS, Navigator, help_text
 from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Camera, Material, RenderSettings
