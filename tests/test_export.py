@@ -200,3 +200,25 @@ def test_ambient_occlusion_known_answers():
     ao = ambient_occlusion(groove, 0.1, radius=0.1)
     assert ao[20, 20] < 0.7 and ao[20, 5] > 0.99  # dark at the bottom of the trench, open far from it
     assert ao[20, 17] == pytest.approx(1.0)  # on the rim nothing rises
+
+
+def test_bounds_equal_the_height_scale_and_folders_give_theirs(tmp_path):
+    rows, cols = 40, 40
+    step = np.zeros((rows, cols))
+    step[: rows // 2] = 1.0  # the top half 1, the bottom half 0: vertices sample exactly 0 or 1
+    folder = tmp_path / "painted"
+    folder.mkdir()
+    Image.fromarray(np.full((rows, cols, 3), 90, np.uint8)).save(folder / "painting.png")
+    Image.fromarray(np.rint(step * 65535).astype(np.uint16)).save(folder / "height.png")
+    (folder / "params.json").write_text(json.dumps({"height_scale": 0.037}))
+    out = tmp_path / "f.glb"
+    assert main(["export", str(folder), "-o", str(out), "--grid", "10"]) == 0
+    assert_valid(out)
+    g = load(out)
+    lo, hi = g.vertices.min(0), g.vertices.max(0)
+    assert lo[2] == pytest.approx(0.0, abs=1e-7) and hi[2] == pytest.approx(0.037, abs=1e-7)  # the folder's relief
+    assert _gltf_json(out)["extras"]["impasto"]["height_scale"] == 0.037
+    out2 = tmp_path / "g.glb"
+    assert main(["export", str(folder), "-o", str(out2), "--grid", "10", "--height-scale", "0.2", "--size-cm", "30,30"]) == 0
+    hi2 = load(out2).vertices.max(0)
+    assert hi2[2] == pytest.approx(0.2 * 0.3, abs=1e-6)  # 0.2 of a 30 cm tall painting, in metres
