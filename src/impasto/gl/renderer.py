@@ -16,6 +16,8 @@ linear light. Output arrays are ``uint8 (H, W, 3)`` sRGB with row 0 at the top.
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import numpy as np
 
 from ..camera import View, frame_camera
@@ -27,6 +29,9 @@ from .context import GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, bind_default_framebuf
 from .programs import build_program
 
 __all__ = ["Renderer", "srgb_to_linear"]
+
+#: Meshes and render targets kept per renderer (least recently used go first).
+_KEEP = 4
 
 _ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2), ("in_grad_u", 3), ("in_grad_v", 3))
 
@@ -119,10 +124,10 @@ class Renderer:
         self.height_texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
         self.height_texture.repeat_x = self.height_texture.repeat_y = False
         self._programs: dict = {}
-        self._meshes: dict = {}
+        self._meshes: OrderedDict = OrderedDict()  # least recently used first
         self._gradients: dict = {}
         self._gradient_fbos: list = []
-        self._targets: dict = {}
+        self._targets: OrderedDict = OrderedDict()
 
     # ------------------------------------------------------------------ resources
     @property
@@ -157,11 +162,15 @@ class Renderer:
         key = self._mesh_key(settings)
         if key not in self._meshes:
             self._meshes[key] = _GpuMesh(self.ctx, mesh)
+            while len(self._meshes) > _KEEP:  # a viewer's grid slider visits many grids: keep the recent ones
+                self._meshes.popitem(last=False)[1].release()
 
     def mesh(self, settings: RenderSettings) -> _GpuMesh:
         if not self.has_mesh(settings):
             self.add_mesh(settings, self.build_mesh(settings))
-        return self._meshes[self._mesh_key(settings)]
+        key = self._mesh_key(settings)
+        self._meshes.move_to_end(key)
+        return self._meshes[key]
 
     def use_slopes(self, du: np.ndarray, dv: np.ndarray) -> None:
         """Shade per-pixel normals from these slopes ``dh/du, dh/dv`` (H, W) instead of the heightfield's,
@@ -218,7 +227,21 @@ class Renderer:
                 rcol = self.ctx.texture(size, 4, internal_format=GL_SRGB8_ALPHA8)
                 resolve = self.ctx.framebuffer([rcol])
             self._targets[key] = (fbo, resolve)
+            while len(self._targets) > _KEEP:  # a resized window asks for many sizes: keep the recent ones
+                self._bind_default_framebuffer()
+                self._release_target(*self._targets.popitem(last=False)[1])
+        self._targets.move_to_end(key)
         return self._targets[key]
+
+    @staticmethod
+    def _release_target(fbo, resolve):
+        for f in (fbo, resolve):
+            if f is not None:
+                for a in f.color_attachments:
+                    a.release()
+                if f.depth_attachment is not None:
+                    f.depth_attachment.release()
+                f.release()
 
     def _bind_default_framebuffer(self):
         bind_default_framebuffer(self.ctx)
@@ -354,18 +377,12 @@ class Renderer:
             fbo.release()
         self._bind_default_framebuffer()
         for fbo, resolve in self._targets.values():
-            for f in (fbo, resolve):
-                if f is not None:
-                    for a in f.color_attachments:
-                        a.release()
-                    if f.depth_attachment is not None:
-                        f.depth_attachment.release()
-                    f.release()
+            self._release_target(fbo, resolve)
         for p in self._programs.values():
             p.release()
         self.decal.release()
         self.height_texture.release()
-        self._meshes, self._gradients, self._targets, self._programs = {}, {}, {}, {}
+        self._meshes, self._gradients, self._targets, self._programs = OrderedDict(), {}, OrderedDict(), {}
 
     def __enter__(self):
         return self
