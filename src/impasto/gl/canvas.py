@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..painter.strokes import StrokeLayer, bspline_samples
 from .context import bind_default_framebuffer, get_context
 from .programs import build_program
@@ -124,8 +125,6 @@ class StrokeCanvas:
         self.width, self.height = int(size[0]), int(size[1])
         limit = self.ctx.info.get("GL_MAX_TEXTURE_SIZE", 8192)
         if max(self.width, self.height) > limit:
-            from ..errors import InputError
-
             raise InputError(f"photo of {self.width}x{self.height} pixels exceeds this OpenGL's texture limit of {limit} per side")
         ctx = self.ctx
         self.program = build_program(ctx, "stroke.vert", "stroke.frag")
@@ -167,11 +166,11 @@ class StrokeCanvas:
         if s == 0:
             return
         near, far = depth
+        # three texels per stroke (stroke.vert): (r, g, b, alpha), (radius, -, base, thickness), (depth, variant, -, -)
         data = np.zeros((s, 3, 4), np.float32)
         data[:, 0, :3] = layer.color / 255.0
         data[:, 0, 3] = alpha
-        data[:, 1, 0] = layer.radius
-        data[:, 1, 1] = 0.0  # unused: the stroke's length comes with its vertices
+        data[:, 1, 0] = layer.radius  # (the stroke's length comes with its vertices)
         data[:, 1, 2] = base
         data[:, 1, 3] = thickness
         data[:, 2, 0] = far - (far - near) * (np.arange(s) + 1) / (s + 1)
