@@ -291,6 +291,17 @@ def test_grey_and_rgba_photos_are_fine(gl):
     assert paint(rgba, radii=(4,)).painting.shape == rgba.shape[:2] + (3,)
 
 
+def test_max_side_scales_big_photos_down_first(gl, tmp_path, capsys):
+    photo = shapes(240, 160)
+    r = paint(photo, radii=(4,), max_side=60)
+    assert r.painting.shape == (40, 60, 3) and r.params.max_side == 60
+    assert paint(photo, radii=(4,), max_side=1000).painting.shape == photo.shape  # smaller photos stay as they are
+    Image.fromarray(photo).save(tmp_path / "big.png")
+    assert main(["paint", str(tmp_path / "big.png"), "-o", str(tmp_path / "out"), "--max-side", "90", "--no-preview"]) == 0
+    assert np.asarray(Image.open(tmp_path / "out" / "painting.png")).shape == (60, 90, 3)
+    assert json.loads((tmp_path / "out" / "params.json").read_text())["params"]["max_side"] == 90
+
+
 def test_bad_parameters_are_refused_by_name():
     with pytest.raises(InputError, match="min_length must not exceed max_length"):
         PaintParams(min_length=10, max_length=4)

@@ -196,6 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_int("--seed", minimum=0), metavar="N", help="random seed; the same seed gives the same painting (default 0)")
     p.add_argument("--params", metavar="FILE", help="params.json of an earlier painting: repaint with exactly its parameters")
     p.add_argument("--no-preview", action="store_true", help="skip preview.png (the rendered painting under a raking light)")
+    p.add_argument("--max-side", type=_int("--max-side", minimum=4), metavar="PX", help="scale larger photos down to this longest side first (memory grows ~0.3 GB per megapixel)")
     g = p.add_argument_group("strokes (default: the style's)")
     g.add_argument("--threshold", type=_num("--threshold", minimum=0), metavar="T", help="area error that starts a stroke (RGB distance 0..441)")
     g.add_argument("--radii", type=_arg(_radii), metavar="R1,R2,...", help="brush radii in pixels, painted largest first")

@@ -84,17 +84,24 @@ class Painting:
         return sum(len(b) for b in self.layers)
 
 
-def _load_photo(photo) -> np.ndarray:
+def _load_photo(photo, max_side: int | None = None) -> np.ndarray:
     if isinstance(photo, np.ndarray):
         img, name = as_painting(photo, "photo"), "photo array"
     else:
         img, name = read_painting(photo, role="photo"), f"photo {str(photo)!r}"
     h, w = img.shape[:2]
+    if max_side is not None and max(h, w) > max_side:
+        from PIL import Image
+
+        k = max_side / max(h, w)
+        size = (max(1, round(w * k)), max(1, round(h * k)))
+        img = np.asarray(Image.fromarray(img).resize(size, Image.LANCZOS))
+        h, w = img.shape[:2]
     if min(h, w) < MIN_PAINT_SIDE:
         raise InputError(f"{name} is {w}x{h} pixels; painting needs at least {MIN_PAINT_SIDE}x{MIN_PAINT_SIDE}")
     if h * w > MAX_PAINT_PIXELS:
         raise InputError(f"{name} is {w}x{h} = {w * h:,} pixels, over the painter's limit of {MAX_PAINT_PIXELS:,} pixels; "
-                         "scale it down first")
+                         "scale it down first (--max-side)")
     return img
 
 
@@ -127,7 +134,7 @@ def paint(photo, style: str = "impressionist", seed: int | None = None, *, param
         params = style_params(style, seed=seed, **overrides)
     elif overrides or seed is not None:
         raise InputError("give either params or style/seed/overrides, not both")
-    img = _load_photo(photo)
+    img = _load_photo(photo, params.max_side)
     with _Painter(img, params, progress) as painter:
         return painter.run()
 

@@ -53,6 +53,7 @@ class PaintParams:
     relief: float = 0.5  # paint thickness at the stroke's start, in units of its radius
     buildup: float = 0.5  # how much later strokes sit above earlier ones, in units of relief * largest radius
     seed: int = 0
+    max_side: int | None = None  # photos with a longer side are scaled down to it first (Lanczos); None: as they are
 
     def __post_init__(self):
         radii = self.radii
@@ -82,6 +83,8 @@ class PaintParams:
         check_number("relief", self.relief, minimum=0, maximum=100)
         check_number("buildup", self.buildup, minimum=0, maximum=100)
         object.__setattr__(self, "seed", check_number("seed", self.seed, minimum=0, maximum=2**63 - 1, integer=True))
+        if self.max_side is not None:
+            object.__setattr__(self, "max_side", check_number("max_side", self.max_side, minimum=4, maximum=65536, integer=True))
 
     def replace(self, **changes) -> "PaintParams":
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
