@@ -423,6 +423,7 @@ def cmd_demo(args) -> int:
     print(f"impasto demo painted {photo.name} with {result.stroke_count} strokes and wrote {len(files)} files to {out.resolve()}:")
     for f in files:
         print(f"  {f}")
+    print(f"look at it in 3D: impasto view {out}    (pip install 'impasto[viewer]')")
     return 0
 
 
