@@ -5,7 +5,8 @@ Run:  python benchmarks/bench_viewer.py [--window 1280x720] [--frames 12]
 
 Each row is the viewer's own frame (``Viewer.frame``: render into the sRGB target, copy it to the
 window, draw the ImGui panel) plus the buffer swap, timed to ``ctx.finish()``; the median of
-``--frames`` frames after three warm-up frames, no multisampling. Floor rows measure, in the same
+``--frames`` frames after three warm-up frames, no multisampling; "while dragging" rows are the frames
+drawn while a mouse button is held (the viewer's coarser drag grid). Floor rows measure, in the same
 window: the copy + panel + swap alone (what the window adds), and the same triangles drawn with the
 pass-through shader of ``bench_render.py`` (what llvmpipe needs for the geometry alone).
 """
@@ -114,6 +115,10 @@ def main(argv=None) -> int:
         for mode in ("texture", "normal", "displacement", "both"):
             v.nav.settings = settings.replace(mode=mode)
             rows.append((triangles, mode, timed(viewer_frame)))
+        if grid > v.drag_grid:
+            v._drag_button = v.wnd.mouse.left  # a button held: frames draw the drag grid
+            rows.append((triangles, f"both, while dragging (grid {v.drag_grid})", timed(viewer_frame)))
+            v._drag_button = None
     v.pool.shutdown()
     v.renderer.release()
     v.wnd.destroy()

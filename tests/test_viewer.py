@@ -88,6 +88,10 @@ def test_window_events_grid_rebuild_and_bad_mesh(display, folder):
     assert out["pan_after_middle_drag"][0] < 0 and out["pan_after_middle_drag"][1] == 0  # the view follows the mouse
     assert out["distance_after_scroll"] is not None
     assert out["mode_after_m"] == "texture" and out["wireframe_after_w"] == "overlay" and out["drawn_after_input"] == "texture"
+    assert out["grid_on_screen_while_dragging"] == 64 and out["drawn_grid_while_dragging"] == 200
+    assert out["grid_on_screen_after_release"] == 200 and out["size_on_screen_after_release"] == [320, 200]
+    assert out["size_on_screen_while_dragging"] == [160, 100] and out["drag_frame_fills_window"]
+    assert out["drag_frame_close_to_full"] < 25  # the half-resolution preview, scaled up, shows the same view
     assert out["reset_by_double_click"]
     assert out["first_frame_grid"] == 32 and out["grid_eventually"] == 700  # the old mesh kept drawing meanwhile
     assert "nor an existing file" in out["bad_mesh_message"] and out["mesh_after_bad_file"] == "plane"

@@ -137,6 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=_int("--frames", minimum=1), metavar="N", help="close after N frames (scripted runs)")
     p.add_argument("--screenshot", metavar="FILE", help="on closing, write the last view to FILE (.png), at the window's resolution")
     p.add_argument("--no-panel", action="store_true", help="start with the settings panel hidden")
+    p.add_argument("--drag-grid", type=_int("--drag-grid", minimum=0, maximum=4096), default=64, metavar="N",
+                   help="grid drawn, at half resolution, while a mouse button is held, so dragging keeps up; 0: always the full view (default 64)")
     add_render_options(p)
 
     p = sub.add_parser("export", help="write the painting as a glTF 2.0 asset (.glb or .gltf) for engines and 3D tools",
@@ -277,6 +279,7 @@ def cmd_view(args) -> int:
     settings = _settings(args)
     viewer = Viewer(inputs.painting, inputs.height, settings, size=args.window, frames=args.frames,
                     screenshot=args.screenshot, save_settings=args.save_settings, panel=not args.no_panel,
+                    drag_grid=args.drag_grid or None,
                     title=f"impasto - {Path(args.painting).name}")
     frames = viewer.run()
     _say(f"impasto view: {frames} frames, {viewer.clock.frame_ms:.1f} ms a frame ({viewer.clock.fps:.1f} fps)")

@@ -72,12 +72,14 @@ class Viewer:
     """A window showing ``painting`` with ``height`` under ``settings``.
 
     ``frames``: close after that many frames (scripted runs, tests, benchmarks); ``screenshot``: write
-    the last frame there as PNG when closing; ``save_settings``: write the settings seen last there.
+    the last frame there as PNG when closing; ``save_settings``: write the settings seen last there;
+    ``drag_grid``: the grid drawn (at half resolution) while a mouse button is held (None: always the full
+    settings).
     """
 
     def __init__(self, painting, height, settings: RenderSettings, *, size=(1280, 720), title="impasto",
                  frames: int | None = None, screenshot=None, save_settings=None, panel: bool = True,
-                 height_name: str = ""):
+                 drag_grid: int | None = 64):
         Window, imgui, ImguiRenderer = _import_window()
         self.imgui = imgui
         try:
@@ -92,13 +94,15 @@ class Viewer:
         self.ctx = self.wnd.ctx
         self.renderer = Renderer(painting, height, ctx=self.ctx)
         self.frames, self.screenshot_path, self.save_settings_path = frames, screenshot, save_settings
+        self.drag_grid = drag_grid
+        self._present_program = self._present_vao = None
         self.show_panel, self.show_help = panel, False
         start = settings.replace(size=None)
         lo, hi = self.renderer.mesh(start).mesh.bounds
         framed = self.renderer.view(start.replace(camera=Camera("oblique")), self._render_size())
         distance = float(np.linalg.norm(np.asarray(framed.eye) - (np.asarray(lo) + np.asarray(hi)) / 2))
         self.nav = Navigator(start, default_distance=distance)  # zoom is relative to the framed distance
-        self.drawn = start  # the settings of the frame on screen (its mesh is ready)
+        self.drawn = self.shown = start  # the settings of the frame on screen (its mesh is ready)
         self.pending: concurrent.futures.Future | None = None
         self.pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
         self.clock = FrameClock()
@@ -206,17 +210,48 @@ class Viewer:
     def frame(self) -> None:
         t0 = time.perf_counter()
         settings = self._settings_to_draw().replace(size=self._render_size())
-        target = self.renderer.render_target(settings)
-        self.drawn = settings
+        self.drawn = settings  # the view at full quality: what a screenshot and --save-settings record
+        self.shown = self._while_dragging(settings)  # what this frame draws
+        target = self.renderer.render_target(self.shown)
         screen = self.wnd.fbo
-        # a raw copy: the target's bytes are sRGB already and the window shows bytes as they are
-        self.ctx.disable_direct(0x8DB9)  # GL_FRAMEBUFFER_SRGB
-        self.ctx.copy_framebuffer(screen, target)
+        self.ctx.disable_direct(0x8DB9)  # GL_FRAMEBUFFER_SRGB: the window shows bytes as they are
+        if target.size == screen.size:
+            self.ctx.copy_framebuffer(screen, target)  # a raw copy: the target's bytes are sRGB already
+        else:
+            self._present(target, screen)
         self.ctx.enable_direct(0x8DB9)
         screen.use()
         if self.show_panel or self.show_help:
             self._gui()
         self.clock.tick(time.perf_counter() - t0)
+
+    def _while_dragging(self, settings: RenderSettings) -> RenderSettings:
+        """The settings drawn while a mouse button is held: half the resolution and a coarser grid
+        (``drag_grid``), so orbiting and moving the light keep up on a CPU renderer; released, the full
+        settings come back."""
+        if self._drag_button is None or not self.drag_grid:
+            return settings
+        w, h = settings.size
+        quick = settings.replace(size=(max(1, w // 2), max(1, h // 2)), samples=1)
+        if settings.mesh in BUILTIN_MESHES and self.renderer.grid_for(settings) > self.drag_grid:
+            quick = quick.replace(grid=self.drag_grid)
+        return quick
+
+    def _present(self, target, screen) -> None:
+        """Draw ``target``'s colour scaled to fill ``screen`` (bilinear)."""
+        if self._present_program is None:
+            from .gl.programs import build_program
+
+            self._present_program = build_program(self.ctx, "fullscreen.vert", "present.frag")
+            self._present_vao = self.ctx.vertex_array(self._present_program, [])
+        screen.use()
+        image = target.color_attachments[0]
+        image.filter = (self.ctx.LINEAR, self.ctx.LINEAR)
+        image.use(0)
+        self._present_program["u_image"].value = 0
+        self._present_program["u_window"].value = tuple(float(x) for x in screen.size)
+        self.ctx.disable(self.ctx.DEPTH_TEST)
+        self._present_vao.render(vertices=3)
 
     def read_screen(self) -> np.ndarray:
         """The window's back buffer as drawn by the last :meth:`frame` (before the swap): uint8 (H, W, 3), top row first."""

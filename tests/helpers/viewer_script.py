@@ -48,6 +48,27 @@ v.wnd.key_event_func(keys.W, keys.ACTION_PRESS, v.wnd.modifiers)
 out["wireframe_after_w"] = v.nav.settings.wireframe
 v.frame()
 out["drawn_after_input"] = v.drawn.mode
+# while a button is held the view is drawn at the drag grid; released, at the full one (start has grid 32: use 200)
+v.nav.reset()  # no wireframe, the first view
+v.nav.settings = v.nav.settings.replace(grid=200)
+t0 = time.perf_counter()
+while v.drawn.grid != 200 and time.perf_counter() - t0 < 60:
+    v.frame()
+v.wnd.mouse_press_event_func(10, 10, mouse.left)
+v.frame()
+out["grid_on_screen_while_dragging"] = v.shown.grid
+out["size_on_screen_while_dragging"] = list(v.shown.size)
+out["drawn_grid_while_dragging"] = v.drawn.grid
+drag_screen = v.read_screen()
+out["drag_frame_fills_window"] = bool((drag_screen.max(axis=2) > 40).mean() > 0.2 and drag_screen.shape == screen.shape)
+out["drag_frame_close_to_full"] = float(np.abs(drag_screen.astype(int) - render(inputs.painting, inputs.height, settings=v.drawn).astype(int)).mean())
+v.wnd.mouse_release_event_func(10, 10, mouse.left)
+v.frame()
+out["grid_on_screen_after_release"] = v.shown.grid
+out["size_on_screen_after_release"] = list(v.shown.size)
+v.nav.reset()
+v.frame()
+time.sleep(0.5)  # the next two presses must not make a double click with this one
 # double click resets
 v.wnd.mouse_press_event_func(100, 50, mouse.left)
 v.wnd.mouse_release_event_func(100, 50, mouse.left)
