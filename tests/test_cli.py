@@ -113,3 +113,28 @@ def test_figures_and_demo(gl, inputs, tmp_path, capsys):
     assert np.asarray(Image.open(demo / "painting.png")).shape == (400, 600, 3)  # the bundled photo, painted
     h = read_height(demo / "height.png")
     assert len(np.unique(h)) > 256  # 16-bit heights
+
+
+def test_painting_folders_bring_their_height_scale(gl, inputs, tmp_path):
+    """render and figures on an 'impasto paint' folder use its params.json height scale unless told otherwise."""
+    import json
+    import shutil
+
+    folder = tmp_path / "painted"
+    folder.mkdir()
+    shutil.copy(inputs / "p.png", folder / "painting.png")
+    shutil.copy(inputs / "h.png", folder / "height.png")
+    (folder / "params.json").write_text(json.dumps({"height_scale": 0.3}))
+    common = ["--camera", "oblique", "--samples", "1", "--size", "72x48"]
+    paths = {}
+    for name, extra in (("folder", []), ("given", ["--height-scale", "0.3"]), ("default", [])):
+        src = [str(folder)] if name != "default" else [str(inputs / "p.png"), str(inputs / "h.png")]
+        paths[name] = tmp_path / f"{name}.png"
+        assert main(["render", *src, "-o", str(paths[name]), *common, *extra]) == 0
+    img = {k: np.asarray(Image.open(v)) for k, v in paths.items()}
+    assert np.array_equal(img["folder"], img["given"]) and not np.array_equal(img["folder"], img["default"])
+    out = tmp_path / "figs"
+    assert main(["figures", str(folder), "-o", str(out), "--panel-width", "48", "--samples", "1"]) == 0
+    out2 = tmp_path / "figs2"
+    assert main(["figures", str(folder), "-o", str(out2), "--panel-width", "48", "--samples", "1", "--height-scale", "0.3"]) == 0
+    assert (out / "fig3.png").read_bytes() == (out2 / "fig3.png").read_bytes()
