@@ -199,8 +199,8 @@ class Viewer:
             try:
                 self.renderer.add_mesh(self.pending_settings, self.pending.result())
                 self.message = ""
-            except ImpastoError as exc:
-                self.message = str(exc)
+            except Exception as exc:  # a bad mesh file must not close the window: say why, keep the old mesh
+                self.message = str(exc) if isinstance(exc, ImpastoError) else f"mesh {self.pending_settings.mesh!r}: {exc}"
                 self.nav.settings = self.nav.settings.replace(mesh=self.drawn.mesh, grid=self.drawn.grid)
             self.pending = None
             return self._settings_to_draw()
