@@ -222,3 +222,12 @@ def test_bounds_equal_the_height_scale_and_folders_give_theirs(tmp_path):
     assert main(["export", str(folder), "-o", str(out2), "--grid", "10", "--height-scale", "0.2", "--size-cm", "30,30"]) == 0
     hi2 = load(out2).vertices.max(0)
     assert hi2[2] == pytest.approx(0.2 * 0.3, abs=1e-6)  # 0.2 of a 30 cm tall painting, in metres
+
+
+def test_vertex_count_known_before_building():
+    from impasto.export import _grid_vertices
+    from impasto.mesh import build_mesh
+
+    for mesh in ("plane", "sphere", "cylinder", "torus"):
+        for grid in (3, 17):
+            assert _grid_vertices(mesh, grid, 1.5) == len(build_mesh(mesh, grid, 1.5).positions), (mesh, grid)

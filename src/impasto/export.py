@@ -50,11 +50,14 @@ def roughness_from_shininess(shininess: float) -> float:
 
 
 def _grid_vertices(mesh: str, grid: int, aspect: float) -> int:
+    """Vertices of a built-in mesh at ``grid`` (as mesh.py builds them), 0 for a file (its own size)."""
     if mesh == "plane":
         return (grid + 1) * (max(1, int(round(grid * aspect))) + 1)
-    if mesh in BUILTIN_MESHES:
+    if mesh == "cylinder":
+        return (grid + 1) * (max(3, int(round(grid * aspect))) + 1)
+    if mesh in BUILTIN_MESHES:  # sphere, torus: twice as many segments around as along
         return (grid + 1) * (2 * grid + 1)
-    return 0  # a file: its own size
+    return 0
 
 
 def displaced_mesh(mesh: Mesh, height: np.ndarray, height_scale: float, midlevel: float = 0.0) -> np.ndarray:
