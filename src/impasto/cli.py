@@ -117,6 +117,33 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"impasto {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
+    p = sub.add_parser("paint", help="paint a photo with brush strokes and record their relief",
+                       description="Paint PHOTO with curved brush strokes (Hertzmann 1998) and record the height each stroke "
+                                   "leaves (Hertzmann 2002). Writes " + ", ".join(FOLDER_FILES) + " to DIR.")
+    p.add_argument("photo", metavar="PHOTO", help="any image Pillow reads (grey and RGBA are fine)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing)")
+    p.add_argument("--style", choices=tuple(STYLES), default="impressionist", help="Hertzmann's style presets (default impressionist)")
+    p.add_argument("--seed", type=_int("--seed", minimum=0), metavar="N", help="random seed; the same seed gives the same painting (default 0)")
+    p.add_argument("--params", metavar="FILE", help="params.json of an earlier painting: repaint with exactly its parameters")
+    p.add_argument("--no-preview", action="store_true", help="skip preview.png (the rendered painting under a raking light)")
+    p.add_argument("--max-side", type=_int("--max-side", minimum=4), metavar="PX", help="scale larger photos down to this longest side first (memory grows ~0.3 GB per megapixel)")
+    g = p.add_argument_group("strokes (default: the style's)")
+    g.add_argument("--threshold", type=_num("--threshold", minimum=0), metavar="T", help="area error that starts a stroke (RGB distance 0..441)")
+    g.add_argument("--radii", type=_arg(_radii), metavar="R1,R2,...", help="brush radii in pixels, painted largest first")
+    g.add_argument("--curvature", type=_num("--curvature", minimum=0, maximum=1), metavar="FC", help="curvature filter f_c, 0..1")
+    g.add_argument("--blur", type=_num("--blur", minimum=0), metavar="FS", help="blur factor f_sigma: reference blurred by FS * R")
+    g.add_argument("--alpha", type=_num("--alpha", minimum=0, exclusive_minimum=True, maximum=1), metavar="A", help="stroke opacity")
+    g.add_argument("--grid", type=_num("--grid", minimum=0, exclusive_minimum=True), metavar="FG", help="grid step factor f_g (step FG * R)")
+    g.add_argument("--min-length", type=_int("--min-length", minimum=0), metavar="N", help="control points a stroke has at least (after the first)")
+    g.add_argument("--max-length", type=_int("--max-length", minimum=0), metavar="N", help="control points a stroke has at most (after the first)")
+    for c in ("hue", "saturation", "value", "red", "green", "blue"):
+        g.add_argument(f"--jitter-{c}", type=_num(f"--jitter-{c}", minimum=0), metavar="J", help=f"random {c} jitter")
+    g = p.add_argument_group("relief (Hertzmann 2002)")
+    g.add_argument("--brush", choices=BRUSHES, help=f"brush texture: {' | '.join(BRUSHES)} (default: bristle; pointillist: round)")
+    g.add_argument("--relief", type=_num("--relief", minimum=0), metavar="K", help=f"paint thickness, in brush radii (default {PaintParams().relief:g})")
+    g.add_argument("--buildup", type=_num("--buildup", minimum=0), metavar="B",
+                   help=f"how far later strokes rise above earlier ones, in units of relief * largest radius (default {PaintParams().buildup:g})")
+
     p = sub.add_parser("render", help="render a painting and its heightfield to an image",
                        description="Render PAINTING with the relief HEIGHT (or an 'impasto paint' folder) to OUT.")
     p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
@@ -140,6 +167,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--drag-grid", type=_int("--drag-grid", minimum=0, maximum=4096), default=64, metavar="N",
                    help="grid drawn, at half resolution, while a mouse button is held, so dragging keeps up; 0: always the full view (default 64)")
     add_render_options(p)
+
+    p = sub.add_parser("figures", help="remake the paper's figures on a painting",
+                       description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
+    p.add_argument("painting", metavar="PAINTING")
+    p.add_argument("height", metavar="HEIGHT", nargs="?")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the figures (created if missing)")
+    p.add_argument("--panel-width", type=_int("--panel-width", minimum=16, maximum=4096), default=480, metavar="PX")
+    add_render_options(p, figures=True)
+
+    p = sub.add_parser("normals", help="write the normal map of a heightfield",
+                       description="The normal map the renderer shades with, as an RGB PNG.")
+    p.add_argument("height", metavar="HEIGHT")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output .png")
+    p.add_argument("--height-scale", type=_num("--height-scale"), default=0.05, metavar="S")
+    p.add_argument("--normal-filter", choices=NORMAL_FILTERS, default="central")
+    p.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="green = +v (opengl, glTF) or flipped (directx)")
+    p.add_argument("--bits", type=int, choices=(8, 16), default=8)
+    p.add_argument("--aspect", type=_num("--aspect", minimum=0, exclusive_minimum=True), metavar="A",
+                   help="width/height of the surface in object units (default: the heightfield's)")
 
     p = sub.add_parser("export", help="write the painting as a glTF 2.0 asset (.glb or .gltf) for engines and 3D tools",
                        description="The displaced mesh (positions, normals, tangents, UVs), the painting as baseColorTexture and "
@@ -169,52 +215,6 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("glsl", help="write impasto.glsl: the paper's displacement, normal-from-height and Blinn-Phong for your own shaders",
                        description="The standalone GLSL library impasto's renderer is built from (functions only, GLSL 3.30+).")
     p.add_argument("-o", "--output", metavar="FILE", help="where to write it (default: print it)")
-
-    p = sub.add_parser("normals", help="write the normal map of a heightfield",
-                       description="The normal map the renderer shades with, as an RGB PNG.")
-    p.add_argument("height", metavar="HEIGHT")
-    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output .png")
-    p.add_argument("--height-scale", type=_num("--height-scale"), default=0.05, metavar="S")
-    p.add_argument("--normal-filter", choices=NORMAL_FILTERS, default="central")
-    p.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="green = +v (opengl, glTF) or flipped (directx)")
-    p.add_argument("--bits", type=int, choices=(8, 16), default=8)
-    p.add_argument("--aspect", type=_num("--aspect", minimum=0, exclusive_minimum=True), metavar="A",
-                   help="width/height of the surface in object units (default: the heightfield's)")
-
-    p = sub.add_parser("figures", help="remake the paper's figures on a painting",
-                       description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
-    p.add_argument("painting", metavar="PAINTING")
-    p.add_argument("height", metavar="HEIGHT", nargs="?")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the figures (created if missing)")
-    p.add_argument("--panel-width", type=_int("--panel-width", minimum=16, maximum=4096), default=480, metavar="PX")
-    add_render_options(p, figures=True)
-
-    p = sub.add_parser("paint", help="paint a photo with brush strokes and record their relief",
-                       description="Paint PHOTO with curved brush strokes (Hertzmann 1998) and record the height each stroke "
-                                   "leaves (Hertzmann 2002). Writes " + ", ".join(FOLDER_FILES) + " to DIR.")
-    p.add_argument("photo", metavar="PHOTO", help="any image Pillow reads (grey and RGBA are fine)")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing)")
-    p.add_argument("--style", choices=tuple(STYLES), default="impressionist", help="Hertzmann's style presets (default impressionist)")
-    p.add_argument("--seed", type=_int("--seed", minimum=0), metavar="N", help="random seed; the same seed gives the same painting (default 0)")
-    p.add_argument("--params", metavar="FILE", help="params.json of an earlier painting: repaint with exactly its parameters")
-    p.add_argument("--no-preview", action="store_true", help="skip preview.png (the rendered painting under a raking light)")
-    p.add_argument("--max-side", type=_int("--max-side", minimum=4), metavar="PX", help="scale larger photos down to this longest side first (memory grows ~0.3 GB per megapixel)")
-    g = p.add_argument_group("strokes (default: the style's)")
-    g.add_argument("--threshold", type=_num("--threshold", minimum=0), metavar="T", help="area error that starts a stroke (RGB distance 0..441)")
-    g.add_argument("--radii", type=_arg(_radii), metavar="R1,R2,...", help="brush radii in pixels, painted largest first")
-    g.add_argument("--curvature", type=_num("--curvature", minimum=0, maximum=1), metavar="FC", help="curvature filter f_c, 0..1")
-    g.add_argument("--blur", type=_num("--blur", minimum=0), metavar="FS", help="blur factor f_sigma: reference blurred by FS * R")
-    g.add_argument("--alpha", type=_num("--alpha", minimum=0, exclusive_minimum=True, maximum=1), metavar="A", help="stroke opacity")
-    g.add_argument("--grid", type=_num("--grid", minimum=0, exclusive_minimum=True), metavar="FG", help="grid step factor f_g (step FG * R)")
-    g.add_argument("--min-length", type=_int("--min-length", minimum=0), metavar="N", help="control points a stroke has at least (after the first)")
-    g.add_argument("--max-length", type=_int("--max-length", minimum=0), metavar="N", help="control points a stroke has at most (after the first)")
-    for c in ("hue", "saturation", "value", "red", "green", "blue"):
-        g.add_argument(f"--jitter-{c}", type=_num(f"--jitter-{c}", minimum=0), metavar="J", help=f"random {c} jitter")
-    g = p.add_argument_group("relief (Hertzmann 2002)")
-    g.add_argument("--brush", choices=BRUSHES, help=f"brush texture: {' | '.join(BRUSHES)} (default: bristle; pointillist: round)")
-    g.add_argument("--relief", type=_num("--relief", minimum=0), metavar="K", help=f"paint thickness, in brush radii (default {PaintParams().relief:g})")
-    g.add_argument("--buildup", type=_num("--buildup", minimum=0), metavar="B",
-                   help=f"how far later strokes rise above earlier ones, in units of relief * largest radius (default {PaintParams().buildup:g})")
 
     p = sub.add_parser("demo", help="paint the bundled photo and write a gallery of the paper's figures",
                        description="Paints the photo that ships with impasto (as 'impasto paint' does), then renders it "
