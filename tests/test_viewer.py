@@ -85,6 +85,7 @@ def test_window_events_grid_rebuild_and_bad_mesh(display, folder):
     assert out["screen_equals_render"] and out["screen_size"] == [200, 320, 3]
     assert out["azimuth_after_drag"] == pytest.approx(-90 - 25 * 0.4)
     assert out["light_after_drag"][1] == pytest.approx(50 - 30 * 0.4)
+    assert out["azimuth_kept_after_right_click"] == pytest.approx(-90 - 25 * 0.4)
     assert out["pan_after_middle_drag"][0] < 0 and out["pan_after_middle_drag"][1] == 0  # the view follows the mouse
     assert out["distance_after_scroll"] is not None
     assert out["mode_after_m"] == "texture" and out["wireframe_after_w"] == "overlay" and out["drawn_after_input"] == "texture"

@@ -108,7 +108,7 @@ class Viewer:
         self.clock = FrameClock()
         self.message = ""
         self.mesh_file = ""
-        self._last_click = (0.0, 0, 0)
+        self._last_click = (0.0, 0, 0, None)
         self._drag_button = None
         imgui.create_context()
         imgui.get_io().set_ini_filename("")  # no imgui.ini written into the user's folder
@@ -155,10 +155,11 @@ class Viewer:
         if self._gui_wants_mouse():
             return
         now = time.perf_counter()
-        t, px, py = self._last_click
-        if now - t < _DOUBLE_CLICK_S and abs(x - px) < 4 and abs(y - py) < 4:
+        t, px, py, pb = self._last_click
+        if now - t < _DOUBLE_CLICK_S and button == pb and abs(x - px) < 4 and abs(y - py) < 4:
             self.nav.double_click()
-        self._last_click = (now, x, y)
+            now = 0.0  # a third click starts a new pair
+        self._last_click = (now, x, y, button)
         self._drag_button = button
 
     def _release(self, x, y, button):

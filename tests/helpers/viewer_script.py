@@ -36,6 +36,7 @@ v.wnd.mouse_press_event_func(160, 100, mouse.right)
 v.wnd.mouse_drag_event_func(160, 130, 0, 30)
 v.wnd.mouse_release_event_func(160, 130, mouse.right)
 out["light_after_drag"] = list(v.nav.light_angles())
+out["azimuth_kept_after_right_click"] = v.nav.settings.camera.azimuth  # a left then a right click is no double click
 v.wnd.mouse_press_event_func(160, 100, mouse.middle)
 v.wnd.mouse_drag_event_func(170, 100, 10, 0)
 v.wnd.mouse_release_event_func(170, 100, mouse.middle)
