@@ -15,7 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
+from _common import synthetic_inputs
 
 
 def main():
@@ -28,11 +28,8 @@ def main():
     from impasto.export import export_gltf
     from impasto.mesh import plane
 
-    rng = np.random.default_rng(0)
     n = args.size
-    y, x = np.mgrid[0:n, 0:n]
-    height = (0.5 + 0.25 * np.sin(x / 9.0) * np.cos(y / 13.0) + 0.05 * rng.random((n, n))).astype(np.float32)
-    painting = rng.integers(0, 256, (n, n, 3)).astype(np.uint8)
+    painting, height = synthetic_inputs(n)
     print(f"impasto export benchmark: {n}x{n} painting and heightfield, .glb, {os.cpu_count()} CPU cores")
     print()
     print("| grid | vertices | triangles | floor s | export s | MB |")

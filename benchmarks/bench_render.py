@@ -14,9 +14,9 @@ from __future__ import annotations
 import argparse
 import platform
 import statistics
-import time
 
 import numpy as np
+from _common import gpu_times, synthetic_inputs
 
 
 def main():
@@ -33,11 +33,8 @@ def main():
     from impasto.gl.renderer import _set
     from impasto.scene import RenderSettings
 
-    rng = np.random.default_rng(0)
     n = args.size
-    y, x = np.mgrid[0:n, 0:n]
-    height = (0.5 + 0.25 * np.sin(x / 9.0) * np.cos(y / 13.0) + 0.05 * rng.random((n, n))).astype(np.float32)
-    painting = rng.integers(0, 256, (n, n, 3)).astype(np.uint8)
+    painting, height = synthetic_inputs(n)
     r = Renderer(painting, height)
     ctx = r.ctx
     size = (n, n)
@@ -47,16 +44,7 @@ def main():
 
     def time_frames(fn):
         fbo.use()
-        for _ in range(2):
-            fn()
-        ctx.finish()
-        out = []
-        for _ in range(args.reps):
-            t = time.perf_counter()
-            fn()
-            ctx.finish()
-            out.append(time.perf_counter() - t)
-        return out
+        return gpu_times(ctx, fn, args.reps)
 
     rows = []
     for grid in (int(g) for g in args.grids.split(",")):

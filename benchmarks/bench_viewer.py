@@ -55,33 +55,20 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     w, h = (int(v) for v in args.window.lower().split("x"))
 
-    import numpy as np
+    from _common import gpu_times, synthetic_inputs
 
     from impasto.gl.programs import build_program
     from impasto.gl.renderer import _set
     from impasto.scene import Camera, RenderSettings
     from impasto.viewer import Viewer
 
-    rng = np.random.default_rng(0)
-    n = 512
-    y, x = np.mgrid[0:n, 0:n]
-    height = (0.5 + 0.25 * np.sin(x / 9.0) * np.cos(y / 13.0) + 0.05 * rng.random((n, n))).astype(np.float32)
-    painting = rng.integers(0, 256, (n, n, 3)).astype(np.uint8)
+    painting, height = synthetic_inputs(512)
     base = RenderSettings(camera=Camera("oblique"), samples=1, height_scale=0.05)
     v = Viewer(painting, height, base, size=(w, h), panel=True)
     ctx = v.ctx
 
     def timed(fn):
-        for _ in range(3):
-            fn()
-        ctx.finish()
-        out = []
-        for _ in range(args.frames):
-            t = time.perf_counter()
-            fn()
-            ctx.finish()
-            out.append(time.perf_counter() - t)
-        return statistics.median(out)
+        return statistics.median(gpu_times(ctx, fn, args.frames, warmup=3))
 
     def viewer_frame():
         v.frame()
