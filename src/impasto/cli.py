@@ -230,16 +230,14 @@ def _say(msg: str) -> None:
 def _settings(args):
     """The settings a render or figures command asked for: a settings file (if any), then a painting
     folder's own height scale (unless given), then the options on the command line."""
-    from .io import read_folder_params
+    from .io import folder_height_scale
     from .render import build_settings
     from .settings_file import load_settings
 
     base = load_settings(args.settings) if getattr(args, "settings", None) else None
     options = _render_options(args)
     if base is None and options.get("height_scale") is None and args.height is None and Path(args.painting).is_dir():
-        params = read_folder_params(args.painting)
-        if params and params.get("height_scale") is not None:
-            options["height_scale"] = check_number("height_scale in params.json", params["height_scale"], minimum=0)
+        options["height_scale"] = folder_height_scale(args.painting)
     return build_settings(base, **options)
 
 

@@ -33,6 +33,7 @@ __all__ = [
     "as_height",
     "resolve_inputs",
     "read_folder_params",
+    "folder_height_scale",
     "write_png",
     "write_height_png",
     "write_image",
@@ -222,11 +223,7 @@ def resolve_inputs(painting, height=None) -> Inputs:
                     f"folder {str(folder)!r} is not an impasto painting folder: it lacks {', '.join(missing)}"
                 )
             painting, height = p, h
-            params = read_folder_params(folder)
-            scale = params.get("height_scale") if params else None
-            if scale is not None:
-                scale = check_number(f"height_scale in {str(folder / 'params.json')!r}", scale, minimum=0)
-            return Inputs(read_painting(p), read_height(h), str(p), str(h), scale)
+            return Inputs(read_painting(p), read_height(h), str(p), str(h), folder_height_scale(folder))
         elif isinstance(painting, (str, os.PathLike)) and not Path(painting).exists():
             raise InputError(f"painting file or folder {str(painting)!r} does not exist")
         else:
@@ -260,6 +257,15 @@ def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+def folder_height_scale(folder: PathLike) -> float | None:
+    """The height scale a painting folder's ``params.json`` records (what it was painted with), or None."""
+    params = read_folder_params(folder)
+    scale = params.get("height_scale") if params else None
+    if scale is None:
+        return None
+    return check_number(f"height_scale in {str(Path(folder) / 'params.json')!r}", scale, minimum=0)
 
 
 @contextlib.contextmanager
