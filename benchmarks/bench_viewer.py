@@ -15,32 +15,19 @@ from __future__ import annotations
 
 import argparse
 import os
-import shutil
 import statistics
 import subprocess
 import sys
-import time
-from pathlib import Path
 
 
 def _with_display(argv) -> int | None:
     """Re-run this script under a private Xvfb when there is no DISPLAY; None when one is there."""
     if os.environ.get("DISPLAY"):
         return None
-    xvfb = shutil.which("Xvfb")
-    if xvfb is None:
-        sys.exit("no DISPLAY and no Xvfb: install xvfb (apt-get install xvfb) or run with a screen")
-    number = next(n for n in range(90, 120) if not Path(f"/tmp/.X11-unix/X{n}").exists())
-    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1920x1080x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        for _ in range(100):
-            if Path(f"/tmp/.X11-unix/X{number}").exists():
-                break
-            time.sleep(0.05)
-        return subprocess.call([sys.executable, __file__, *argv], env=dict(os.environ, DISPLAY=f":{number}"))
-    finally:
-        proc.terminate()
+    from impasto.viewer import virtual_display
+
+    with virtual_display() as display:
+        return subprocess.call([sys.executable, __file__, *argv], env=dict(os.environ, DISPLAY=display))
 
 
 def main(argv=None) -> int:

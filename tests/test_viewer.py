@@ -6,10 +6,8 @@ EGL context the other tests use."""
 
 import json
 import os
-import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -24,28 +22,15 @@ def display():
     """A DISPLAY for the windows: the one given, or an Xvfb started here (failing in CI if there is none)."""
     if not os.environ.get("CI"):
         pytest.importorskip("moderngl_window", reason="the viewer's optional dependencies are not installed")
-    if os.environ.get("DISPLAY"):
-        yield os.environ["DISPLAY"]
-        return
-    xvfb = shutil.which("Xvfb")
-    if xvfb is None:
-        if os.environ.get("CI"):
-            pytest.fail("Xvfb is not installed: .ci/run installs it (apt-get install xvfb)")
-        pytest.skip("no DISPLAY and no Xvfb to test the viewer's window")
-    for number in range(90, 110):
-        if not Path(f"/tmp/.X11-unix/X{number}").exists() and not Path(f"/tmp/.X{number}-lock").exists():
-            break
-    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1280x1024x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    for _ in range(100):
-        if Path(f"/tmp/.X11-unix/X{number}").exists():
-            break
-        time.sleep(0.05)
+    from impasto.viewer import ViewerUnavailableError, virtual_display
+
     try:
-        yield f":{number}"
-    finally:
-        proc.terminate()
-        proc.wait(timeout=10)
+        with virtual_display("1280x1024x24") as number:
+            yield number
+    except ViewerUnavailableError as exc:
+        if os.environ.get("CI"):
+            pytest.fail(f"{exc} (.ci/run installs xvfb)")
+        pytest.skip(str(exc))
 
 
 @pytest.fixture(scope="module")

@@ -13,6 +13,10 @@ are imported only here.
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
+import os
+import shutil
+import subprocess
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -21,12 +25,13 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ImpastoError
+from .gl.context import GL_FRAMEBUFFER_SRGB
 from .mesh import BUILTIN_MESHES
 from .navigation import KEY_BINDINGS, Navigator, help_text
 from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Camera, Material, RenderSettings
 from .heightfield import NORMAL_FILTERS
 
-__all__ = ["Viewer", "ViewerUnavailableError"]
+__all__ = ["Viewer", "ViewerUnavailableError", "virtual_display"]
 
 _INSTALL = "the viewer needs its optional dependencies: pip install 'impasto[viewer]' (moderngl-window, glfw, imgui-bundle)"
 _DOUBLE_CLICK_S = 0.35
@@ -55,6 +60,31 @@ class FrameClock:
     @property
     def fps(self) -> float:
         return 1000.0 / self.frame_ms if self.times and self.frame_ms > 0 else 0.0
+
+
+@contextlib.contextmanager
+def virtual_display(screen: str = "1920x1080x24"):
+    """Yield an X display for windows: ``$DISPLAY`` if set, else a private Xvfb started here and stopped
+    after. Raises :class:`ViewerUnavailableError` when there is neither (install xvfb)."""
+    if os.environ.get("DISPLAY"):
+        yield os.environ["DISPLAY"]
+        return
+    xvfb = shutil.which("Xvfb")
+    if xvfb is None:
+        raise ViewerUnavailableError("no DISPLAY and no Xvfb to open a window on: apt-get install xvfb, or run with a screen")
+    number = next(n for n in range(90, 200)
+                  if not Path(f"/tmp/.X11-unix/X{n}").exists() and not Path(f"/tmp/.X{n}-lock").exists())
+    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", screen, "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        for _ in range(200):
+            if Path(f"/tmp/.X11-unix/X{number}").exists():
+                break
+            time.sleep(0.05)
+        yield f":{number}"
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
 
 
 def _import_window():
@@ -215,12 +245,12 @@ class Viewer:
         self.shown = self._while_dragging(settings)  # what this frame draws
         target = self.renderer.render_target(self.shown)
         screen = self.wnd.fbo
-        self.ctx.disable_direct(0x8DB9)  # GL_FRAMEBUFFER_SRGB: the window shows bytes as they are
+        self.ctx.disable_direct(GL_FRAMEBUFFER_SRGB)  # the window shows bytes as they are
         if target.size == screen.size:
             self.ctx.copy_framebuffer(screen, target)  # a raw copy: the target's bytes are sRGB already
         else:
             self._present(target, screen)
-        self.ctx.enable_direct(0x8DB9)
+        self.ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
         screen.use()
         if self.show_panel or self.show_help:
             self._gui()
@@ -262,9 +292,9 @@ class Viewer:
         rb = self.ctx.renderbuffer((w, h), 4)
         copy = self.ctx.framebuffer([rb])
         try:
-            self.ctx.disable_direct(0x8DB9)
+            self.ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
             self.ctx.copy_framebuffer(copy, screen)
-            self.ctx.enable_direct(0x8DB9)
+            self.ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
             data = copy.read(components=3, alignment=1)
         finally:
             screen.use()
@@ -274,7 +304,7 @@ class Viewer:
 
     def _gui(self):
         imgui = self.imgui
-        self.ctx.disable_direct(0x8DB9)
+        self.ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
         imgui.new_frame()
         if self.show_panel:
             imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
@@ -289,7 +319,7 @@ class Viewer:
             imgui.end()
         imgui.render()
         self.gui.render(imgui.get_draw_data())
-        self.ctx.enable_direct(0x8DB9)
+        self.ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
 
     def _panel(self):
         imgui, nav = self.imgui, self.nav
