@@ -22,8 +22,12 @@ def test_orbit_turns_by_the_drag_and_clamps():
     assert nav.settings.camera.elevation == ELEVATION_RANGE[0]
     nav.orbit(0, -10_000)
     assert nav.settings.camera.elevation == ELEVATION_RANGE[1]
-    nav.orbit(-3600 / ORBIT_DEG_PER_PX / 10, 0)  # a full turn and back to the same azimuth, kept in [-180, 180)
-    assert -180 <= nav.settings.camera.azimuth < 180
+    before = nav.settings.camera.azimuth
+    nav.orbit(-360 / ORBIT_DEG_PER_PX, 0)  # a full turn: the same azimuth, kept in [-180, 180)
+    assert nav.settings.camera.azimuth == pytest.approx(before)
+    assert before == pytest.approx(-110)
+    nav.orbit(-300 / ORBIT_DEG_PER_PX, 0)  # -110 + 300 = 190 wraps to -170
+    assert nav.settings.camera.azimuth == pytest.approx(-170)
 
 
 def test_orbit_from_top_leaves_the_orthographic_view_where_it_was():

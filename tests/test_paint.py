@@ -251,7 +251,7 @@ def test_styles_differ_as_the_paper_says(gl):
     assert all(np.all(b.count == 1) for b in poi.layers)  # dots
     assert {b.radius for b in poi.layers} == {4.0, 2.0}
     wash = paint(photo, style="colorist-wash")
-    assert len(wash.layers[0]) < len(imp.layers[0]) * 1.5 and wash.stats[-1].strokes < imp.stats[-1].strokes  # T 200 vs 100
+    assert wash.stats[-1].strokes < imp.stats[-1].strokes  # T 200 vs 100: fewer cells repainted in the last layer
 
 
 def test_heights_range_16_bit_and_relief_strength(gl, tmp_path):

@@ -72,7 +72,7 @@ def test_window_events_grid_rebuild_and_bad_mesh(display, folder):
     assert out["light_after_drag"][1] == pytest.approx(50 - 30 * 0.4)
     assert out["azimuth_kept_after_right_click"] == pytest.approx(-90 - 25 * 0.4)
     assert out["pan_after_middle_drag"][0] < 0 and out["pan_after_middle_drag"][1] == 0  # the view follows the mouse
-    assert out["distance_after_scroll"] is not None
+    assert out["distance_after_scroll"] == pytest.approx(out["distance_before_scroll"] * 0.9 ** 2)  # two wheel steps in
     assert out["mode_after_m"] == "texture" and out["wireframe_after_w"] == "overlay" and out["drawn_after_input"] == "texture"
     assert out["grid_on_screen_while_dragging"] == 64 and out["drawn_grid_while_dragging"] == 200
     assert out["grid_on_screen_after_release"] == 200 and out["size_on_screen_after_release"] == [320, 200]
