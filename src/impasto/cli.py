@@ -418,8 +418,10 @@ def cmd_demo(args) -> int:
     result = paint(photo, style="impressionist", seed=0, progress=_Progress(3))
     files = write_painting_folder(result, out, source=f"impasto/data/{photo.name}")
     _say("rendering ...")
-    files.append(write_png(out / "render_oblique.png", render(out, camera="oblique", size=(960, 640))))
-    files += make_figures(out, None, out, settings=build_settings(height_scale=result.height_scale),
+    # from the arrays in memory: the folder's files hold the same painting and heights
+    files.append(write_png(out / "render_oblique.png", render(result.painting, result.height, camera="oblique", size=(960, 640),
+                                                              height_scale=result.height_scale)))
+    files += make_figures(result.painting, result.height, out, settings=build_settings(height_scale=result.height_scale),
                           progress=lambda name: _say(f"rendering {name} ..."))
     print(f"impasto demo painted {photo.name} with {result.stroke_count} strokes and wrote {len(files)} files to {out.resolve()}:")
     for f in files:
