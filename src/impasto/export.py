@@ -30,7 +30,7 @@ import numpy as np
 from .errors import InputError
 from .heightfield import _bilinear_clamped, encode_normal_map, normals
 from .io import atomic_path, resolve_inputs
-from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh
+from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, surface_gradients
 from .scene import Material
 from .validate import check_choice, check_number
 
@@ -75,15 +75,9 @@ def displaced_mesh(mesh: Mesh, height: np.ndarray, height_scale: float, midlevel
 
 def _tangents(mesh: Mesh) -> np.ndarray:
     """glTF tangents (N, 4): dP/du in the tangent plane, w = +1 where (N x T) points along dP/dv."""
-    gu, gv, n = mesh.grad_u, mesh.grad_v, mesh.normals  # float32
-    # dP/du and dP/dv are the dual basis of the gradients (the same 2x2 inverse, other way round)
-    a, b, c = (gu * gu).sum(1), (gu * gv).sum(1), (gv * gv).sum(1)
-    det = a * c - b * b
-    ok = det > 1e-12
-    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0).astype(np.float32)
-    tu = (c * inv)[:, None] * gu - (b * inv)[:, None] * gv
-    tv = (a * inv)[:, None] * gv - (b * inv)[:, None] * gu
-    t = tu - n * (tu * n).sum(1, keepdims=True)
+    n = mesh.normals  # float32
+    # dP/du and dP/dv are the dual basis of the gradients, as the gradients are of them
+    t, tv = (x.astype(np.float32) for x in surface_gradients(mesh.grad_u, mesh.grad_v, n))
     length = np.sqrt((t * t).sum(1))
     bad = ~(length > 1e-6)
     if bad.any():  # degenerate points (a sphere's poles): any unit vector normal to N
