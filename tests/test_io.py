@@ -94,3 +94,13 @@ def test_photo_exif_orientation_is_applied(tmp_path):
     shown = read_painting(tmp_path / "phone.jpg")
     assert shown.shape == (40, 20, 3)
     assert shown[:8].mean() > 240 and shown[-8:].mean() < 15  # the left edge is now at the top
+
+
+def test_a_painting_without_its_heightfield_points_at_its_folder(tmp_path):
+    Image.fromarray(np.zeros((4, 4, 3), np.uint8)).save(tmp_path / "painting.png")
+    with pytest.raises(InputError, match="a heightfield is needed") as exc:
+        resolve_inputs(tmp_path / "painting.png")
+    assert "height.png" not in str(exc.value)
+    Image.fromarray(np.zeros((4, 4), np.uint8)).save(tmp_path / "height.png")
+    with pytest.raises(InputError, match="has a height.png: give the folder instead"):
+        resolve_inputs(tmp_path / "painting.png")

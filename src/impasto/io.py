@@ -227,7 +227,10 @@ def resolve_inputs(painting, height=None) -> Inputs:
         elif isinstance(painting, (str, os.PathLike)) and not Path(painting).exists():
             raise InputError(f"painting file or folder {str(painting)!r} does not exist")
         else:
-            raise InputError("a heightfield is needed: give PAINTING HEIGHT, or a folder written by 'impasto paint'")
+            hint = ""
+            if isinstance(painting, (str, os.PathLike)) and (Path(painting).parent / "height.png").is_file():
+                hint = f" (its folder {str(Path(painting).parent)!r} has a height.png: give the folder instead)"
+            raise InputError("a heightfield is needed: give PAINTING HEIGHT, or a folder written by 'impasto paint'" + hint)
     if isinstance(painting, (str, os.PathLike)):
         p_arr, p_name = read_painting(painting), str(painting)
     else:
