@@ -5,7 +5,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from PIL import Image
+from PIL import Image, ImageFilter
 
 from impasto.cli import main
 from impasto.errors import InputError
@@ -68,11 +68,12 @@ def test_curvature_zero_keeps_the_first_direction():
     lum = np.hypot(xx - 32, yy - 32)
     ref = np.repeat(lum[..., None], 3, axis=2)
     gx, gy = np.gradient(lum, axis=1), np.gradient(lum, axis=0)
+    tangent = np.stack([-gy, gx], axis=2) / np.maximum(np.hypot(gx, gy), 1e-6)[..., None]
     starts = np.array([[48.5, 32.5]], np.float32)
     col = np.zeros((1, 3), np.float32)
     turn = {}
     for fc in (0.0, 1.0):
-        s = trace_strokes(starts, col, 4.0, ref, None, (gx, gy), curvature=fc, min_length=6, max_length=6)
+        s = trace_strokes(starts, col, 4.0, ref, None, tangent, curvature=fc, min_length=6, max_length=6)
         assert s.count[0] == 7
         d = np.diff(s.points[0], axis=0)
         a = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
@@ -83,25 +84,90 @@ def test_curvature_zero_keeps_the_first_direction():
 
 def test_stroke_stops_where_the_canvas_already_matches():
     ref = np.full((40, 40, 3), 100, np.float32)
-    grad = (np.full((40, 40), 1.0, np.float32), np.zeros((40, 40), np.float32))  # strokes run along y
+    down = np.zeros((40, 40, 2), np.float32)
+    down[..., 1] = 1.0  # strokes run along y
     canvas = ref.copy()
     canvas[:20] = 0  # the top half is wrong on the canvas, the bottom half already right
     starts = np.array([[10.5, 2.5]], np.float32)
     color = np.array([[130, 100, 100]], np.float32)  # 30 away from the reference
-    s = trace_strokes(starts, color, 4.0, ref, canvas, grad, curvature=1, min_length=1, max_length=20)
+    s = trace_strokes(starts, color, 4.0, ref, canvas, down, curvature=1, min_length=1, max_length=20)
     ys = s.points[0, : s.count[0], 1]
     assert np.allclose(np.diff(ys), 4.0)  # straight down, one radius a step
     assert ys[-1] == 22.5  # the first point in the right half is the last (the test runs before each step)
-    # before min_length the colour test does not stop a stroke
-    s = trace_strokes(starts, color, 4.0, ref, canvas, grad, curvature=1, min_length=8, max_length=20)
+    # before min_length the canvas test does not stop a stroke
+    s = trace_strokes(starts, color, 4.0, ref, canvas, down, curvature=1, min_length=8, max_length=20)
     assert s.count[0] == 9
-    # flat areas: the paper's rule stops at once; with an rng the stroke goes on, straight
-    zero = (np.zeros((40, 40), np.float32),) * 2
-    assert trace_strokes(starts, color, 4.0, ref, None, zero, curvature=1, min_length=0, max_length=5).count[0] == 1
-    go = trace_strokes(np.array([[20.5, 20.5]], np.float32), color, 2.0, ref, None, zero, curvature=1, min_length=0,
-                       max_length=5, rng=np.random.default_rng(0))
-    d = np.diff(go.points[0], axis=0)
-    assert go.count[0] == 6 and np.allclose(d, d[0], atol=1e-5)
+
+
+def test_stroke_stops_before_the_colour_departs_even_on_the_bare_canvas():
+    # a red field above a grey one: a stroke started in the red runs down and stops before the grey,
+    # although the bare canvas never matches (the first layer's overshoot)
+    ref = np.full((60, 20, 3), 128, np.float32)
+    ref[:30] = (220, 30, 30)
+    down = np.zeros((60, 20, 2), np.float32)
+    down[..., 1] = 1.0
+    starts = np.array([[10.5, 2.5]], np.float32)
+    color = ref[2:3, 10]
+    free = trace_strokes(starts, color, 4.0, ref, None, down, curvature=1, min_length=4, max_length=12)
+    assert free.points[0, free.count[0] - 1, 1] > 50  # without the test it runs to the bottom
+    s = trace_strokes(starts, color, 4.0, ref, None, down, curvature=1, min_length=4, max_length=12,
+                      start_color=color, departure=79.0)
+    ys = s.points[0, : s.count[0], 1]
+    assert ys[-1] == 26.5 and s.count[0] == 7  # the last point in the red; the next (30.5) would be grey
+
+
+def test_stroke_stops_before_turning_past_max_turn():
+    # a field that turns a quarter circle: a stroke follows it up to the allowed turn and no further
+    h = w = 80
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    ang = np.arctan2(yy + 0.5 - 0, xx + 0.5 - 0)  # circles round the top-left corner
+    tangent = np.stack([-np.sin(ang), np.cos(ang)], axis=2).astype(np.float32)
+    ref = np.zeros((h, w, 3), np.float32)
+    starts = np.array([[60.5, 4.5]], np.float32)
+    col = np.zeros((1, 3), np.float32)
+    s = trace_strokes(starts, col, 3.0, ref, None, tangent, curvature=1, min_length=0, max_length=40, max_turn=45.0)
+    d = np.diff(s.points[0, : s.count[0]], axis=0)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    turned = np.degrees(np.arccos(np.clip(d @ d[0], -1, 1)))
+    assert 35 < turned.max() <= 45.0 + 1e-3 and s.count[0] < 41
+
+
+def test_directions_are_calm_in_flat_areas_and_follow_forms():
+    from impasto.painter.strokes import blurred, luminance_gradient, stroke_directions
+
+    # a smooth ramp (gradient along x) with noise: the paper's gradient normal turns at random in the noise,
+    # the smoothed field runs along y everywhere
+    rng = np.random.default_rng(0)
+    photo = np.clip(ramp(160, 120) + rng.normal(0, 6, (120, 160, 3)), 0, 255).astype(np.uint8)
+    ref = blurred(photo, 4.0)
+    gx, gy = luminance_gradient(ref)
+    d = stroke_directions((gx, gy), 8.0)
+    off = np.degrees(np.arccos(np.clip(np.abs(d[..., 1]), 0, 1)))
+    assert np.median(off) < 2.0 and np.quantile(off, 0.95) < 8.0
+    # no gradient at all: horizontal, everywhere
+    flat = stroke_directions(luminance_gradient(np.full((30, 40, 3), 90, np.float32)), 4.0)
+    assert np.allclose(flat, [1.0, 0.0])
+    # a flat square inside a vertical stripe pattern takes the stripes' direction (along y)
+    img = np.full((120, 120, 3), 100.0, np.float32)
+    img[:, (np.arange(120) // 6) % 2 == 0] = 160.0
+    img[40:80, 40:80] = 130.0
+    d = stroke_directions(luminance_gradient(blurred(img, 2.0)), 4.0)
+    assert np.median(np.abs(d[50:70, 50:70, 1])) > 0.95
+
+
+def test_strokes_on_a_noisy_ramp_stay_straight(gl):
+    rng = np.random.default_rng(1)
+    photo = np.clip(ramp(160, 120) + rng.normal(0, 6, (120, 160, 3)), 0, 255).astype(np.uint8)
+    r = paint(photo, radii=(6,), threshold=5)
+    turns = []
+    for b in r.layers:
+        for k in range(len(b)):
+            p = b.points[k, : b.count[k]]
+            if len(p) > 2:
+                a = np.arctan2(*np.diff(p, axis=0).T[::-1])
+                turns.append(np.degrees(np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi)))
+    turns = np.concatenate(turns)
+    assert turns.size > 100 and np.median(turns) < 3.0 and np.quantile(turns, 0.9) < 10.0
 
 
 def test_placement_picks_the_worst_pixel_of_cells_over_threshold():
@@ -129,18 +195,25 @@ def test_bezier_form_is_the_same_curve_as_the_bspline():
     assert np.allclose(curve[0], pts[0]) and np.allclose(curve[-1], pts[-1])  # clamped ends
 
 
-def test_jitter_conventions():
+def test_jitter_is_additive_and_reaches_dark_colours():
     rng = np.random.default_rng(1)
     c = np.tile(np.array([[200.0, 100.0, 50.0]], np.float32), (2000, 1))
     assert jitter_colors(c, rng) is c
     v = jitter_colors(c, rng, value=0.5)
-    ratio = v.max(axis=1) / 200.0
-    assert 0.74 < ratio.min() < 0.76 and 1.2 < ratio.max() < 1.25  # value x (1 +- 0.25)
-    # value jitter keeps hue and saturation
+    delta = v.max(axis=1) - 200.0
+    assert -64 < delta.min() < -60 and 53 <= delta.max() <= 55  # value +- 0.25 of full scale, clipped at 255
+    # value jitter keeps hue and saturation where it does not clip
     hsv = lambda a: (a.max(1) - a.min(1)) / a.max(1)
-    assert np.allclose(hsv(v), hsv(c), atol=0.02)
+    unclipped = v.max(axis=1) < 254
+    assert np.allclose(hsv(v)[unclipped], hsv(c)[unclipped], atol=0.02)
     g = jitter_colors(c, rng, red=0.3)
-    assert np.allclose(g[:, 1:], c[:, 1:], atol=0.5) and 170 < g[:, 0].min() < 175
+    assert np.allclose(g[:, 1:], c[:, 1:], atol=0.5) and 161 < g[:, 0].min() < 163  # 200 - 0.15 x 255
+    # a night sky: additive jitter moves a dark colour as far as a light one (multiplying would not)
+    dark = np.tile(np.array([[10.0, 14.0, 40.0]], np.float32), (2000, 1))
+    dv = jitter_colors(dark, np.random.default_rng(2), value=0.3)
+    assert dv.max(axis=1).max() - 40 > 35
+    dr = jitter_colors(dark, np.random.default_rng(3), red=0.3, green=0.3, blue=0.3)
+    assert np.ptp(dr[:, 2]) > 60
 
 
 # ---------------------------------------------------------------- the GPU canvas
@@ -210,16 +283,22 @@ def test_a_translucent_stroke_never_blends_over_itself(gl):
 def test_brush_textures_are_in_range_and_differ():
     for name in ("bristle", "round", "knife"):
         t = brush_textures(name)
-        assert t.shape == (4, 256, 64, 2) and t.dtype == np.float32
+        assert t.shape == (8, 256, 64, 2) and t.dtype == np.float32
         assert t.min() >= 0 and t.max() <= 1 and t[..., 1].max() == 1
         assert np.all(np.mean(t[..., 0], axis=(1, 2)) > 0.8)  # mostly opaque
     b = brush_textures("bristle")
-    assert not np.allclose(b[0], b[1])  # variants differ
+    assert all(not np.allclose(b[i], b[j]) for i in range(8) for j in range(i))  # variants differ
+    bristles = [np.sum(np.diff(np.sign(np.diff(b[k, 64, :, 1]))) < 0) for k in range(8)]
+    assert len(set(bristles)) >= 3  # and not only by noise: each has its own bristle count
     across = b[0, 64, :, 1]
     assert np.sum(np.diff(np.sign(np.diff(across))) != 0) > 12  # bristle ridges across the stroke
     along = b[0, 40:200, 32, 1]
     assert along[0] > along[-1]  # thinning as the paint runs out
-    assert np.array_equal(brush_textures("bristle"), b)  # made, not downloaded: the same every time
+    # made, not downloaded: made again from scratch (not the cached copy) it is the same, bit for bit
+    from impasto.painter import brush as brush_module
+
+    brush_module._brush_textures.cache_clear()
+    assert np.array_equal(brush_textures("bristle"), b)
 
 
 # ---------------------------------------------------------------- the painter
@@ -386,3 +465,98 @@ def test_paint_command_refuses_bad_photos(gl, tmp_path, capsys, monkeypatch):
         assert message in err and "Traceback" not in err, (name, err)
         assert not out.exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary folders left
+
+
+# ---------------------------------------------------------------- paint that builds up (issue 9)
+def test_a_small_stroke_on_a_thick_one_sits_on_top(gl):
+    thick = _layer([[10, 24], [30, 24], [54, 24]], 10.0)
+    small = _layer([[20, 24], [32, 24], [44, 24]], 3.0, color=(0, 0, 255))
+    c = _canvas(gl)
+    try:
+        c.draw(thick, alpha=1.0, depth=(0.5, 1.0), base=np.zeros(1), thickness=4.0, variant=np.zeros(1))
+        below = c.read_height()
+        c.set_below(below)  # the first layer has dried
+        c.draw(small, alpha=1.0, depth=(0.0, 0.5), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
+        after = c.read_height()
+        alone = _canvas(gl)
+        try:
+            alone.draw(small, alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
+            small_alone = alone.read_height()
+            cover = alone.read_color()[..., 3]
+        finally:
+            alone.release()
+    finally:
+        c.release()
+    inside = cover > 0.999
+    assert inside.sum() > 100
+    # on top: the thick stroke's height plus the small stroke's own relief, exactly
+    assert np.allclose(after[inside], below[inside] + small_alone[inside], atol=1e-4)
+    assert np.all(after >= below - 1e-5)  # nowhere lower than before
+    assert (after[inside] - below[inside]).min() > 0.05
+
+
+def test_paint_never_engraves_and_hidden_paint_does_not_pile_up(gl):
+    from impasto.painter import layers
+
+    r = paint(shapes(), seed=1)
+    assert all(s.lowered <= 0.05 for s in r.stats[1:]), [s.lowered for s in r.stats]
+    # the height is bounded by the layers (each at most its thickest stroke), not by how many strokes
+    # were painted over one another
+    p = r.params
+    per_layer = [p.relief * R * (1 + layers._LOAD_SPREAD) * (1 + layers._PRESSURE) + p.buildup * p.relief * R
+                 for R in p.radii]
+    height_px = r.height * r.height_scale * r.painting.shape[0]
+    assert height_px.max() <= sum(per_layer) + 1e-3
+    # painting the same photo again with four times the strokes per layer (a finer grid) does not raise it
+    dense = paint(shapes(), seed=1, grid=0.5)
+    assert dense.stroke_count > 1.5 * r.stroke_count
+    dense_px = dense.height * dense.height_scale * dense.painting.shape[0]
+    assert dense_px.max() <= sum(per_layer) + 1e-3
+
+
+def test_a_dot_is_round(gl):
+    dot = StrokeLayer(np.array([[[32.0, 24.0]]], np.float32), np.array([1], np.int32), np.zeros((1, 3), np.float32), 6.0)
+    c = _canvas(gl)
+    try:
+        c.draw(dot, alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1), thickness=2.0, variant=np.zeros(1))
+        h = c.read_height()
+    finally:
+        c.release()
+    patch = h[24 - 8:24 + 8, 32 - 8:32 + 8]  # centred on the dot (pixel centres at +-0.5)
+    assert patch.max() > 1.0
+    assert np.allclose(patch, patch[:, ::-1], atol=0.02) and np.allclose(patch, patch.T, atol=0.02)
+
+
+def _lines_and_text(w=240, h=160):
+    """Dark lines 2 px wide (horizontal, vertical, diagonal) and small text on a light ground."""
+    from PIL import ImageDraw
+
+    img = Image.new("RGB", (w, h), (232, 228, 220))
+    d = ImageDraw.Draw(img)
+    d.line([(10, 20), (w - 10, 20)], fill=(30, 30, 40), width=2)
+    d.line([(30, 30), (30, h - 10)], fill=(30, 30, 40), width=2)
+    d.line([(50, h - 20), (w - 20, 40)], fill=(30, 30, 40), width=2)
+    d.text((60, 110), "impasto 1998", fill=(20, 20, 30))
+    mask = Image.new("L", (w, h), 0)
+    m = ImageDraw.Draw(mask)
+    m.line([(10, 20), (w - 10, 20)], fill=255, width=2)
+    m.line([(30, 30), (30, h - 10)], fill=255, width=2)
+    m.line([(50, h - 20), (w - 20, 40)], fill=255, width=2)
+    m.text((60, 110), "impasto 1998", fill=255)
+    return np.asarray(img), np.asarray(mask) > 128
+
+
+def test_thin_dark_lines_and_small_text_survive(gl):
+    photo, ink = _lines_and_text()
+    r = paint(photo, style="impressionist")
+    lum = r.painting.astype(np.float32) @ np.array([0.30, 0.59, 0.11], np.float32)
+    ground_mask = ~np.asarray(Image.fromarray(ink).filter(ImageFilter.MaxFilter(9)))
+    ground = lum[ground_mask].mean()
+    assert ground > 200
+    # each line and the text stay darker than the ground by at least 60 levels (of 210 in the photo)
+    text = ink.copy()
+    text[:100] = False
+    assert ground - lum[ink].mean() > 60
+    assert ground - lum[text].mean() > 40
+    for rows, cols in ((slice(19, 21), slice(20, 220)), (slice(40, 140), slice(29, 31))):
+        assert ground - lum[rows, cols].mean() > 60, (rows, cols)

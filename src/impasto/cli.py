@@ -142,7 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--brush", choices=BRUSHES, help=f"brush texture: {' | '.join(BRUSHES)} (default: bristle; pointillist: round)")
     g.add_argument("--relief", type=_num("--relief", minimum=0), metavar="K", help=f"paint thickness, in brush radii (default {PaintParams().relief:g})")
     g.add_argument("--buildup", type=_num("--buildup", minimum=0), metavar="B",
-                   help=f"how far later strokes rise above earlier ones, in units of relief * largest radius (default {PaintParams().buildup:g})")
+                   help=f"how far a layer's later strokes rise above its earlier ones (each layer lies on the one below), in units of their relief (default {PaintParams().buildup:g})")
 
     p = sub.add_parser("render", help="render a painting and its heightfield to an image",
                        description="Render PAINTING with the relief HEIGHT (or an 'impasto paint' folder) to OUT.")

@@ -134,6 +134,9 @@ class StrokeCanvas:
         self.brush.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         self.brush.repeat_x = self.brush.repeat_y = False
         self.variants = variants
+        self.below = ctx.texture((self.width, self.height), 1, dtype="f4")  # the dried paint under a layer
+        self.below.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.below.write(np.zeros((self.height, self.width), np.float32).tobytes())
         self.color = ctx.texture((self.width, self.height), 4, dtype="f4")
         self.relief = ctx.texture((self.width, self.height), 4, dtype="f4")
         self.depth = ctx.depth_renderbuffer((self.width, self.height))
@@ -152,29 +155,50 @@ class StrokeCanvas:
         self.fbo.use()
         fbo.release()
 
+    def set_below(self, height: np.ndarray) -> None:
+        """The paint the next strokes lie on: (H, W) heights in pixels, top row first.
+
+        A stroke's height at a pixel is ``below + base + thickness * pressure * brush_height``, so paint laid
+        after :meth:`set_below` sits on top of it (the layers of a painting dry one on the other), while
+        strokes between two calls composite "over" each other and a hidden one leaves no relief.
+        """
+        h = np.ascontiguousarray(np.asarray(height, np.float32)[::-1])
+        if h.shape != (self.height, self.width):
+            raise InputError(f"below must be of shape ({self.height}, {self.width}); got {h.shape}")
+        self.below.write(h.tobytes())
+
     def draw(self, layer: StrokeLayer, *, alpha: float, depth: tuple[float, float], base: np.ndarray,
-             thickness: float, variant: np.ndarray, progress=None) -> None:
+             thickness, variant: np.ndarray, mirror=None, phase=None, frequency=None, pressure: float = 0.0,
+             progress=None) -> None:
         """Composite ``layer``'s strokes in order.
 
         ``depth`` = (near, far) is this batch's slice of the depth range: stroke ``k`` of ``S`` lies at
         ``far - (far - near) (k + 1) / (S + 1)``, so each batch must get a slice nearer than the last.
-        ``base`` (S,) is each stroke's base height and ``thickness`` its relief (pixels); ``variant`` (S,)
-        picks the brush texture. ``progress(done)`` is called after each chunk of strokes is sent.
+        ``base`` (S,) is each stroke's base height above the paint below (:meth:`set_below`) and
+        ``thickness`` (scalar or (S,)) its relief, pixels; ``variant`` (S,) picks the brush texture and
+        ``mirror`` (S,) of +-1 flips it across the stroke. The relief is multiplied along the stroke by
+        ``1 + pressure sin(phase + 2 pi frequency s)``, ``s`` the arc length (px), ``phase`` (S,) radians
+        and ``frequency`` (S,) cycles per pixel (default 0: steady). ``progress(done)`` is called after
+        each chunk of strokes is sent.
         """
         ctx, mgl = self.ctx, self._mgl
         s = len(layer)
         if s == 0:
             return
         near, far = depth
-        # three texels per stroke (stroke.vert): (r, g, b, alpha), (radius, -, base, thickness), (depth, variant, -, -)
+        # three texels per stroke (stroke.vert): (r, g, b, alpha), (radius, mirror, base, thickness),
+        # (depth, variant, pressure phase, pressure frequency)
         data = np.zeros((s, 3, 4), np.float32)
         data[:, 0, :3] = layer.color / 255.0
         data[:, 0, 3] = alpha
         data[:, 1, 0] = layer.radius  # (the stroke's length comes with its vertices)
+        data[:, 1, 1] = 1.0 if mirror is None else mirror
         data[:, 1, 2] = base
         data[:, 1, 3] = thickness
         data[:, 2, 0] = far - (far - near) * (np.arange(s) + 1) / (s + 1)
         data[:, 2, 1] = variant
+        data[:, 2, 2] = 0.0 if phase is None else phase
+        data[:, 2, 3] = 0.0 if frequency is None else frequency
         flat = data.reshape(-1, 4)
         rows = -(-flat.shape[0] // _ROW)
         tex_data = np.zeros((rows * _ROW, 4), np.float32)
@@ -189,9 +213,13 @@ class StrokeCanvas:
             ctx.depth_func = "<"
             ctx.blend_func = (mgl.SRC_ALPHA, mgl.ONE_MINUS_SRC_ALPHA, mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA)
             self.program["strokes"].value = 0
-            if "brush" in self.program:
-                self.program["brush"].value = 1
+            for name, unit in (("brush", 1), ("below", 2)):
+                if name in self.program:
+                    self.program[name].value = unit
+            if "pressure" in self.program:
+                self.program["pressure"].value = float(pressure)
             self.brush.use(1)
+            self.below.use(2)
             table.use(0)
             # tessellate and draw in chunks of whole strokes, in order, to bound memory on large photos
             for lo in range(0, s, _CHUNK):
@@ -224,6 +252,6 @@ class StrokeCanvas:
         return np.ascontiguousarray(self._read(1)[..., 0])
 
     def release(self):
-        for obj in (self.fbo, self.color, self.relief, self.depth, self.brush, self.program):
+        for obj in (self.fbo, self.color, self.relief, self.depth, self.brush, self.below, self.program):
             obj.release()
         bind_default_framebuffer(self.ctx)

@@ -1,5 +1,9 @@
 """Brush textures: the opacity map and height map every stroke carries (Hertzmann 2002).
 
+The painter varies more per stroke than the texture (:mod:`impasto.painter.layers`): the side the
+texture is laid (mirrored across), the paint load and a pressure wave along the stroke. A dot (a
+stroke of no length) takes the texture's profile across, turned round its centre, so it is round.
+
 A texture is laid along the stroke: ``x`` in [0, 1] runs from the tip of the start cap to the tip of
 the end cap (arc length), ``y`` in [-1, 1] runs across the stroke (radius units). Each preset makes a
 few variants (different bristle layouts) so neighbouring strokes do not repeat; all are made from a
@@ -9,7 +13,8 @@ Presets:
 
 - ``bristle``: ridges left by the bristles along the stroke, paint pushed up at the edges, a blob
   where the brush touches down, thinning as the paint runs out, and bristles that dry out one by one
-  at the tail (broken opacity).
+  at the tail (broken opacity); each variant has its own bristle count, spacing, ridge depth, edge,
+  blob and thinning.
 - ``round``: a smooth dome across the stroke that thins along it (soft, for dots).
 - ``knife``: a flat plateau with sharp ridges at the edges and a lip where the knife lifts off.
 
@@ -29,7 +34,7 @@ __all__ = ["brush_textures", "BRUSH_SHAPE", "BRUSH_VARIANTS"]
 
 #: Texels along and across the stroke.
 BRUSH_SHAPE = (256, 64)
-BRUSH_VARIANTS = 4
+BRUSH_VARIANTS = 8
 
 
 def _smoothstep(e0, e1, x):
@@ -43,24 +48,27 @@ def _load(x, start_blob=0.35, thinning=0.55):
 
 
 def _bristle(x, y, rng):
-    n = 22
-    centres = np.linspace(-1.0, 1.0, n) + rng.uniform(-0.04, 0.04, n)
-    widths = rng.uniform(0.035, 0.07, n)
-    amps = rng.uniform(0.4, 1.0, n)
-    wobble = rng.uniform(0.0, 0.025, n)
+    # each variant is its own brush: how many bristles, how much paint it pushes aside and lays down
+    n = int(rng.integers(16, 29))
+    centres = np.linspace(-1.0, 1.0, n) + rng.uniform(-0.5, 0.5, n) / n
+    widths = rng.uniform(0.6, 1.3, n) / n
+    amps = rng.uniform(0.3, 1.0, n)
+    wobble = rng.uniform(0.0, 0.03, n)
     phase = rng.uniform(0, 2 * np.pi, n)
-    dry_end = rng.uniform(0.72, 1.0, n)  # where each bristle runs out of paint
+    cycles = rng.uniform(1.5, 4.0, n)
+    dry_end = rng.uniform(0.7, 1.0, n)  # where each bristle runs out of paint
     ridges = np.zeros_like(x)
     wet = np.zeros_like(x)
-    for c, w, a, wb, ph, end in zip(centres, widths, amps, wobble, phase, dry_end):
-        yc = c + wb * np.sin(2 * np.pi * 3 * x + ph)
+    for c, w, a, wb, ph, cy, end in zip(centres, widths, amps, wobble, phase, cycles, dry_end):
+        yc = c + wb * np.sin(2 * np.pi * cy * x + ph)
         g = np.exp(-(((y - yc) / w) ** 2))
         ridges = np.maximum(ridges, a * g)
         wet = np.maximum(wet, g * _smoothstep(end + 0.06, end - 0.06, x))
     ay = np.abs(y)
-    edge = 0.35 * np.exp(-(((ay - 0.82) / 0.1) ** 2))  # paint pushed aside by the brush
+    edge = rng.uniform(0.15, 0.4) * np.exp(-(((ay - 0.82) / 0.1) ** 2))  # paint pushed aside by the brush
     taper = 0.45 + 0.55 * _smoothstep(1.0, 0.75, ay)  # the edge is a step down to the paint below, not a groove
-    height = _load(x) * (0.5 + 0.35 * ridges + edge) * taper
+    load = _load(x, start_blob=rng.uniform(0.15, 0.45), thinning=rng.uniform(0.4, 0.65))
+    height = load * (0.5 + rng.uniform(0.25, 0.45) * ridges + edge) * taper
     body = _smoothstep(0.95, 0.6, x)  # the front of the stroke is solid, the tail breaks up
     opacity = np.clip(body + (1 - body) * np.clip(2.5 * wet, 0, 1), 0, 1)
     return opacity, height

@@ -2,20 +2,28 @@
 
 For each brush radius R, largest first:
 
-1. the reference is the photo blurred with sigma = ``blur * R``;
-2. over a grid of step ``grid * R``, every cell whose mean colour error against the canvas exceeds
-   ``threshold`` starts a stroke at its worst pixel (the first layer: every cell, at a random pixel);
-3. the strokes are traced against the canvas (:func:`~impasto.painter.strokes.trace_strokes`), given
-   the reference colour at their start (jittered), shuffled, and composited on the GPU canvas;
+1. the reference is the photo blurred (in float) with sigma = ``blur * R``; strokes follow its edges
+   through a smoothed orientation field (:func:`~impasto.painter.strokes.stroke_directions`), so flat
+   areas get long, calm strokes that follow the nearest forms instead of the noise;
+2. over a grid of step g = ``grid * R``, every cell whose mean colour error against the canvas exceeds
+   the layer's threshold (:func:`layer_threshold`: T as Hertzmann's code applies it, stricter for finer
+   layers) starts a stroke at its worst pixel (the first layer: every cell, at a random pixel);
+3. the strokes are traced against the canvas (:func:`~impasto.painter.strokes.trace_strokes`): they stop
+   where the canvas already matches (the paper), where the reference departs from their colour by more
+   than the threshold (so first-layer strokes do not overshoot edges), and before turning more than
+   40 degrees; each is painted with the mean reference colour under it, jittered, in shuffled order;
 4. after the first layer, cells with a pixel no stroke reached get more strokes until none is left.
 
-Heights: each stroke carries the brush's opacity and height maps; its height at a pixel is
-``base + relief * R * brush_height`` (pixels), composited "over" by the stroke's opacity (see
-:mod:`impasto.gl.canvas`). ``base`` rises with paint order from 0 to ``buildup * relief * R1``
-(R1 the largest radius), so later strokes sit on the paint below them and their edges show as steps, as
-in Hertzmann (2002), while a stroke hidden under later ones leaves no relief. The heightfield written
-is that height divided by the photo's height in pixels (object units: the painting is 1 unit tall),
-normalised to [0, 1]; ``height_scale`` is the factor that restores it.
+Heights: each stroke carries the brush's opacity and height maps, its own bristle layout (variant and
+side), paint load and a slow pressure wave along it. Within a layer its height at a pixel is
+``below + base + load * pressure * relief * R * brush_height`` (pixels), composited "over" by the
+stroke's opacity (:mod:`impasto.gl.canvas`): a stroke hidden under later ones of its layer leaves no
+relief, as in Hertzmann (2002). ``below`` is the paint of the layers before, dried (its valleys narrower
+than R/2 bridged), so a small stroke on a thick one sits on top of it: paint builds up, bounded by the
+number of layers, not of strokes. ``base`` rises with paint order within the layer to
+``buildup * relief * R``, so a stroke laid over a neighbour shows its edge as a step. The heightfield
+written is that height divided by the photo's height in pixels (object units: the painting is 1 unit
+tall), normalised to [0, 1]; ``height_scale`` is the factor that restores it.
 """
 
 from __future__ import annotations
@@ -30,14 +38,21 @@ from ..errors import InputError
 from ..io import as_painting, read_painting
 from .brush import brush_textures
 from .params import MAX_PAINT_PIXELS, PaintParams, style_params
-from .strokes import StrokeLayer, blurred, jitter_colors, luminance_gradient, place_strokes, trace_strokes
+from .strokes import (StrokeLayer, blurred, jitter_colors, luminance_gradient, path_colors, place_strokes,
+                      stroke_directions, trace_strokes)
 
-__all__ = ["paint", "Painting", "LayerStats", "MIN_PAINT_SIDE"]
+__all__ = ["paint", "Painting", "LayerStats", "MIN_PAINT_SIDE", "layer_threshold"]
 
 #: The smallest photo side the painter takes, in pixels.
 MIN_PAINT_SIDE = 4
 #: Rounds of gap-closing strokes after the first layer (each round halves the grid step).
 _FILL_ROUNDS = 8
+#: How much a stroke's paint load varies (its relief is multiplied by 1 +- this, uniformly per stroke).
+_LOAD_SPREAD = 0.25
+#: The amplitude of the pressure wave along a stroke (relief x (1 +- this)).
+_PRESSURE = 0.2
+#: The most a stroke turns from its first step, degrees (see :func:`~impasto.painter.strokes.trace_strokes`).
+_MAX_TURN = 40.0
 #: The bare canvas (primed white) seen through translucent strokes.
 CANVAS_COLOR = (246, 243, 236)
 
@@ -51,6 +66,19 @@ class LayerStats:
     strokes: int
     seconds: float
     error: float
+    lowered: float = 0.0  # of the pixels this layer covered, the share whose paint ended up lower than before it
+
+
+def layer_threshold(threshold: float, step: int) -> float:
+    """The mean error threshold of a layer whose grid step is ``step`` px: ``T (step / n)^2``, ``n = 2 floor(step / 2) + 1``.
+
+    Hertzmann's own painter sums the error over the ``n x n`` pixels centred on a grid point and compares
+    the sum with ``T step^2``; this is that rule as a mean, so ``T`` means what it means there (for
+    T = 100 and steps 8, 4, 2: 79, 64, 44; odd steps keep T). Finer layers are held to a stricter
+    threshold, and fine detail is kept.
+    """
+    n = 2 * (int(step) // 2) + 1
+    return float(threshold) * (step / n) ** 2
 
 
 @dataclass
@@ -151,7 +179,6 @@ class _Painter:
         self.canvas = StrokeCanvas((w, h), brush_textures(params.brush), background=CANVAS_COLOR)
         self.layers = len(params.radii)
         self.batches_max = self.layers + _FILL_ROUNDS
-        self.top = params.buildup * params.relief * params.radii[0]  # base height of the last stroke, pixels
         self.result = Painting(np.empty(0), np.empty(0), 0.0, np.empty(0), [], [], params)
 
     def __enter__(self):
@@ -172,61 +199,84 @@ class _Painter:
         h, w = img.shape[:2]
         photo_f = img.astype(np.float32)
         rgba = None
+        height = np.zeros((h, w), np.float32)
         for li, radius in enumerate(params.radii):
             t0 = time.perf_counter()
             ref = blurred(img, params.blur * radius)
-            grad = luminance_gradient(ref)
+            directions = stroke_directions(luminance_gradient(ref), radius)
             step = max(1, int(round(params.grid * radius)))
+            threshold = layer_threshold(params.threshold, step)
             if li == 0:
                 canvas_rgb = None
-                starts = place_strokes(None, step, params.threshold, rng, shape=(h, w))
+                starts = place_strokes(None, step, threshold, rng, shape=(h, w))
             else:
                 canvas_rgb = rgba[..., :3] * 255.0
-                starts = place_strokes(np.linalg.norm(ref - canvas_rgb, axis=2), step, params.threshold, rng)
-            count = self._batch(li, starts, radius, ref, canvas_rgb, grad, 0)
+                starts = place_strokes(np.linalg.norm(ref - canvas_rgb, axis=2), step, threshold, rng)
+                # the layer below has dried: new paint lies on it, bridging its valleys narrower than the brush
+                canvas.set_below(np.maximum(height, blurred(height[..., None], 0.5 * radius)[..., 0]))
+            trace = dict(ref=ref, canvas=canvas_rgb, directions=directions, threshold=threshold)
+            count = self._batch(li, starts, radius, trace, 0)
             for round_ in range(1, _FILL_ROUNDS + 1 if li == 0 else 1):
                 # close the first layer's gaps: cells holding a pixel no stroke reached, on a finer grid each round
                 need = canvas.read_color()[..., 3] < 0.5 * params.alpha
                 if not need.any():
                     break
                 starts = place_strokes(None, max(1, step >> (round_ - 1)), 0.0, rng, need=need)
-                count += self._batch(li, starts, radius, ref, canvas_rgb, grad, count, fill=True)
-            rgba = canvas.read_color()
+                count += self._batch(li, starts, radius, trace, count, fill=True)
+            before_rgba, before_height = rgba, height
+            rgba, height = canvas.read_color(), canvas.read_height()
+            lowered = 0.0
+            if before_rgba is not None:
+                covered = (np.abs(rgba - before_rgba).max(axis=2) > 1e-6) | (np.abs(height - before_height) > 1e-6)
+                lowered = float(np.count_nonzero(covered & (height < before_height - 1e-4)) / max(1, np.count_nonzero(covered)))
             err = float(np.linalg.norm(photo_f - rgba[..., :3] * 255.0, axis=2).mean())
-            result.stats.append(LayerStats(radius, count, time.perf_counter() - t0, err))
+            result.stats.append(LayerStats(radius, count, time.perf_counter() - t0, err, lowered))
             self._report("layer", li, count, seconds=result.stats[-1].seconds)
         result.coverage = np.ascontiguousarray(rgba[..., 3])
         result.painting = np.clip(np.rint(rgba[..., :3] * 255.0), 0, 255).astype(np.uint8)
-        units = np.maximum(canvas.read_height(), 0.0) / float(h)
+        units = np.maximum(height, 0.0) / float(h)
         scale = float(units.max())
         result.height = (units / scale).astype(np.float32) if scale > 0 else np.zeros((h, w), np.float32)
         result.height_scale = scale
         return result
 
-    def _batch(self, layer: int, starts, radius, ref, canvas_rgb, grad, before: int, fill: bool = False) -> int:
+    def _batch(self, layer: int, starts, radius, trace: dict, before: int, fill: bool = False) -> int:
         """Trace strokes from ``starts``, shuffle them and composite them; returns how many."""
         params, rng = self.params, self.rng
         if len(starts) == 0:
             return 0
+        ref = trace["ref"]
         h, w = ref.shape[:2]
         c = np.clip(starts[:, 0].astype(np.int64), 0, w - 1)
         r = np.clip(starts[:, 1].astype(np.int64), 0, h - 1)
-        color = jitter_colors(ref[r, c], rng, hue=params.jitter_hue, saturation=params.jitter_saturation,
-                              value=params.jitter_value, red=params.jitter_red, green=params.jitter_green,
-                              blue=params.jitter_blue)
-        strokes = trace_strokes(starts, color, radius, ref, canvas_rgb, grad, curvature=params.curvature,
-                                min_length=params.min_length, max_length=params.max_length, rng=rng)
+        start_color = ref[r, c]
+        # traced with the reference colour where it starts; painted with the mean colour under its path,
+        # jittered (as Hertzmann's code, which jitters after tracing)
+        strokes = trace_strokes(starts, start_color, radius, ref, trace["canvas"], trace["directions"],
+                                curvature=params.curvature, min_length=params.min_length, max_length=params.max_length,
+                                start_color=start_color, departure=trace["threshold"], max_turn=_MAX_TURN)
+        strokes.color = jitter_colors(path_colors(strokes, ref), rng, hue=params.jitter_hue,
+                                      saturation=params.jitter_saturation, value=params.jitter_value,
+                                      red=params.jitter_red, green=params.jitter_green, blue=params.jitter_blue)
         strokes = strokes.take(rng.permutation(len(strokes)))
         s = len(strokes)
-        # base heights rise with paint order over the layer's share of [0, top]; gap-closing strokes come last
+        # within a layer, base heights rise with paint order to buildup x the stroke's relief, so a stroke
+        # laid over a neighbour of its layer shows its edge as a step; gap-closing strokes come last
+        thickness = params.relief * radius
         fraction = np.ones(s) if fill else np.arange(s) / s
-        base = self.top * (layer + fraction) / self.layers
+        base = params.buildup * thickness * fraction
+        # each stroke its own brush: bristle layout, side, paint load and a slow pressure wave along it
         variant = rng.integers(0, self.canvas.variants, s).astype(np.float32)
+        mirror = rng.choice(np.array([-1.0, 1.0], np.float32), s)
+        load = rng.uniform(1.0 - _LOAD_SPREAD, 1.0 + _LOAD_SPREAD, s)
+        phase = rng.uniform(0.0, 2.0 * np.pi, s)
+        frequency = 1.0 / (radius * rng.uniform(3.0, 8.0, s))
         # batch k draws in the depth slice [1 - (k + 1) / N, 1 - k / N): every batch nearer than the last
         k = len(self.result.layers)
         depth = (1.0 - (k + 1) / self.batches_max, 1.0 - k / self.batches_max)
-        self.canvas.draw(strokes, alpha=params.alpha, depth=depth, base=base, thickness=params.relief * radius,
-                         variant=variant, progress=lambda done: self._report("strokes", layer, before + done))
+        self.canvas.draw(strokes, alpha=params.alpha, depth=depth, base=base, thickness=thickness * load,
+                         variant=variant, mirror=mirror, phase=phase, frequency=frequency, pressure=_PRESSURE,
+                         progress=lambda done: self._report("strokes", layer, before + done))
         self.result.layers.append(strokes)
         self.result.layer_index.append(layer)
         self.result.variants.append(variant.astype(np.int32))

@@ -4,10 +4,12 @@ Names follow the paper: ``threshold`` T, ``radii`` R1..Rn (pixels), ``curvature`
 ``alpha``, ``grid`` f_g, ``min_length``/``max_length`` (control points after the first), and the colour
 jitters j_h, j_s, j_v, j_r, j_g, j_b. Heights (Hertzmann 2002) add ``brush``, ``relief`` and ``buildup``.
 
-Jitter convention (the paper does not give one): hue moves by ``j_h * (u - 1/2)`` turns; saturation,
-value and each of R, G, B are multiplied by ``1 + j * (u - 1/2)``; ``u`` is uniform in [0, 1) per stroke.
-The expressionist preset jitters *value* as the paper lists it (Hertzmann's own code jittered
-saturation there).
+Jitter convention (the paper does not give one; this is Hertzmann's own code's): every jitter is
+added, ``j * (u - 1/2)`` with ``u`` uniform in [0, 1) per stroke: hue in turns, saturation, value and
+each of R, G, B in units of their full range (0..1), then clipped. Added, not multiplied, it reaches
+dark colours as much as light ones. The expressionist preset jitters *value* as the paper lists it
+(Hertzmann's code sets saturation in its preset but passes the arguments swapped, so value is what it
+jitters too).
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ class PaintParams:
     """
 
     style: str = "impressionist"
-    threshold: float = 100.0  # T: area error (mean RGB distance, 0..441) above which a cell is repainted
+    threshold: float = 100.0  # T: area error (RGB distance, 0..441) above which a cell is repainted (see layer_threshold)
     radii: tuple[float, ...] = (8.0, 4.0, 2.0)  # brush radii, painted largest first
     curvature: float = 1.0  # f_c: 1 follows the gradient normal fully, 0 goes straight
     blur: float = 0.5  # f_sigma: reference blurred with sigma = blur * R
@@ -51,7 +53,7 @@ class PaintParams:
     jitter_blue: float = 0.0
     brush: str = "bristle"  # brush texture preset
     relief: float = 0.5  # paint thickness at the stroke's start, in units of its radius
-    buildup: float = 0.5  # how much later strokes sit above earlier ones, in units of relief * largest radius
+    buildup: float = 0.5  # how far a layer's later strokes rise above its earlier ones, in units of their relief
     seed: int = 0
     max_side: int | None = None  # photos with a longer side are scaled down to it first (Lanczos); None: as they are
 

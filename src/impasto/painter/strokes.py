@@ -14,15 +14,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from PIL import Image, ImageFilter
+from scipy.ndimage import gaussian_filter
 
 __all__ = [
     "StrokeLayer",
     "blurred",
     "luminance_gradient",
+    "stroke_directions",
     "place_strokes",
     "trace_strokes",
     "jitter_colors",
+    "path_colors",
     "bspline_samples",
     "bspline_beziers",
 ]
@@ -51,14 +53,15 @@ class StrokeLayer:
 
 
 def blurred(photo: np.ndarray, sigma: float) -> np.ndarray:
-    """The reference image of a layer: ``photo`` (uint8 (H, W, 3)) blurred by a Gaussian of std ``sigma`` px.
+    """The reference image of a layer: ``photo`` (uint8 or float (H, W, 3)) blurred by a Gaussian of std
+    ``sigma`` px, in float (an 8-bit blur would leave smooth areas with steps and exactly zero gradient).
 
-    Returns float32 (H, W, 3), 0..255. Pillow's Gaussian (three box passes) is used: O(1) per pixel.
+    Returns float32 (H, W, 3), 0..255; edges are mirrored.
     """
+    img = np.asarray(photo, dtype=np.float32)
     if sigma <= 0:
-        return photo.astype(np.float32)
-    img = Image.fromarray(photo).filter(ImageFilter.GaussianBlur(radius=float(sigma)))
-    return np.asarray(img, dtype=np.float32)
+        return img.copy()
+    return gaussian_filter(img, sigma=(sigma, sigma, 0), mode="reflect", truncate=3.0)
 
 
 def luminance_gradient(ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -70,6 +73,36 @@ def luminance_gradient(ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     gx = (dx[:-2] + 2 * dx[1:-1] + dx[2:]) * 0.125
     gy = (dy[:, :-2] + 2 * dy[:, 1:-1] + dy[:, 2:]) * 0.125
     return gx, gy
+
+
+def stroke_directions(gradient: tuple[np.ndarray, np.ndarray], radius: float) -> np.ndarray:
+    """The direction strokes follow: the edge tangent of a smoothed structure tensor, (H, W, 2) unit (x, y).
+
+    The structure tensor ``J = G_sigma * (g g^T)`` of the luminance gradient ``g`` is taken at two scales,
+    ``radius`` (the local forms) and ``4 radius`` (their surroundings), each divided by its trace (plus a
+    small floor) so that it says how *coherent* the orientation is there, not how strong the edge is;
+    their sum, with the wider scale at half weight, decides. A coherent local orientation wins, however
+    weak (a sky's slow gradient gives horizontal strokes along its bands); where the local gradients are
+    noise their normalised tensor is nearly isotropic and the surroundings' orientation takes over, so a
+    flat area takes the direction of the nearest forms (Kang et al. 2007 and Hays & Essa 2004
+    interpolate in the same spirit). Where the photo has no gradient at all the strokes run horizontally.
+    The eigenvector of the smaller eigenvalue runs along the edges, as the paper's gradient normal does;
+    its sign is arbitrary (a stroke keeps its own).
+    """
+    gx, gy = (np.asarray(g, np.float32) for g in gradient)
+    j = np.stack([gx * gx, gx * gy, gy * gy], axis=2)
+    total = np.zeros_like(j)
+    for sigma, weight in ((radius, 1.0), (4.0 * radius, 0.5)):
+        js = gaussian_filter(j, sigma=(sigma, sigma, 0), mode="reflect", truncate=3.0)
+        total += weight * js / (js[..., :1] + js[..., 2:] + _GRADIENT_FLOOR**2)
+    a, b, c = total[..., 0], total[..., 1], total[..., 2]
+    theta = 0.5 * np.arctan2(2.0 * b, a - c) + 0.5 * np.pi  # the major axis (the gradient), turned a quarter
+    theta = np.where(np.hypot(a - c, 2.0 * b) <= 1e-6, 0.0, theta)  # no orientation at all: horizontal
+    return np.stack([np.cos(theta), np.sin(theta)], axis=2).astype(np.float32)
+
+
+#: Gradients (sRGB levels per pixel) well below this count as no gradient in :func:`stroke_directions`.
+_GRADIENT_FLOOR = 0.05
 
 
 def _cells(a: np.ndarray, step: int, fill) -> np.ndarray:
@@ -132,27 +165,30 @@ def _sample(img: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.ndarray, canvas: np.ndarray | None,
-                  gradient: tuple[np.ndarray, np.ndarray], *, curvature: float, min_length: int, max_length: int,
-                  rng: np.random.Generator | None = None) -> StrokeLayer:
+                  directions: np.ndarray, *, curvature: float, min_length: int, max_length: int,
+                  start_color: np.ndarray | None = None, departure: float | None = None,
+                  max_turn: float | None = None) -> StrokeLayer:
     """Grow curved strokes from ``starts`` (the paper's ``makeSplineStroke``, for all at once).
 
-    Each step moves a stroke ``radius`` px along the normal of the luminance gradient (the sign that
-    keeps its direction, filtered by ``curvature``). A stroke stops after ``max_length`` steps; after
-    ``min_length`` steps it also stops where the canvas already matches the reference better than the
-    stroke's colour; and it stops where the gradient vanishes or the next point leaves the image.
-    ``canvas=None`` is the unpainted canvas, which never matches.
-
-    Where the gradient vanishes (a flat area) the paper stops the stroke, which leaves round dabs all
-    over flat areas. With ``rng`` given, a stroke there keeps its direction instead (a random one if it
-    has none yet), and it is still stopped by the colour test and by ``max_length``.
+    Each step moves a stroke ``radius`` px along ``directions`` (H, W, 2) (:func:`stroke_directions`;
+    the sign that keeps the stroke's direction), filtered by ``curvature``. A stroke stops after
+    ``max_length`` steps or where the next point would leave the image. After ``min_length`` steps it
+    also stops where the canvas already matches the reference better than the stroke's colour (the
+    paper's rule; ``canvas=None`` is the unpainted canvas, which never matches) and, with ``departure``
+    given, before a point where the reference departs from
+    ``start_color`` (S, 3) (the reference colour where it began, before jitter) by more than
+    ``departure``: so it does not run over an edge into a region of another colour, also on the bare
+    canvas where the paper's rule cannot fire. With ``max_turn`` (degrees) given, it stops before a
+    point that would turn it further than that from its first step: one movement of the hand, which
+    does not follow the field round a bend into the forms it was laid beside.
     """
     s = starts.shape[0]
     h, w = ref.shape[:2]
-    gx, gy = gradient
     pts = np.empty((s, max_length + 1, 2), dtype=np.float32)
     pts[:, 0] = starts
     count = np.ones(s, dtype=np.int32)
     last = np.zeros((s, 2), dtype=np.float32)
+    first_dir = np.zeros((s, 2), dtype=np.float32)
     active = np.arange(s)
     for i in range(1, max_length + 1):
         if active.size == 0:
@@ -163,19 +199,8 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
             done = np.linalg.norm(r - _sample(canvas, p), axis=1) < np.linalg.norm(r - color[active], axis=1)
             keep = ~done
             active, p = active[keep], p[keep]
-        g = np.stack([_sample(gx, p), _sample(gy, p)], axis=1)
-        mag = np.linalg.norm(g, axis=1)
-        flat = mag <= 1e-6
-        if rng is None:
-            keep = ~flat
-            active, p, g, mag, flat = active[keep], p[keep], g[keep], mag[keep], flat[keep]
-        d = np.stack([-g[:, 1], g[:, 0]], axis=1) / np.where(flat, 1.0, mag)[:, None]
+        d = _sample(directions, p)
         lp = last[active]
-        if flat.any():  # keep going straight; a random direction on the first step
-            angle = rng.uniform(0, 2 * np.pi, int(flat.sum()))
-            fresh = np.stack([np.cos(angle), np.sin(angle)], axis=1).astype(np.float32)
-            has_dir = np.any(lp[flat] != 0, axis=1)
-            d[flat] = np.where(has_dir[:, None], lp[flat], fresh)
         d = np.where((np.sum(lp * d, axis=1) < 0)[:, None], -d, d)
         first = ~np.any(lp != 0, axis=1)  # the first step has no direction to filter against
         d = np.where(first[:, None], d, curvature * d + (1.0 - curvature) * lp)
@@ -185,13 +210,36 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
         q = p + radius * d
         keep = (q[:, 0] >= 0) & (q[:, 0] < w) & (q[:, 1] >= 0) & (q[:, 1] < h)
         active, q, d = active[keep], q[keep], d[keep]
+        if max_turn is not None and i > 1:
+            keep = np.sum(first_dir[active] * d, axis=1) >= np.cos(np.radians(max_turn))
+            active, q, d = active[keep], q[keep], d[keep]
+        if departure is not None and i > min_length:
+            keep = np.linalg.norm(_sample(ref, q) - start_color[active], axis=1) <= departure
+            active, q, d = active[keep], q[keep], d[keep]
         pts[active, i] = q
         last[active] = d
+        if i == 1:
+            first_dir[active] = d
         count[active] += 1
     # pad each stroke with its last point, so every row is a valid (clamped) control polygon
     idx = np.minimum(np.arange(max_length + 1)[None, :], (count - 1)[:, None])
     pts = np.take_along_axis(pts, idx[:, :, None], axis=1)
     return StrokeLayer(pts, count, color.astype(np.float32), float(radius))
+
+
+def path_colors(layer: StrokeLayer, ref: np.ndarray) -> np.ndarray:
+    """The mean reference colour under each stroke's control points, (S, 3) float32.
+
+    A painter mixes a stroke's colour for the stretch it will cover: on a slow gradient (a sky) the
+    mean keeps the stroke's colour near every pixel it paints, where the colour at its start drifts off.
+    """
+    h, w = ref.shape[:2]
+    p = layer.points
+    c = np.clip(p[..., 0].astype(np.int64), 0, w - 1)
+    r = np.clip(p[..., 1].astype(np.int64), 0, h - 1)
+    valid = np.arange(p.shape[1])[None, :] < layer.count[:, None]
+    total = np.einsum("sp,spc->sc", valid.astype(np.float32), ref[r, c])
+    return (total / layer.count[:, None]).astype(np.float32)
 
 
 def _rgb_to_hsv(rgb: np.ndarray) -> np.ndarray:
@@ -213,7 +261,10 @@ def _hsv_to_rgb(hsv: np.ndarray) -> np.ndarray:
 
 def jitter_colors(color: np.ndarray, rng: np.random.Generator, *, hue=0.0, saturation=0.0, value=0.0,
                   red=0.0, green=0.0, blue=0.0) -> np.ndarray:
-    """Stroke colours (S, 3) sRGB 0..255 with the paper's random jitters (convention in :mod:`.params`)."""
+    """Stroke colours (S, 3) sRGB 0..255 with the paper's random jitters, added (convention in :mod:`.params`).
+
+    Every jitter is additive, as in Hertzmann's own code, so it reaches dark colours as much as light ones.
+    """
     if not any((hue, saturation, value, red, green, blue)):
         return color
     u = rng.random((color.shape[0], 6)) - 0.5
@@ -221,10 +272,10 @@ def jitter_colors(color: np.ndarray, rng: np.random.Generator, *, hue=0.0, satur
     if hue or saturation or value:
         hsv = _rgb_to_hsv(c)
         hsv[:, 0] = (hsv[:, 0] + hue * u[:, 0]) % 1.0
-        hsv[:, 1] = np.clip(hsv[:, 1] * (1 + saturation * u[:, 1]), 0, 1)
-        hsv[:, 2] = np.clip(hsv[:, 2] * (1 + value * u[:, 2]), 0, 1)
+        hsv[:, 1] = np.clip(hsv[:, 1] + saturation * u[:, 1], 0, 1)
+        hsv[:, 2] = np.clip(hsv[:, 2] + value * u[:, 2], 0, 1)
         c = _hsv_to_rgb(hsv)
-    c = c * (1 + np.array([red, green, blue]) * u[:, 3:])
+    c = c + np.array([red, green, blue]) * u[:, 3:]
     return (np.clip(c, 0, 1) * 255.0).astype(np.float32)
 
 

@@ -13,7 +13,7 @@ uniform vec2 canvas_size;
 out vec2 v_sv;
 flat out vec4 v_paint;   // sRGB colour 0..1, opacity
 flat out vec4 v_shape;   // radius, length, base height, thickness (pixels)
-flat out float v_variant;
+flat out vec4 v_brush;   // variant, mirror (+-1), pressure phase (radians), pressure frequency (cycles per pixel)
 
 const int ROW = 4096;
 
@@ -24,9 +24,10 @@ vec4 fetch(int k) {
 void main() {
     int id = int(in_stroke + 0.5);
     v_paint = fetch(3 * id);
-    v_shape = vec4(fetch(3 * id + 1).x, in_sv.z, fetch(3 * id + 1).zw);
+    vec4 shape = fetch(3 * id + 1);
     vec4 extra = fetch(3 * id + 2);
-    v_variant = extra.y;
+    v_shape = vec4(shape.x, in_sv.z, shape.zw);
+    v_brush = vec4(extra.y, shape.y, extra.zw);
     v_sv = in_sv.xy;
     vec2 ndc = vec2(in_position.x / canvas_size.x * 2.0 - 1.0, 1.0 - in_position.y / canvas_size.y * 2.0);
     // later strokes are nearer (smaller depth): with depth test LESS a stroke never blends over itself
