@@ -31,9 +31,11 @@ PREVIEW_LIGHT = (135.0, 25.0)
 
 COMPOSITING = (
     "Strokes are composited in paint order with the 'over' operator by their opacity a = alpha * coverage * "
-    "brush opacity: colour <- (1 - a) colour + a paint; height <- (1 - a) height + a (base + relief * R * "
-    "brush_height). base rises with paint order from 0 to buildup * relief * R1, so later strokes lie on "
-    "earlier ones and a hidden stroke leaves no relief (Hertzmann 2002). Heights are in pixels, divided by the "
+    "brush opacity: colour <- (1 - a) colour + a paint; height <- (1 - a) height + a (below + base + load * "
+    "pressure * relief * R * brush_height). below is the paint of the earlier layers, dried (valleys narrower "
+    "than R/2 bridged), so later paint lies on it and never engraves it; base rises with paint order within the "
+    "layer from 0 to buildup * relief * R, so a stroke over a neighbour shows its edge as a step; a stroke hidden "
+    "under later ones of its layer leaves no relief (Hertzmann 2002). Heights are in pixels, divided by the "
     "photo's height in pixels (object units) and normalised to [0, 1]; height_scale restores object units."
 )
 

@@ -203,7 +203,8 @@ class _Painter:
         for li, radius in enumerate(params.radii):
             t0 = time.perf_counter()
             ref = blurred(img, params.blur * radius)
-            directions = stroke_directions(luminance_gradient(ref), radius)
+            # (dots never move: no directions needed)
+            directions = stroke_directions(luminance_gradient(ref), radius) if params.max_length > 0 else None
             step = max(1, int(round(params.grid * radius)))
             threshold = layer_threshold(params.threshold, step)
             if li == 0:

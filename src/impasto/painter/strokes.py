@@ -93,12 +93,42 @@ def stroke_directions(gradient: tuple[np.ndarray, np.ndarray], radius: float) ->
     j = np.stack([gx * gx, gx * gy, gy * gy], axis=2)
     total = np.zeros_like(j)
     for sigma, weight in ((radius, 1.0), (4.0 * radius, 0.5)):
-        js = gaussian_filter(j, sigma=(sigma, sigma, 0), mode="reflect", truncate=3.0)
+        js = _smooth(j, sigma)
         total += weight * js / (js[..., :1] + js[..., 2:] + _GRADIENT_FLOOR**2)
     a, b, c = total[..., 0], total[..., 1], total[..., 2]
     theta = 0.5 * np.arctan2(2.0 * b, a - c) + 0.5 * np.pi  # the major axis (the gradient), turned a quarter
     theta = np.where(np.hypot(a - c, 2.0 * b) <= 1e-6, 0.0, theta)  # no orientation at all: horizontal
     return np.stack([np.cos(theta), np.sin(theta)], axis=2).astype(np.float32)
+
+
+def _smooth(a: np.ndarray, sigma: float) -> np.ndarray:
+    """A Gaussian blur of std ``sigma`` px of ``a`` (H, W, C), on a grid ``sigma / 4`` times coarser when
+    that is 4 or more (from sigma = 16 px, where the direct kernel starts to cost more) (block means, the blur, bilinear back): the result is smooth at that scale anyway,
+    and a direct 6-sigma kernel over every pixel would cost most of a painting's time."""
+    f = int(sigma // 4)
+    if f < 4:
+        return gaussian_filter(a, sigma=(sigma, sigma, 0), mode="reflect", truncate=3.0)
+    h, w, c = a.shape
+    hc, wc = -(-h // f), -(-w // f)
+    padded = np.pad(a, ((0, hc * f - h), (0, wc * f - w), (0, 0)), mode="edge")
+    small = padded.reshape(hc, f, wc, f, c).mean(axis=(1, 3))
+    # a block mean is a box of variance (f^2 - 1) / 12 px^2: the Gaussian adds the rest
+    rest = np.sqrt(max(sigma * sigma - (f * f - 1) / 12.0, 0.0)) / f
+    small = gaussian_filter(small, sigma=(rest, rest, 0), mode="reflect", truncate=3.0)
+    return _upsample(small, f, h, w)
+
+
+def _upsample(small: np.ndarray, f: int, h: int, w: int) -> np.ndarray:
+    """Bilinear from a grid of ``f`` px blocks (block centres at ``f k + (f - 1) / 2``) back to (h, w, C)."""
+    def axis(n, m):
+        t = np.clip((np.arange(n) - (f - 1) / 2.0) / f, 0, m - 1)
+        i0 = np.minimum(t.astype(np.int64), m - 1)
+        return i0, np.minimum(i0 + 1, m - 1), (t - i0).astype(np.float32)
+
+    y0, y1, wy = axis(h, small.shape[0])
+    x0, x1, wx = axis(w, small.shape[1])
+    rows = small[y0] * (1 - wy)[:, None, None] + small[y1] * wy[:, None, None]
+    return rows[:, x0] * (1 - wx)[None, :, None] + rows[:, x1] * wx[None, :, None]
 
 
 #: Gradients (sRGB levels per pixel) well below this count as no gradient in :func:`stroke_directions`.
@@ -184,6 +214,8 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
     """
     s = starts.shape[0]
     h, w = ref.shape[:2]
+    if max_length > 0 and directions is None:
+        raise ValueError("trace_strokes needs directions for strokes longer than a dot")
     pts = np.empty((s, max_length + 1, 2), dtype=np.float32)
     pts[:, 0] = starts
     count = np.ones(s, dtype=np.int32)
