@@ -331,6 +331,8 @@ def test_styles_differ_as_the_paper_says(gl):
     assert {b.radius for b in poi.layers} == {4.0, 2.0}
     wash = paint(photo, style="colorist-wash")
     assert wash.stats[-1].strokes < imp.stats[-1].strokes  # T 200 vs 100: fewer cells repainted in the last layer
+    # a wash is translucent (alpha 0.5): the canvas shows through where an opaque style covers
+    assert np.quantile(wash.coverage, 0.05) < 0.95 and imp.coverage.min() > 0.999
 
 
 def test_heights_range_16_bit_and_relief_strength(gl, tmp_path):
