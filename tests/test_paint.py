@@ -111,7 +111,7 @@ def test_stroke_stops_before_the_colour_departs_even_on_the_bare_canvas():
     free = trace_strokes(starts, color, 4.0, ref, None, down, curvature=1, min_length=4, max_length=12)
     assert free.points[0, free.count[0] - 1, 1] > 50  # without the test it runs to the bottom
     s = trace_strokes(starts, color, 4.0, ref, None, down, curvature=1, min_length=4, max_length=12,
-                      start_color=color, departure=79.0)
+                      departure=79.0)
     ys = s.points[0, : s.count[0], 1]
     assert ys[-1] == 26.5 and s.count[0] == 7  # the last point in the red; the next (30.5) would be grey
 
@@ -502,6 +502,16 @@ def test_paint_never_engraves_and_hidden_paint_does_not_pile_up(gl):
 
     r = paint(shapes(), seed=1)
     assert all(s.lowered <= 0.05 for s in r.stats[1:]), [s.lowered for s in r.stats]
+    # the same, measured outside the painter: a painting of the first two layers only paints the same
+    # strokes (the stream of random numbers is the same), so the third layer's effect is the difference
+    two = paint(shapes(), seed=1, radii=r.params.radii[:2])
+    assert all(np.array_equal(a.points, b.points) for a, b in zip(two.layers, r.layers))
+    px = lambda p: p.height * p.height_scale * p.painting.shape[0]
+    before, after = px(two), px(r)
+    covered = (np.abs(after - before) > 1e-4) | np.any(two.painting != r.painting, axis=2)
+    assert covered.sum() > 500
+    lower = np.count_nonzero(covered & (after < before - 1e-3)) / covered.sum()
+    assert lower <= 0.05 and abs(lower - r.stats[2].lowered) < 0.01, (lower, r.stats[2].lowered)
     # the height is bounded by the layers (each at most its thickest stroke), not by how many strokes
     # were painted over one another
     p = r.params

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -79,6 +79,15 @@ def layer_threshold(threshold: float, step: int) -> float:
     """
     n = 2 * (int(step) // 2) + 1
     return float(threshold) * (step / n) ** 2
+
+
+class _LayerTrace(NamedTuple):
+    """What every stroke of a layer is traced against."""
+
+    ref: np.ndarray  # (H, W, 3) float32, the blurred photo, sRGB 0..255
+    canvas: np.ndarray | None  # (H, W, 3) the canvas before the layer, sRGB 0..255; None: bare
+    directions: np.ndarray | None  # (H, W, 2) stroke_directions; None for dots
+    threshold: float  # the layer's threshold (layer_threshold)
 
 
 @dataclass
@@ -214,8 +223,8 @@ class _Painter:
                 canvas_rgb = rgba[..., :3] * 255.0
                 starts = place_strokes(np.linalg.norm(ref - canvas_rgb, axis=2), step, threshold, rng)
                 # the layer below has dried: new paint lies on it, bridging its valleys narrower than the brush
-                canvas.set_below(np.maximum(height, blurred(height[..., None], 0.5 * radius)[..., 0]))
-            trace = dict(ref=ref, canvas=canvas_rgb, directions=directions, threshold=threshold)
+                canvas.set_below(np.maximum(height, blurred(height, 0.5 * radius)))
+            trace = _LayerTrace(ref, canvas_rgb, directions, threshold)
             count = self._batch(li, starts, radius, trace, 0)
             for round_ in range(1, _FILL_ROUNDS + 1 if li == 0 else 1):
                 # close the first layer's gaps: cells holding a pixel no stroke reached, on a finer grid each round
@@ -241,21 +250,20 @@ class _Painter:
         result.height_scale = scale
         return result
 
-    def _batch(self, layer: int, starts, radius, trace: dict, before: int, fill: bool = False) -> int:
+    def _batch(self, layer: int, starts, radius, trace: "_LayerTrace", before: int, fill: bool = False) -> int:
         """Trace strokes from ``starts``, shuffle them and composite them; returns how many."""
         params, rng = self.params, self.rng
         if len(starts) == 0:
             return 0
-        ref = trace["ref"]
+        ref = trace.ref
         h, w = ref.shape[:2]
         c = np.clip(starts[:, 0].astype(np.int64), 0, w - 1)
         r = np.clip(starts[:, 1].astype(np.int64), 0, h - 1)
-        start_color = ref[r, c]
         # traced with the reference colour where it starts; painted with the mean colour under its path,
         # jittered (as Hertzmann's code, which jitters after tracing)
-        strokes = trace_strokes(starts, start_color, radius, ref, trace["canvas"], trace["directions"],
+        strokes = trace_strokes(starts, ref[r, c], radius, ref, trace.canvas, trace.directions,
                                 curvature=params.curvature, min_length=params.min_length, max_length=params.max_length,
-                                start_color=start_color, departure=trace["threshold"], max_turn=_MAX_TURN)
+                                departure=trace.threshold, max_turn=_MAX_TURN)
         strokes.color = jitter_colors(path_colors(strokes, ref), rng, hue=params.jitter_hue,
                                       saturation=params.jitter_saturation, value=params.jitter_value,
                                       red=params.jitter_red, green=params.jitter_green, blue=params.jitter_blue)

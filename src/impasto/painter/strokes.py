@@ -53,15 +53,16 @@ class StrokeLayer:
 
 
 def blurred(photo: np.ndarray, sigma: float) -> np.ndarray:
-    """The reference image of a layer: ``photo`` (uint8 or float (H, W, 3)) blurred by a Gaussian of std
-    ``sigma`` px, in float (an 8-bit blur would leave smooth areas with steps and exactly zero gradient).
+    """The reference image of a layer: ``photo`` (uint8 or float, (H, W, 3), or any (H, W[, C])) blurred
+    by a Gaussian of std ``sigma`` px across rows and columns, in float (an 8-bit blur would leave smooth
+    areas with steps and exactly zero gradient).
 
-    Returns float32 (H, W, 3), 0..255; edges are mirrored.
+    Returns float32 of the same shape, in the input's units; edges are mirrored.
     """
     img = np.asarray(photo, dtype=np.float32)
     if sigma <= 0:
         return img.copy()
-    return gaussian_filter(img, sigma=(sigma, sigma, 0), mode="reflect", truncate=3.0)
+    return gaussian_filter(img, sigma=(sigma, sigma) + (0,) * (img.ndim - 2), mode="reflect", truncate=3.0)
 
 
 def luminance_gradient(ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -73,6 +74,10 @@ def luminance_gradient(ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     gx = (dx[:-2] + 2 * dx[1:-1] + dx[2:]) * 0.125
     gy = (dy[:, :-2] + 2 * dy[:, 1:-1] + dy[:, 2:]) * 0.125
     return gx, gy
+
+
+#: Gradients (sRGB levels per pixel) well below this count as no gradient in :func:`stroke_directions`.
+_GRADIENT_FLOOR = 0.05
 
 
 def stroke_directions(gradient: tuple[np.ndarray, np.ndarray], radius: float) -> np.ndarray:
@@ -102,9 +107,12 @@ def stroke_directions(gradient: tuple[np.ndarray, np.ndarray], radius: float) ->
 
 
 def _smooth(a: np.ndarray, sigma: float) -> np.ndarray:
-    """A Gaussian blur of std ``sigma`` px of ``a`` (H, W, C), on a grid ``sigma / 4`` times coarser when
-    that is 4 or more (from sigma = 16 px, where the direct kernel starts to cost more) (block means, the blur, bilinear back): the result is smooth at that scale anyway,
-    and a direct 6-sigma kernel over every pixel would cost most of a painting's time."""
+    """A Gaussian blur of std ``sigma`` px of ``a`` (H, W, C).
+
+    From sigma = 16 px (where a direct 6-sigma kernel over every pixel starts to cost more than the rest
+    of a layer) it is done on a grid ``sigma / 4`` times coarser: block means, the rest of the blur, and
+    bilinear back. The result is smooth at that scale, so this changes it by well under 1 % of its range.
+    """
     f = int(sigma // 4)
     if f < 4:
         return gaussian_filter(a, sigma=(sigma, sigma, 0), mode="reflect", truncate=3.0)
@@ -129,10 +137,6 @@ def _upsample(small: np.ndarray, f: int, h: int, w: int) -> np.ndarray:
     x0, x1, wx = axis(w, small.shape[1])
     rows = small[y0] * (1 - wy)[:, None, None] + small[y1] * wy[:, None, None]
     return rows[:, x0] * (1 - wx)[None, :, None] + rows[:, x1] * wx[None, :, None]
-
-
-#: Gradients (sRGB levels per pixel) well below this count as no gradient in :func:`stroke_directions`.
-_GRADIENT_FLOOR = 0.05
 
 
 def _cells(a: np.ndarray, step: int, fill) -> np.ndarray:
@@ -195,9 +199,8 @@ def _sample(img: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.ndarray, canvas: np.ndarray | None,
-                  directions: np.ndarray, *, curvature: float, min_length: int, max_length: int,
-                  start_color: np.ndarray | None = None, departure: float | None = None,
-                  max_turn: float | None = None) -> StrokeLayer:
+                  directions: np.ndarray | None, *, curvature: float, min_length: int, max_length: int,
+                  departure: float | None = None, max_turn: float | None = None) -> StrokeLayer:
     """Grow curved strokes from ``starts`` (the paper's ``makeSplineStroke``, for all at once).
 
     Each step moves a stroke ``radius`` px along ``directions`` (H, W, 2) (:func:`stroke_directions`;
@@ -205,10 +208,10 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
     ``max_length`` steps or where the next point would leave the image. After ``min_length`` steps it
     also stops where the canvas already matches the reference better than the stroke's colour (the
     paper's rule; ``canvas=None`` is the unpainted canvas, which never matches) and, with ``departure``
-    given, before a point where the reference departs from
-    ``start_color`` (S, 3) (the reference colour where it began, before jitter) by more than
-    ``departure``: so it does not run over an edge into a region of another colour, also on the bare
-    canvas where the paper's rule cannot fire. With ``max_turn`` (degrees) given, it stops before a
+    given, before a point where the reference departs from ``color`` (S, 3) by more than ``departure``:
+    so it does not run over an edge into a region of another colour, also on the bare canvas where the
+    paper's rule cannot fire. (The painter traces with the reference colour where a stroke starts and
+    jitters afterwards, as Hertzmann's code does.) ``directions`` may be None for dots (``max_length`` 0). With ``max_turn`` (degrees) given, it stops before a
     point that would turn it further than that from its first step: one movement of the hand, which
     does not follow the field round a bend into the forms it was laid beside.
     """
@@ -246,7 +249,7 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
             keep = np.sum(first_dir[active] * d, axis=1) >= np.cos(np.radians(max_turn))
             active, q, d = active[keep], q[keep], d[keep]
         if departure is not None and i > min_length:
-            keep = np.linalg.norm(_sample(ref, q) - start_color[active], axis=1) <= departure
+            keep = np.linalg.norm(_sample(ref, q) - color[active], axis=1) <= departure
             active, q, d = active[keep], q[keep], d[keep]
         pts[active, i] = q
         last[active] = d
@@ -265,12 +268,10 @@ def path_colors(layer: StrokeLayer, ref: np.ndarray) -> np.ndarray:
     A painter mixes a stroke's colour for the stretch it will cover: on a slow gradient (a sky) the
     mean keeps the stroke's colour near every pixel it paints, where the colour at its start drifts off.
     """
-    h, w = ref.shape[:2]
-    p = layer.points
-    c = np.clip(p[..., 0].astype(np.int64), 0, w - 1)
-    r = np.clip(p[..., 1].astype(np.int64), 0, h - 1)
-    valid = np.arange(p.shape[1])[None, :] < layer.count[:, None]
-    total = np.einsum("sp,spc->sc", valid.astype(np.float32), ref[r, c])
+    s, p = layer.points.shape[:2]
+    under = _sample(ref, layer.points.reshape(-1, 2)).reshape(s, p, -1)
+    valid = np.arange(p)[None, :] < layer.count[:, None]
+    total = np.einsum("sp,spc->sc", valid.astype(np.float32), under)
     return (total / layer.count[:, None]).astype(np.float32)
 
 
