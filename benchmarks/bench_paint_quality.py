@@ -102,7 +102,7 @@ def measure(photo: np.ndarray, style: str) -> dict:
     t = time.perf_counter()
     r = paint(photo, style=style, seed=0)
     seconds = time.perf_counter() - t
-    lowered = [getattr(s, "lowered", float("nan")) for s in r.stats[1:]]
+    lowered = [s.lowered for s in r.stats[1:]]
     return {
         "err": colour_error(r.painting, photo), "err4": colour_error(r.painting, photo, 4.0),
         "strokes": r.stroke_count, "turn": flat_turning(r, photo),

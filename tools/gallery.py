@@ -28,15 +28,6 @@ def _face_photo() -> np.ndarray:
         return np.asarray(im.convert("RGB"))
 
 
-def _preview(p) -> np.ndarray:
-    from impasto.painter.folder import PREVIEW_LIGHT
-    from impasto.render import render
-
-    az, el = PREVIEW_LIGHT
-    return render(p.painting, p.height, height_scale=p.height_scale, camera="top", mode="both",
-                  light_azimuth=az, light_elevation=el)
-
-
 def _x2(a: np.ndarray) -> np.ndarray:
     return np.asarray(Image.fromarray(a).resize((a.shape[1] * 2, a.shape[0] * 2), Image.NEAREST))
 
@@ -49,6 +40,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from impasto.painter import paint
+    from impasto.painter.folder import preview_image as _preview
     from impasto.samples import demo_photo
 
     args.out.mkdir(parents=True, exist_ok=True)

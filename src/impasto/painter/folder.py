@@ -23,7 +23,7 @@ from ..io import _umask
 from .layers import CANVAS_COLOR, Painting
 from .strokes import bspline_beziers
 
-__all__ = ["write_painting_folder", "FOLDER_FILES", "PREVIEW_LIGHT"]
+__all__ = ["write_painting_folder", "preview_image", "FOLDER_FILES", "PREVIEW_LIGHT"]
 
 FOLDER_FILES = ("painting.png", "height.png", "normal.png", "strokes.json", "strokes.svg", "params.json", "preview.png")
 #: Raking light of the preview: azimuth and elevation in degrees.
@@ -121,6 +121,16 @@ def _params_json(p: Painting, source: str) -> dict:
     }
 
 
+def preview_image(p: Painting):
+    """``preview.png``'s picture: ``p`` rendered by impasto's renderer from the top, ``both`` mode, under the
+    raking light :data:`PREVIEW_LIGHT`; (H, W, 3) uint8 sRGB."""
+    from ..render import render
+
+    az, el = PREVIEW_LIGHT
+    return render(p.painting, p.height, height_scale=p.height_scale, camera="top", mode="both",
+                  light_azimuth=az, light_elevation=el)
+
+
 def write_painting_folder(p: Painting, out_dir, *, source: str = "array", preview: bool = True) -> list[Path]:
     """Write the folder of :data:`FOLDER_FILES` for painting ``p``; returns the files, in that order.
 
@@ -147,12 +157,7 @@ def write_painting_folder(p: Painting, out_dir, *, source: str = "array", previe
         (tmp / "params.json").write_text(json.dumps(_params_json(p, source), indent=2), encoding="utf-8")
         names = list(FOLDER_FILES)
         if preview:
-            from ..render import render
-
-            az, el = PREVIEW_LIGHT
-            img = render(p.painting, p.height, height_scale=p.height_scale, camera="top", mode="both",
-                         light_azimuth=az, light_elevation=el)
-            write_png(tmp / "preview.png", img)
+            write_png(tmp / "preview.png", preview_image(p))
         else:
             names.remove("preview.png")
         if not out.exists():
