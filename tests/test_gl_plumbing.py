@@ -15,6 +15,13 @@ def test_import_impasto_does_not_need_opengl():
     assert out.stdout.strip() == "False"
 
 
+def test_import_impasto_leaves_the_painters_scipy_for_painting():
+    # scipy.ndimage costs ~0.8 s to import: only painting needs it, not `import impasto` or a render
+    code = "import sys, impasto, impasto.cli, impasto.painter; print('scipy.ndimage' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
 def test_compose_injects_defines_after_version_and_resolves_includes():
     src, origin = programs.compose("surface.frag", ("PIXEL_NORMALS", "ORTHOGRAPHIC"))
     lines = src.splitlines()

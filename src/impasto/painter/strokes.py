@@ -14,7 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import gaussian_filter
 
 __all__ = [
     "StrokeLayer",
@@ -52,6 +51,14 @@ class StrokeLayer:
         return StrokeLayer(self.points[order], self.count[order], self.color[order], self.radius)
 
 
+def _gaussian(a: np.ndarray, sigma: tuple) -> np.ndarray:
+    """scipy's Gaussian filter, imported when first painted with (importing scipy.ndimage takes ~0.8 s,
+    which ``import impasto`` and every ``impasto render`` would otherwise pay)."""
+    from scipy.ndimage import gaussian_filter
+
+    return gaussian_filter(a, sigma=sigma, mode="reflect", truncate=3.0)
+
+
 def blurred(photo: np.ndarray, sigma: float) -> np.ndarray:
     """The reference image of a layer: ``photo`` (uint8 or float, (H, W, 3), or any (H, W[, C])) blurred
     by a Gaussian of std ``sigma`` px across rows and columns, in float (an 8-bit blur would leave smooth
@@ -62,7 +69,7 @@ def blurred(photo: np.ndarray, sigma: float) -> np.ndarray:
     img = np.asarray(photo, dtype=np.float32)
     if sigma <= 0:
         return img.copy()
-    return gaussian_filter(img, sigma=(sigma, sigma) + (0,) * (img.ndim - 2), mode="reflect", truncate=3.0)
+    return _gaussian(img, (sigma, sigma) + (0,) * (img.ndim - 2))
 
 
 def luminance_gradient(ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -115,14 +122,14 @@ def _smooth(a: np.ndarray, sigma: float) -> np.ndarray:
     """
     f = int(sigma // 4)
     if f < 4:
-        return gaussian_filter(a, sigma=(sigma, sigma, 0), mode="reflect", truncate=3.0)
+        return _gaussian(a, (sigma, sigma, 0))
     h, w, c = a.shape
     hc, wc = -(-h // f), -(-w // f)
     padded = np.pad(a, ((0, hc * f - h), (0, wc * f - w), (0, 0)), mode="edge")
     small = padded.reshape(hc, f, wc, f, c).mean(axis=(1, 3))
     # a block mean is a box of variance (f^2 - 1) / 12 px^2: the Gaussian adds the rest
     rest = np.sqrt(max(sigma * sigma - (f * f - 1) / 12.0, 0.0)) / f
-    small = gaussian_filter(small, sigma=(rest, rest, 0), mode="reflect", truncate=3.0)
+    small = _gaussian(small, (rest, rest, 0))
     return _upsample(small, f, h, w)
 
 
