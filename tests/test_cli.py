@@ -64,7 +64,7 @@ def test_normals_command_matches_the_reference(inputs, convention, bits):
         (["render", "{p}", "{h}", "-o", "{o}", "--light-dir", "1,2"], 2, ["--light-dir", "3 comma-separated"]),
         (["render", "{p}", "{h}", "-o", "{o}", "--mesh", "{nouv}"], 1, ["no texture coordinates"]),
         (["render", "{p}", "{h}", "-o", "{o}", "--mesh", "blob"], 1, ["blob", "built-in mesh"]),
-        (["render", "{p}", "{h}", "-o", "{dir}/nowhere/o.png"], 1, ["does not exist"]),
+        (["render", "{p}", "{h}", "-o", "{p}/o.png"], 1, ["is not a folder"]),
         (["render", "{p}", "{h}", "-o", "{dir}/o.gif"], 1, ["must end in"]),
         (["render", "{p}", "{empty}", "-o", "{o}"], 1, ["empty"]),
     ],

@@ -166,9 +166,10 @@ def test_bad_input_and_grid_limit(inputs, tmp_path):
         export_gltf(p, h, tmp_path / "x.glb", grid=8000)
     with pytest.raises(InputError, match="does not exist"):
         export_gltf(tmp_path / "missing.png", h, tmp_path / "x.glb")
-    with pytest.raises(InputError, match="folder"):
-        export_gltf(p, h, tmp_path / "no" / "x.glb")
-    assert not list(tmp_path.glob("x.*")) and not list(tmp_path.glob(".x.*"))
+    with pytest.raises(InputError, match="does not exist"):  # a folder made for the output goes again on failure
+        export_gltf(tmp_path / "missing.png", h, tmp_path / "no" / "x.glb")
+    assert not (tmp_path / "no").exists()
+    assert not list(tmp_path.glob("x.*")) and not list(tmp_path.glob(".impasto-*"))
     code = main(["export", str(p), str(h), "-o", str(tmp_path / "y.glb"), "--grid", "8000"])
     assert code == 1 and not (tmp_path / "y.glb").exists()
 

@@ -70,8 +70,11 @@ def test_failed_write_leaves_nothing(tmp_path):
     with pytest.raises(InputError):
         write_image(tmp_path / "x.png", np.zeros((3, 3, 3), np.float32))
     assert list(tmp_path.iterdir()) == []
-    with pytest.raises(InputError, match="does not exist"):
-        write_image(tmp_path / "missing" / "x.png", np.zeros((3, 3, 3), np.uint8))
+    with pytest.raises(InputError, match="uint8"):  # a folder made for the output goes again on failure
+        write_image(tmp_path / "missing" / "x.png", np.zeros((3, 3, 3), np.float32))
+    assert list(tmp_path.iterdir()) == []
+    write_image(tmp_path / "made" / "x.png", np.zeros((3, 3, 3), np.uint8))  # missing folders are made
+    assert [p.name for p in tmp_path.rglob("*")] == ["made", "x.png"]
 
 
 def test_height_png_writer_refuses_out_of_range(tmp_path):

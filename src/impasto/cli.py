@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import re
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -14,6 +18,7 @@ from .navigation import KEY_BINDINGS
 from .render import RENDER_OPTIONS
 from .scene import (
     CAMERA_PRESETS,
+    DEFAULT_HEIGHT_SCALE,
     DEFAULT_LIGHT_AZIMUTH,
     DEFAULT_LIGHT_ELEVATION,
     MODES,
@@ -24,7 +29,7 @@ from .scene import (
 )
 from .painter.folder import FOLDER_FILES
 from .painter.params import BRUSHES, PARAM_NAMES, STYLES, PaintParams
-from .validate import check_number, parse_color255, parse_size, parse_vector
+from .validate import LIMITS, check_number, parse_color255, parse_size, parse_vector
 
 __all__ = ["main", "build_parser"]
 
@@ -42,8 +47,8 @@ def _arg(fn):
     return convert
 
 
-def _vec3(name, minimum=None):
-    return _arg(lambda t: parse_vector(name, t, 3, minimum=minimum))
+def _vec3(name, minimum=None, maximum=None):
+    return _arg(lambda t: parse_vector(name, t, 3, minimum=minimum, maximum=maximum))
 
 
 def _num(name, **kw):
@@ -52,6 +57,12 @@ def _num(name, **kw):
 
 def _int(name, **kw):
     return _arg(lambda t: int(check_number(name, t, integer=True, **kw)))
+
+
+def _lim(name: str, minimum: float | None = None) -> dict:
+    """Bounds of :data:`impasto.validate.LIMITS` for an option: ``-limit..limit`` (or ``minimum..limit``)."""
+    bound = LIMITS[name]
+    return {"minimum": -bound if minimum is None else minimum, "maximum": bound}
 
 
 def _radii(text: str) -> tuple[float, ...]:
@@ -65,41 +76,49 @@ def _csv(values) -> str:
     return ",".join(f"{v:g}" for v in values)
 
 
-def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False) -> None:
-    """The render options, with the defaults read from the settings classes (one source of truth)."""
+#: What ``impasto view`` starts with where ``impasto render`` has the settings classes' defaults.
+VIEW_DEFAULTS = {"camera": "oblique", "samples": 1}
+
+
+def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False, view: bool = False) -> None:
+    """The render options, with the defaults read from the settings classes (one source of truth), or
+    :data:`VIEW_DEFAULTS` for the viewer."""
     s, m = RenderSettings(), Material()
+    camera_default = VIEW_DEFAULTS["camera"] if view else s.camera.preset
+    samples_default = VIEW_DEFAULTS["samples"] if view else s.samples
     g = p.add_argument_group("surface")
     if not figures:
         g.add_argument("--mode", choices=MODES, help=f"{' | '.join(MODES)} (default {s.mode})")
-    g.add_argument("--height-scale", type=_num("--height-scale"), metavar="S", help=f"object units per unit of height; the painting is 1 unit tall (default {s.height_scale:g})")
-    g.add_argument("--midlevel", type=_num("--midlevel"), metavar="M", help=f"height that stays on the surface (default {s.midlevel:g})")
+    g.add_argument("--height-scale", type=_num("--height-scale", **_lim("height_scale")), metavar="S", help=f"object units per unit of height; the painting is 1 unit tall (default {s.height_scale:g})")
+    g.add_argument("--midlevel", type=_num("--midlevel", **_lim("midlevel")), metavar="M", help=f"height that stays on the surface (default {s.midlevel:g})")
     g.add_argument("--normal-filter", choices=NORMAL_FILTERS, help=f"{' | '.join(NORMAL_FILTERS)} (default {s.normal_filter})")
     if not figures:
         g.add_argument("--grid", type=_int("--grid", minimum=1, maximum=4096), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256)")
         g.add_argument("--mesh", metavar="|".join(BUILTIN_MESHES) + "|FILE", help=f"surface to paint on (default {s.mesh}); FILE: OBJ/PLY/glTF with UVs")
         g = p.add_argument_group("camera")
-        g.add_argument("--camera", choices=CAMERA_PRESETS, help=f"top (orthographic, pixel-exact) | oblique | grazing (default {s.camera.preset})")
-        g.add_argument("--azimuth", type=_num("--azimuth"), metavar="DEG", help="camera azimuth, counter-clockwise from +x (presets: -90, in front of the bottom edge)")
+        g.add_argument("--camera", choices=CAMERA_PRESETS, help=f"top (orthographic, pixel-exact) | oblique | grazing (default {camera_default})")
+        g.add_argument("--azimuth", type=_num("--azimuth", **_lim("angle")), metavar="DEG", help="camera azimuth, counter-clockwise from +x (presets: -90, in front of the bottom edge)")
         g.add_argument("--elevation", type=_num("--elevation", minimum=-90, maximum=90), metavar="DEG", help="camera elevation above the painting's plane")
-        g.add_argument("--distance", type=_num("--distance", minimum=0, exclusive_minimum=True), metavar="D", help="camera distance from the centre (object units)")
+        g.add_argument("--distance", type=_num("--distance", exclusive_minimum=True, **_lim("distance", 0)), metavar="D", help="camera distance from the centre (object units)")
         g.add_argument("--fov", type=_num("--fov", minimum=0, exclusive_minimum=True, maximum=178), metavar="DEG", help="vertical field of view (default 30)")
     g = p.add_argument_group("light and material")
     g.add_argument("--light-dir", type=_vec3("--light-dir"), metavar="X,Y,Z", help="directional light, towards the light, object space")
-    g.add_argument("--light-pos", type=_vec3("--light-pos"), metavar="X,Y,Z", help="point light position, object space (as the paper)")
-    g.add_argument("--light-azimuth", type=_num("--light-azimuth"), metavar="DEG", help=f"raking light azimuth (default {DEFAULT_LIGHT_AZIMUTH:g}: upper left)")
+    g.add_argument("--light-pos", type=_vec3("--light-pos", **_lim("position")), metavar="X,Y,Z", help="point light position, object space (as the paper)")
+    g.add_argument("--light-azimuth", type=_num("--light-azimuth", **_lim("angle")), metavar="DEG", help=f"raking light azimuth (default {DEFAULT_LIGHT_AZIMUTH:g}: upper left)")
     g.add_argument("--light-elevation", type=_num("--light-elevation", minimum=-90, maximum=90), metavar="DEG", help=f"raking light elevation (default {DEFAULT_LIGHT_ELEVATION:g})")
-    g.add_argument("--ambient", type=_num("--ambient", minimum=0), metavar="A", help=f"ambient term (default {m.ambient:g})")
-    g.add_argument("--diffuse", type=_vec3("--diffuse", minimum=0), metavar="R,G,B", help=f"light x material diffuse, linear (default {_csv(m.diffuse)})")
-    g.add_argument("--specular", type=_vec3("--specular", minimum=0), metavar="R,G,B", help=f"light x material specular, linear (default {_csv(m.specular)})")
-    g.add_argument("--shininess", type=_num("--shininess", minimum=0), metavar="N", help=f"Blinn-Phong exponent (default {m.shininess:g})")
+    g.add_argument("--ambient", type=_num("--ambient", **_lim("light", 0)), metavar="A", help=f"ambient term (default {m.ambient:g})")
+    g.add_argument("--diffuse", type=_vec3("--diffuse", **_lim("light", 0)), metavar="R,G,B", help=f"light x material diffuse, linear (default {_csv(m.diffuse)})")
+    g.add_argument("--specular", type=_vec3("--specular", **_lim("light", 0)), metavar="R,G,B", help=f"light x material specular, linear (default {_csv(m.specular)})")
+    g.add_argument("--shininess", type=_num("--shininess", **_lim("shininess", 0)), metavar="N", help=f"Blinn-Phong exponent (default {m.shininess:g})")
     g.add_argument("--blend", type=_num("--blend", minimum=0, maximum=1), metavar="B", help=f"decal blend: 1 = painting, 0 = lighting only (default {m.blend:g})")
     g = p.add_argument_group("output")
     if not figures:
         g.add_argument("--wireframe", choices=WIREFRAME, help=f"{' | '.join(WIREFRAME)} (default {s.wireframe})")
         g.add_argument("--shading", choices=SHADING, help=f"lit | normals (the shading normal as a colour; default {s.shading})")
-        g.add_argument("--size", type=_arg(lambda t: parse_size("--size", t)), metavar="WxH", help="output size in pixels (default: the painting's)")
-        g.add_argument("--background", type=_arg(lambda t: parse_color255("--background", t)), metavar="R,G,B", help="background, sRGB 0..255 or #rrggbb")
-    g.add_argument("--samples", type=_int("--samples", minimum=1, maximum=16), metavar="N", help=f"multisampling samples per pixel (default {s.samples})")
+        if not view:  # the viewer draws at its window's size (--window)
+            g.add_argument("--size", type=_arg(lambda t: parse_size("--size", t)), metavar="WxH", help="output size in pixels (default: the painting's)")
+        g.add_argument("--background", type=_arg(lambda t: parse_color255("--background", t)), metavar="R,G,B", help="background, sRGB 0..255 (e.g. 255,255,255 for white) or #rrggbb")
+    g.add_argument("--samples", type=_int("--samples", minimum=1, maximum=16), metavar="N", help=f"multisampling samples per pixel (default {samples_default})")
 
 
 def _render_options(args) -> dict:
@@ -121,7 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Paint PHOTO with curved brush strokes (Hertzmann 1998) and record the height each stroke "
                                    "leaves (Hertzmann 2002). Writes " + ", ".join(FOLDER_FILES) + " to DIR.")
     p.add_argument("photo", metavar="PHOTO", help="any image Pillow reads (grey and RGBA are fine)")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing; its other files are kept)")
     p.add_argument("--style", choices=tuple(STYLES), default="impressionist", help="Hertzmann's style presets (default impressionist)")
     p.add_argument("--seed", type=_int("--seed", minimum=0), metavar="N", help="random seed; the same seed gives the same painting (default 0)")
     p.add_argument("--params", metavar="FILE", help="params.json of an earlier painting: repaint with exactly its parameters")
@@ -166,24 +185,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-panel", action="store_true", help="start with the settings panel hidden")
     p.add_argument("--drag-grid", type=_int("--drag-grid", minimum=0, maximum=4096), default=64, metavar="N",
                    help="grid drawn, at half resolution, while a mouse button is held, so dragging keeps up; 0: always the full view (default 64)")
-    add_render_options(p)
+    add_render_options(p, view=True)
 
     p = sub.add_parser("figures", help="remake the paper's figures on a painting",
                        description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
-    p.add_argument("painting", metavar="PAINTING")
-    p.add_argument("height", metavar="HEIGHT", nargs="?")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the figures (created if missing)")
-    p.add_argument("--panel-width", type=_int("--panel-width", minimum=16, maximum=4096), default=480, metavar="PX")
+    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
+    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield (not needed with a folder)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the figures (created if missing; its other files are kept)")
+    p.add_argument("--panel-width", type=_int("--panel-width", minimum=16, maximum=4096), default=480, metavar="PX", help="width of each panel in pixels (default 480)")
     add_render_options(p, figures=True)
 
     p = sub.add_parser("normals", help="write the normal map of a heightfield",
                        description="The normal map the renderer shades with, as an RGB PNG.")
-    p.add_argument("height", metavar="HEIGHT")
+    p.add_argument("height", metavar="HEIGHT", help="the heightfield, or a folder written by 'impasto paint' (then its height scale is the default)")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output .png")
-    p.add_argument("--height-scale", type=_num("--height-scale"), default=0.05, metavar="S")
-    p.add_argument("--normal-filter", choices=NORMAL_FILTERS, default="central")
+    p.add_argument("--height-scale", type=_num("--height-scale", **_lim("height_scale")), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--normal-filter", choices=NORMAL_FILTERS, default="central", help=f"{' | '.join(NORMAL_FILTERS)} (default central)")
     p.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="green = +v (opengl, glTF) or flipped (directx)")
-    p.add_argument("--bits", type=int, choices=(8, 16), default=8)
+    p.add_argument("--bits", type=int, choices=(8, 16), default=8, help="bits per channel, 8 or 16 (default 8)")
     p.add_argument("--aspect", type=_num("--aspect", minimum=0, exclusive_minimum=True), metavar="A",
                    help="width/height of the surface in object units (default: the heightfield's)")
 
@@ -193,24 +212,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("painting", metavar="PAINTING", help="the painting image, or a folder written by 'impasto paint'")
     p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="painting.glb (one file) or painting.gltf (+ .bin and PNGs beside it)")
-    p.add_argument("--grid", type=_int("--grid", minimum=1, maximum=8192), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256)")
-    p.add_argument("--height-scale", type=_num("--height-scale"), metavar="S", help="relief in object units, the painting 1 unit tall (default 0.05, or the folder's)")
-    p.add_argument("--midlevel", type=_num("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
+    p.add_argument("--grid", type=_int("--grid", minimum=1, maximum=8192), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256; --flat: 1)")
+    p.add_argument("--height-scale", type=_num("--height-scale", **_lim("height_scale")), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--midlevel", type=_num("--midlevel", **_lim("midlevel")), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
     p.add_argument("--size-cm", type=_arg(lambda t: parse_vector("--size-cm", t, 2, minimum=0)), metavar="W,H", help="real size of the painting in centimetres (glTF is in metres; default: 1 unit = 1 m)")
-    p.add_argument("--flat", action="store_true", help="an undisplaced plane with the normal map (low-polygon)")
+    p.add_argument("--flat", action="store_true", help="an undisplaced surface that the normal map alone lights (a plane: 4 vertices)")
     p.add_argument("--mesh", default="plane", metavar="|".join(BUILTIN_MESHES) + "|FILE", help="surface to paint on (default plane)")
-    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central")
-    p.add_argument("--shininess", type=_num("--shininess", minimum=0), default=Material().shininess, metavar="N", help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
+    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central", help="central | sobel | scharr (default central)")
+    p.add_argument("--shininess", type=_num("--shininess", **_lim("shininess", 0)), default=Material().shininess, metavar="N", help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
 
     p = sub.add_parser("maps", help="write the texture set engines expect: base colour, normal (OpenGL, DirectX), height, AO",
                        description="basecolor.png, normal_opengl.png, normal_directx.png, 16-bit height.png, ao.png, maps.json "
                                    "(scale, midlevel) and README.txt (Blender, three.js, Unity, Unreal).")
-    p.add_argument("painting", metavar="PAINTING")
-    p.add_argument("height", metavar="HEIGHT", nargs="?")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing)")
-    p.add_argument("--height-scale", type=_num("--height-scale"), metavar="S", help="relief in object units (default 0.05, or the folder's)")
-    p.add_argument("--midlevel", type=_num("--midlevel"), default=0.0, metavar="M")
-    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central")
+    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
+    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield (not needed with a folder)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing; its other files are kept)")
+    p.add_argument("--height-scale", type=_num("--height-scale", **_lim("height_scale")), metavar="S", help=f"relief in object units (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--midlevel", type=_num("--midlevel", **_lim("midlevel")), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
+    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central", help="central | sobel | scharr (default central)")
 
     p = sub.add_parser("glsl", help="write impasto.glsl: the paper's displacement, normal-from-height and Blinn-Phong for your own shaders",
                        description="The standalone GLSL library impasto's renderer is built from (functions only, GLSL 3.30+).")
@@ -227,59 +246,98 @@ def _say(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def _settings(args):
-    """The settings a render or figures command asked for: a settings file (if any), then a painting
-    folder's own height scale (unless given), then the options on the command line."""
-    from .io import folder_height_scale
+def _inputs(args, height_arg: str = "height") -> dict:
+    """The files a command reads (painting, heightfield, settings, params), by role, for the outputs'
+    check that none of them is overwritten."""
+    from .io import input_paths
+
+    roles = input_paths(getattr(args, "painting", None), getattr(args, height_arg, None))
+    for attr, role in (("settings", "settings file"), ("params", "params file"), ("photo", "photo")):
+        if getattr(args, attr, None):
+            roles[role] = [Path(getattr(args, attr))]
+    return roles
+
+
+def _warn(command: str, inputs) -> None:
+    for note in inputs.warnings:
+        _say(f"impasto {command}: warning: {note}")
+
+
+def _scale_note(settings, inputs, given: bool) -> str:
+    if given:
+        return f"height scale {settings.height_scale:g}"
+    if inputs.height_scale_source and settings.height_scale == inputs.height_scale:
+        return f"height scale {settings.height_scale:g} from {inputs.height_scale_source}"
+    return f"height scale {settings.height_scale:g}"
+
+
+def _settings(args, inputs):
+    """The settings a render, view or figures command asked for: a settings file (if any), then the
+    height scale a painting folder records (unless given), then the options on the command line."""
     from .render import build_settings
     from .settings_file import load_settings
 
     base = load_settings(args.settings) if getattr(args, "settings", None) else None
     options = _render_options(args)
-    if base is None and options.get("height_scale") is None and args.height is None and Path(args.painting).is_dir():
-        options["height_scale"] = folder_height_scale(args.painting)
+    if base is None and options.get("height_scale") is None and inputs.height_scale is not None:
+        options["height_scale"] = inputs.height_scale
     return build_settings(base, **options)
 
 
 def cmd_render(args) -> int:
-    from .io import check_output_path, write_image
-    from .render import render
-    from .settings_file import check_settings_path, save_settings
+    from .gl import Renderer
+    from .io import IMAGE_SUFFIXES, image_bytes, resolve_inputs
+    from .outputs import Outputs
+    from .settings_file import SETTINGS_SUFFIXES, settings_text
 
-    out = check_output_path(args.output)
-    if args.save_settings:
-        check_settings_path(args.save_settings)  # refuse a bad name before any work
     t = time.perf_counter()
-    settings = _settings(args)
-    img = render(args.painting, args.height, settings=settings)
-    write_image(out, img)
-    _say(f"wrote {out} ({img.shape[1]}x{img.shape[0]}, {time.perf_counter() - t:.2f} s)")
+    with Outputs(inputs=_inputs(args)) as out:
+        target = out.file(args.output, kinds=IMAGE_SUFFIXES)
+        if args.save_settings:
+            saved = out.file(args.save_settings, kinds=SETTINGS_SUFFIXES, what="settings file")
+        inputs = resolve_inputs(args.painting, args.height)
+        _warn("render", inputs)
+        settings = _settings(args, inputs)
+        renderer = Renderer(inputs.painting, inputs.height)
+        try:
+            img = renderer.render(settings)
+            if args.save_settings:  # the grid drawn, so that the file reproduces the picture at any size
+                recorded = settings.replace(grid=settings.grid or renderer.grid_for(settings), size=(img.shape[1], img.shape[0]))
+        finally:
+            renderer.release()
+        out.write(target, image_bytes(img, target.suffix))
+        if args.save_settings:
+            out.write(saved, settings_text(saved, recorded))
+    note = _scale_note(settings, inputs, args.height_scale is not None or bool(args.settings))
+    _say(f"wrote {target} ({img.shape[1]}x{img.shape[0]}, {note}, {time.perf_counter() - t:.2f} s)")
     if args.save_settings:
-        _say(f"wrote {save_settings(args.save_settings, settings)}")
+        _say(f"wrote {saved}")
     return 0
 
 
 def cmd_view(args) -> int:
-    from .io import check_output_path, resolve_inputs
-    from .settings_file import check_settings_path
+    from .io import resolve_inputs
+    from .outputs import Outputs
+    from .settings_file import SETTINGS_SUFFIXES
     from .viewer import Viewer
 
-    if args.screenshot:
-        check_output_path(args.screenshot, kinds=(".png",))
-    if args.save_settings:
-        check_settings_path(args.save_settings)
-    inputs = resolve_inputs(args.painting, args.height)  # bad files end here, before any window opens
-    if not args.settings:
-        if args.camera is None:
-            args.camera = "oblique"  # a viewer starts in 3D
-        if args.samples is None:
-            args.samples = 1  # multisampling costs llvmpipe dearly; --samples 4 (and a saved view) keeps it
-    settings = _settings(args)
-    viewer = Viewer(inputs.painting, inputs.height, settings, size=args.window, frames=args.frames,
-                    screenshot=args.screenshot, save_settings=args.save_settings, panel=not args.no_panel,
-                    drag_grid=args.drag_grid or None,
-                    title=f"impasto - {Path(args.painting).name}")
-    frames = viewer.run()
+    with Outputs(inputs=_inputs(args)) as out:
+        if args.screenshot:
+            out.file(args.screenshot, kinds=(".png",), what="screenshot")
+        if args.save_settings:
+            out.file(args.save_settings, kinds=SETTINGS_SUFFIXES, what="settings file")
+        inputs = resolve_inputs(args.painting, args.height)  # bad files end here, before any window opens
+        _warn("view", inputs)
+        if not args.settings:
+            for name, value in VIEW_DEFAULTS.items():
+                if getattr(args, name) is None:
+                    setattr(args, name, value)  # a viewer starts in 3D, and without llvmpipe's costly multisampling
+        settings = _settings(args, inputs)
+        viewer = Viewer(inputs.painting, inputs.height, settings, size=args.window, frames=args.frames,
+                        screenshot=args.screenshot, save_settings=args.save_settings, outputs=out, panel=not args.no_panel,
+                        drag_grid=args.drag_grid or None,
+                        title=f"impasto - {Path(args.painting).name}")
+        frames = viewer.run()
     _say(f"impasto view: {frames} frames, {viewer.clock.frame_ms:.1f} ms a frame ({viewer.clock.fps:.1f} fps)")
     for path in (args.screenshot, args.save_settings):
         if path:
@@ -313,36 +371,49 @@ def cmd_maps(args) -> int:
 
 def cmd_glsl(args) -> int:
     from .gl.programs import glsl_library
-    from .io import atomic_path
+    from .outputs import write_file
 
     text = glsl_library()
     if not args.output:
         print(text, end="")
         return 0
-    out = Path(args.output)
-    with atomic_path(out) as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    print(out)
+    print(write_file(args.output, text))
     return 0
 
 
 def cmd_normals(args) -> int:
     from .heightfield import encode_normal_map, normals
-    from .io import check_output_path, read_height, write_png
+    from .io import png_bytes, read_height, recorded_height_scale
+    from .outputs import Outputs
 
-    out = check_output_path(args.output, kinds=(".png",))
-    n = normals(read_height(args.height), args.height_scale, args.normal_filter, aspect=args.aspect)
-    write_png(out, encode_normal_map(n, args.convention, args.bits))
-    _say(f"wrote {out} ({n.shape[1]}x{n.shape[0]}, {args.bits}-bit, {args.convention})")
+    source = Path(args.height)
+    height_file = source / "height.png" if source.is_dir() else source
+    with Outputs(inputs={"heightfield": height_file}) as out:
+        target = out.file(args.output, kinds=(".png",))
+        if source.is_dir() and not height_file.exists():
+            raise InputError(f"folder {str(source)!r} is not an impasto painting folder: it lacks height.png")
+        recorded, where = recorded_height_scale(height_file)
+        scale = args.height_scale if args.height_scale is not None else recorded if recorded is not None else DEFAULT_HEIGHT_SCALE
+        n = normals(read_height(height_file), scale, args.normal_filter, aspect=args.aspect)
+        out.write(target, png_bytes(encode_normal_map(n, args.convention, args.bits)))
+    note = f"height scale {scale:g}" + (f" from {where}" if args.height_scale is None and where else "")
+    _say(f"wrote {target} ({n.shape[1]}x{n.shape[0]}, {args.bits}-bit, {args.convention}, {note})")
     return 0
 
 
 def cmd_figures(args) -> int:
-    from .figures import make_figures
+    from .figures import FIGURE_FILES, figure_images
+    from .io import png_bytes, resolve_inputs
+    from .outputs import Outputs
 
-    settings = _settings(args)
-    files = make_figures(args.painting, args.height, args.output, settings=settings, panel_width=args.panel_width,
-                         progress=lambda name: _say(f"rendering {name} ..."))
+    with Outputs(inputs=_inputs(args)) as out:
+        folder = out.folder(args.output, owned=FIGURE_FILES)
+        inputs = resolve_inputs(args.painting, args.height)
+        _warn("figures", inputs)
+        settings = _settings(args, inputs)
+        images = figure_images(inputs.painting, inputs.height, settings=settings, panel_width=args.panel_width,
+                               progress=lambda name: _say(f"rendering {name} ..."))
+        files = [out.write(folder / name, png_bytes(img)) for name, img in images.items()]
     for f in files:
         print(f)
     return 0
@@ -383,17 +454,18 @@ def _paint_params(args) -> PaintParams:
 
 
 def cmd_paint(args) -> int:
+    from .outputs import Outputs
     from .painter import paint
-    from .painter.folder import write_painting_folder
+    from .painter.folder import FOLDER_FILES, folder_contents
 
     params = _paint_params(args)
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"-o {args.output!r} exists and is not a folder")
     t = time.perf_counter()
-    result = paint(args.photo, params=params, progress=_Progress(len(params.radii)))
-    painted = time.perf_counter() - t
-    files = write_painting_folder(result, out, source=str(args.photo), preview=not args.no_preview)
+    with Outputs(inputs=_inputs(args)) as out:
+        folder = out.folder(args.output, owned=FOLDER_FILES)  # checked before the painting, not after
+        result = paint(args.photo, params=params, progress=_Progress(len(params.radii)))
+        painted = time.perf_counter() - t
+        contents = folder_contents(result, source=str(args.photo), preview=not args.no_preview)
+        files = [out.write(folder / name, data) for name, data in contents.items()]
     h, w = result.painting.shape[:2]
     _say(f"painted {w}x{h} with {result.stroke_count} strokes ({params.style}, seed {params.seed}) in {painted:.2f} s; "
          f"wrote {len(files)} files in {time.perf_counter() - t:.2f} s")
@@ -403,48 +475,128 @@ def cmd_paint(args) -> int:
 
 
 def cmd_demo(args) -> int:
-    from .figures import make_figures
-    from .io import write_png
+    from .figures import FIGURE_FILES, figure_images
+    from .io import png_bytes
+    from .outputs import Outputs
     from .painter import paint
-    from .painter.folder import write_painting_folder
+    from .painter.folder import FOLDER_FILES, folder_contents
     from .render import build_settings, render
     from .samples import demo_photo_path
 
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"-o {args.output!r} exists and is not a folder")
     photo = demo_photo_path()
-    _say(f"painting {photo.name} (bundled, CC0) ...")
-    result = paint(photo, style="impressionist", seed=0, progress=_Progress(3))
-    files = write_painting_folder(result, out, source=f"impasto/data/{photo.name}")
-    _say("rendering ...")
-    # from the arrays in memory: the folder's files hold the same painting and heights
-    files.append(write_png(out / "render_oblique.png", render(result.painting, result.height, camera="oblique", size=(960, 640),
-                                                              height_scale=result.height_scale)))
-    files += make_figures(result.painting, result.height, out, settings=build_settings(height_scale=result.height_scale),
-                          progress=lambda name: _say(f"rendering {name} ..."))
-    print(f"impasto demo painted {photo.name} with {result.stroke_count} strokes and wrote {len(files)} files to {out.resolve()}:")
+    with Outputs() as out:
+        folder = out.folder(args.output, owned=FOLDER_FILES + ("render_oblique.png",) + FIGURE_FILES)
+        _say(f"painting {photo.name} (bundled, CC0) ...")
+        result = paint(photo, style="impressionist", seed=0, progress=_Progress(3))
+        contents = folder_contents(result, source=f"impasto/data/{photo.name}")
+        _say("rendering ...")
+        # from the arrays in memory: the folder's files hold the same painting and heights
+        contents["render_oblique.png"] = png_bytes(render(result.painting, result.height, camera="oblique", size=(960, 640),
+                                                          height_scale=result.height_scale))
+        images = figure_images(result.painting, result.height, settings=build_settings(height_scale=result.height_scale),
+                               progress=lambda name: _say(f"rendering {name} ..."))
+        contents.update((name, png_bytes(img)) for name, img in images.items())
+        files = [out.write(folder / name, data) for name, data in contents.items()]
+    print(f"impasto demo painted {photo.name} with {result.stroke_count} strokes and wrote {len(files)} files to {folder.resolve()}:")
     for f in files:
         print(f"  {f}")
-    print(f"look at it in 3D: impasto view {out}    (pip install 'impasto[viewer]')")
+    print(f"look at it in 3D: impasto view {folder}    (pip install 'impasto[viewer]')")
     return 0
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised where the process is so that every output is cleaned up as for Ctrl-C."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_terminated(signum, frame):
+    raise _Terminated(signum)
+
+
+@contextlib.contextmanager
+def _signals_interrupt():
+    """SIGTERM and SIGHUP interrupt the command like Ctrl-C (outputs cleaned up); restored afterwards."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {}
+    for name in ("SIGTERM", "SIGHUP"):
+        sig = getattr(signal, name, None)
+        if sig is not None:
+            previous[sig] = signal.signal(sig, _raise_terminated)
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _value_options(parser: argparse.ArgumentParser) -> set[str]:
+    """Every option string, of the parser and its subcommands, that takes a value."""
+    names, stack = set(), [parser]
+    while stack:
+        p = stack.pop()
+        for action in p._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                stack.extend(action.choices.values())
+            elif action.option_strings and isinstance(action, argparse._StoreAction):
+                names.update(action.option_strings)
+    return names
+
+
+_NEGATIVE = re.compile(r"^-(\d|\.\d)")
+
+
+def join_negative_values(argv: list[str], options: set[str]) -> list[str]:
+    """``--light-dir -1,0,1`` as ``--light-dir=-1,0,1``: argparse takes a value that starts with '-' for
+    an option unless it is a plain number, so negative vectors would need the '=' form."""
+    out, i = [], 0
+    while i < len(argv):
+        tok = argv[i]
+        if tok in options and i + 1 < len(argv) and _NEGATIVE.match(argv[i + 1]):
+            out.append(f"{tok}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(tok)
+        i += 1
+    return out
 
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = join_negative_values(list(sys.argv[1:] if argv is None else argv), _value_options(parser))
+    args, extra = parser.parse_known_args(argv)
     if args.command is None:
+        if extra:
+            parser.error(f"unrecognized arguments: {' '.join(extra)}")
         parser.print_help()
         return 2
+    if extra:  # the subcommand's usage, not the top level's
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
     handler = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps, "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "demo": cmd_demo}[args.command]
     try:
-        return handler(args)
+        with _signals_interrupt():
+            return handler(args)
     except ImpastoError as exc:
         print(f"impasto {args.command}: error: {exc}", file=sys.stderr)
         return 1
+    except _Terminated as exc:
+        print(f"impasto {args.command}: stopped by {signal.Signals(exc.signum).name}; nothing was written", file=sys.stderr)
+        return 128 + exc.signum
     except KeyboardInterrupt:
-        print("impasto: interrupted", file=sys.stderr)
+        print(f"impasto {args.command}: interrupted; nothing was written", file=sys.stderr)
         return 130
+    except MemoryError:
+        print(f"impasto {args.command}: error: out of memory; try a smaller image (paint: --max-side)", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a read or write that no check foresaw: said in one line, not as a traceback
+        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+        print(f"impasto {args.command}: error:{where} {exc.strerror or exc}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -18,7 +18,6 @@ alpha = sqrt(2 / (n + 2)), roughness = sqrt(alpha)), metallic 0.
 from __future__ import annotations
 
 import concurrent.futures
-import io as _io
 import json
 import math
 import struct
@@ -29,12 +28,13 @@ import numpy as np
 
 from .errors import InputError
 from .heightfield import _bilinear_clamped, encode_normal_map, normals
-from .io import atomic_path, resolve_inputs
+from .io import height_png_bytes, input_paths, png_bytes, resolve_inputs
 from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, surface_gradients
-from .scene import Material
-from .validate import check_choice, check_number
+from .outputs import Outputs
+from .scene import DEFAULT_HEIGHT_SCALE, Material
+from .validate import check_choice, check_limited, check_number, check_vector
 
-__all__ = ["export_gltf", "export_maps", "roughness_from_shininess", "displaced_mesh", "ambient_occlusion",
+__all__ = ["export_gltf", "export_maps", "gltf_side_files", "MAPS_FILES", "roughness_from_shininess", "displaced_mesh", "ambient_occlusion",
            "GLTF_SUFFIXES"]
 
 GLTF_SUFFIXES = (".glb", ".gltf")
@@ -90,14 +90,6 @@ def _tangents(mesh: Mesh) -> np.ndarray:
                           n[:, 0] * t[:, 1] - n[:, 1] * t[:, 0]], axis=1)
     w = np.where((bitangent * tv).sum(1) < 0, np.float32(-1), np.float32(1))
     return np.ascontiguousarray(np.concatenate([t, w[:, None]], axis=1), dtype=np.float32)
-
-
-def _png_bytes(array: np.ndarray) -> bytes:
-    from PIL import Image
-
-    buf = _io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(array)).save(buf, format="PNG", compress_level=4)
-    return buf.getvalue()
 
 
 class _Buffer:
@@ -164,31 +156,50 @@ def export_gltf(painting, height=None, out="painting.glb", *, grid: int | None =
     suffix = out.suffix.lower()
     if suffix not in GLTF_SUFFIXES:
         raise InputError(f"output {str(out)!r} must end in .glb or .gltf; got {out.suffix or 'no suffix'!r}")
-    parent = out.parent if str(out.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"output folder {str(parent)!r} does not exist")
     check_choice("normal_filter", normal_filter, ("central", "sobel", "scharr"))
+    outputs = Outputs(inputs=input_paths(painting, height))
+    outputs.file(out)
+    side = {} if suffix == ".glb" else {name: out.parent / name for name in gltf_side_files(out)}
+    for path in side.values():
+        outputs.file(path, what="glTF side file")
+    with outputs:
+        return _export_gltf(outputs, out, side, painting, height, grid=grid, height_scale=height_scale, midlevel=midlevel,
+                            size_cm=size_cm, flat=flat, mesh=mesh, normal_filter=normal_filter, material=material,
+                            progress=progress)
+
+
+def gltf_side_files(out) -> tuple[str, ...]:
+    """The files a ``.gltf`` export writes beside ``out``: its buffer and its two textures."""
+    stem = Path(out).stem
+    return (f"{stem}.bin", f"{stem}_basecolor.png", f"{stem}_normal.png")
+
+
+def _export_gltf(outputs: Outputs, out: Path, side: dict, painting, height, *, grid, height_scale, midlevel, size_cm, flat,
+                 mesh, normal_filter, material, progress) -> list[Path]:
+    suffix = out.suffix.lower()
     inputs = resolve_inputs(painting, height)
     if height_scale is None:
-        height_scale = inputs.height_scale if inputs.height_scale is not None else 0.05
-    s = check_number("height_scale", height_scale)
-    mid = check_number("midlevel", midlevel)
+        height_scale = inputs.height_scale if inputs.height_scale is not None else DEFAULT_HEIGHT_SCALE
+    s = check_limited("height_scale", height_scale, "height_scale")
+    mid = check_limited("midlevel", midlevel, "midlevel")
     ph, pw = inputs.painting.shape[:2]
     aspect = pw / ph
-    rows = grid if grid is not None else max(1, min(inputs.height.shape[0], 256))
-    rows = int(check_number("grid", rows, minimum=1, maximum=8192, integer=True))
+    if grid is None:  # a flat plane needs no grid: two triangles carry the normal map
+        grid = 1 if flat and mesh == "plane" else max(1, min(inputs.height.shape[0], 256))
+    rows = int(check_number("grid", grid, minimum=1, maximum=8192, integer=True))
     count = _grid_vertices(mesh, rows, aspect)
     if count > MAX_VERTICES:
         raise InputError(f"grid {rows} makes {count:,} vertices, over the export limit of {MAX_VERTICES:,}; choose a smaller --grid")
     if size_cm is not None:
-        wcm, hcm = (check_number("size_cm", v, minimum=0, exclusive_minimum=True) for v in size_cm)
+        wcm, hcm = (check_number("size_cm", v, minimum=0, exclusive_minimum=True, maximum=1e7) for v in check_vector("size_cm", size_cm, 2))
     material = material if material is not None else Material()
 
     t0 = time.perf_counter()
     nmap = encode_normal_map(normals(inputs.height, s, normal_filter, aspect=normal_aspect_for(size_cm, aspect, mesh)), "opengl", 8)
     # the two PNGs encode on worker threads (Pillow releases the GIL) while the mesh is built
     pool = concurrent.futures.ThreadPoolExecutor(max_workers=2)
-    pngs = {"basecolor.png": pool.submit(_png_bytes, inputs.painting), "normal.png": pool.submit(_png_bytes, nmap)}
+    pngs = {"basecolor.png": pool.submit(png_bytes, inputs.painting, compress_level=4),
+            "normal.png": pool.submit(png_bytes, nmap, compress_level=4)}
     pool.shutdown(wait=False)
     m = build_mesh(mesh, rows, aspect)
     positions = m.positions if flat else displaced_mesh(m, inputs.height, s, mid)
@@ -214,14 +225,14 @@ def export_gltf(painting, height=None, out="painting.glb", *, grid: int | None =
     }
     indices = buf.accessor(np.ascontiguousarray(m.triangles, np.uint32).reshape(-1, 1)[:, 0], "SCALAR", _ELEMENT_ARRAY_BUFFER)
     images_png = {name: job.result() for name, job in pngs.items()}
-    stem = out.stem
+    side_names = gltf_side_files(out)
     files: dict[str, bytes] = {}
     images = []
     for name, data in images_png.items():
         if suffix == ".glb":
             images.append({"bufferView": buf.view(data), "mimeType": "image/png", "name": name[:-4]})
         else:
-            uri = f"{stem}_{name}"
+            uri = side_names[1] if name == "basecolor.png" else side_names[2]
             files[uri] = data
             images.append({"uri": uri, "name": name[:-4]})
     doc = {
@@ -245,29 +256,19 @@ def export_gltf(painting, height=None, out="painting.glb", *, grid: int | None =
                                "size_cm": list(size_cm) if size_cm is not None else None}},
     }
     blob = buf.blob()
-    written = []
     if suffix == ".glb":
         doc["buffers"] = [{"byteLength": len(blob)}]
-        js = json.dumps(doc, separators=(",", ":")).encode("utf-8")
+        js = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode("utf-8")
         js += b" " * ((-len(js)) % 4)
         total = 12 + 8 + len(js) + 8 + len(blob)
-        with atomic_path(out) as tmp:
-            with open(tmp, "wb") as f:
-                f.write(struct.pack("<4sII", b"glTF", 2, total))
-                f.write(struct.pack("<I4s", len(js), b"JSON") + js)
-                f.write(struct.pack("<I4s", len(blob), b"BIN\0") + blob)
-        written.append(out)
-    else:
-        bin_name = f"{stem}.bin"
-        doc["buffers"] = [{"byteLength": len(blob), "uri": bin_name}]
-        files[bin_name] = blob
-        for name, data in files.items():
-            with atomic_path(parent / name) as tmp:
-                tmp.write_bytes(data)
-            written.append(parent / name)
-        with atomic_path(out) as tmp:
-            tmp.write_text(json.dumps(doc, indent=1), encoding="utf-8")
-        written.insert(0, out)
+        glb = b"".join([struct.pack("<4sII", b"glTF", 2, total), struct.pack("<I4s", len(js), b"JSON"), js,
+                        struct.pack("<I4s", len(blob), b"BIN\0"), blob])
+        return [outputs.write(out, glb)]
+    bin_name = side_names[0]
+    doc["buffers"] = [{"byteLength": len(blob), "uri": bin_name}]
+    files[bin_name] = blob
+    written = [outputs.write(out, json.dumps(doc, indent=1, allow_nan=False))]
+    written += [outputs.write(side[name], data) for name, data in files.items()]
     return written
 
 
@@ -330,42 +331,42 @@ Unreal: Base Color = basecolor.png (sRGB); Normal = normal_directx.png (Unreal u
 """
 
 
+#: The files :func:`export_maps` writes.
+MAPS_FILES = ("basecolor.png", "normal_opengl.png", "normal_directx.png", "height.png", "ao.png", "maps.json", "README.txt")
+
+
 def export_maps(painting, height=None, out_dir="maps", *, height_scale: float | None = None, midlevel: float = 0.0,
                 normal_filter: str = "central") -> list[Path]:
-    """Write the texture set (:data:`_MAPS_README` lists it) into ``out_dir``; returns the files."""
-    from .io import write_height_png, write_png
-
-    inputs = resolve_inputs(painting, height)
-    if height_scale is None:
-        height_scale = inputs.height_scale if inputs.height_scale is not None else 0.05
-    s = check_number("height_scale", height_scale)
-    mid = check_number("midlevel", midlevel)
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"output {str(out)!r} exists and is not a folder")
-    hmin, hmax = float(inputs.height.min()), float(inputs.height.max())
-    if hmin < 0 or hmax > 1:
-        raise InputError(f"heightfield {inputs.height_name} has values in [{hmin:g}, {hmax:g}]; the 16-bit map needs [0, 1]")
-    out.mkdir(parents=True, exist_ok=True)
-    ph, pw = inputs.painting.shape[:2]
-    aspect = pw / ph
-    n = normals(inputs.height, s, normal_filter, aspect=aspect)
-    files = [
-        write_png(out / "basecolor.png", inputs.painting),
-        write_png(out / "normal_opengl.png", encode_normal_map(n, "opengl", 8)),
-        write_png(out / "normal_directx.png", encode_normal_map(n, "directx", 8)),
-    ]
-    files.append(write_height_png(out / "height.png", inputs.height))
-    ao = ambient_occlusion(inputs.height, s, aspect=aspect)
-    files.append(write_png(out / "ao.png", np.clip(np.rint(ao * 255), 0, 255).astype(np.uint8)))
-    info = {"height_scale": s, "midlevel": mid, "aspect": aspect, "normal_filter": normal_filter,
-            "normal_conventions": {"normal_opengl.png": "green = +v (up)", "normal_directx.png": "green = -v"},
-            "height": "16-bit, h = value / 65535; offset = height_scale * (h - midlevel), painting 1 unit tall"}
-    with atomic_path(out / "maps.json") as tmp:
-        tmp.write_text(json.dumps(info, indent=2), encoding="utf-8")
-    files.append(out / "maps.json")
-    text = _MAPS_README.format(name=Path(inputs.painting_name).name, scale=s, midlevel=mid, bias=-s * mid, width_units=aspect)
-    with atomic_path(out / "README.txt") as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    files.append(out / "README.txt")
+    """Write the texture set :data:`MAPS_FILES` (:data:`_MAPS_README` says what each is) into the folder
+    ``out_dir``, made if missing; returns the files. The folder is checked before any work and written
+    as a whole or not at all; other files in it are kept."""
+    check_choice("normal_filter", normal_filter, ("central", "sobel", "scharr"))
+    with Outputs(inputs=input_paths(painting, height)) as outputs:
+        out = outputs.folder(out_dir, owned=MAPS_FILES)
+        inputs = resolve_inputs(painting, height)
+        if height_scale is None:
+            height_scale = inputs.height_scale if inputs.height_scale is not None else DEFAULT_HEIGHT_SCALE
+        s = check_limited("height_scale", height_scale, "height_scale")
+        mid = check_limited("midlevel", midlevel, "midlevel")
+        hmin, hmax = float(inputs.height.min()), float(inputs.height.max())
+        if hmin < 0 or hmax > 1:
+            raise InputError(f"heightfield {inputs.height_name} has values in [{hmin:g}, {hmax:g}]; the 16-bit map needs [0, 1]")
+        ph, pw = inputs.painting.shape[:2]
+        aspect = pw / ph
+        n = normals(inputs.height, s, normal_filter, aspect=aspect)
+        ao = ambient_occlusion(inputs.height, s, aspect=aspect)
+        info = {"height_scale": s, "midlevel": mid, "aspect": aspect, "normal_filter": normal_filter,
+                "normal_conventions": {"normal_opengl.png": "green = +v (up)", "normal_directx.png": "green = -v"},
+                "height": "16-bit, h = value / 65535; offset = height_scale * (h - midlevel), painting 1 unit tall"}
+        text = _MAPS_README.format(name=Path(inputs.painting_name).name, scale=s, midlevel=mid, bias=-s * mid, width_units=aspect)
+        contents = {
+            "basecolor.png": png_bytes(inputs.painting),
+            "normal_opengl.png": png_bytes(encode_normal_map(n, "opengl", 8)),
+            "normal_directx.png": png_bytes(encode_normal_map(n, "directx", 8)),
+            "height.png": height_png_bytes(inputs.height),
+            "ao.png": png_bytes(np.clip(np.rint(ao * 255), 0, 255).astype(np.uint8)),
+            "maps.json": json.dumps(info, indent=2, allow_nan=False),
+            "README.txt": text,
+        }
+        files = [outputs.write(out / name, data) for name, data in contents.items()]
     return files

@@ -20,10 +20,11 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from .io import resolve_inputs, write_png
+from .io import input_paths, png_bytes, resolve_inputs
+from .outputs import Outputs
 from .scene import Camera, RenderSettings
 
-__all__ = ["FIGURES", "make_figures", "contact_sheet"]
+__all__ = ["FIGURES", "FIGURE_FILES", "make_figures", "figure_images", "contact_sheet"]
 
 #: The height scale the paper's "0.3" and "0.7" multiply: relief as a fraction of the painting's height.
 PAPER_SCALE_UNIT = 0.1
@@ -75,6 +76,8 @@ def _panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
 
 
 FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig8", "fig9")
+#: The files :func:`make_figures` writes.
+FIGURE_FILES = tuple(f"{name}.png" for name in FIGURES) + ("contact_sheet.png",)
 
 
 def _font(size: int):
@@ -123,15 +126,13 @@ def contact_sheet(rows: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-def make_figures(painting, height=None, out_dir=".", *, settings: RenderSettings | None = None,
-                 panel_width: int = 480, progress=None) -> list[Path]:
-    """Render the paper's figures for a painting into ``out_dir``; returns the files written.
+def figure_images(painting, height=None, *, settings: RenderSettings | None = None, panel_width: int = 480,
+                  progress=None) -> dict[str, np.ndarray]:
+    """The figures of :data:`FIGURE_FILES` as ``uint8 (H, W, 3)`` sRGB images, by file name.
 
     Parameters
     ----------
     painting, height : paths or arrays (or a painting folder and None), as for :func:`impasto.render`
-    out_dir : path
-        Created if missing. Gets ``fig2.png`` ... ``fig9.png`` and ``contact_sheet.png``.
     settings : RenderSettings, optional
         Base settings (height scale, light, material, samples) the figures vary.
     panel_width : int
@@ -141,14 +142,12 @@ def make_figures(painting, height=None, out_dir=".", *, settings: RenderSettings
     """
     from .gl import Renderer
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     inputs = resolve_inputs(painting, height)
     base = settings if settings is not None else RenderSettings()
     ph, pw = inputs.painting.shape[:2]
     size = (int(panel_width), max(2, int(round(panel_width * ph / pw))))
     base = base.replace(size=size)
-    written, rows = [], []
+    images_out: dict[str, np.ndarray] = {}
     renderer = Renderer(inputs.painting, inputs.height)
     try:
         for name, (title, panels) in _panels(base).items():
@@ -158,10 +157,23 @@ def make_figures(painting, height=None, out_dir=".", *, settings: RenderSettings
                 renderer.render(p.settings) if p.settings is not None else _input_panel(p.source, inputs.painting, inputs.height, size)
                 for p in panels
             ]
-            row = _labelled_row(images, [p.label for p in panels], title)
-            written.append(write_png(out / f"{name}.png", row))
-            rows.append(row)
+            images_out[f"{name}.png"] = _labelled_row(images, [p.label for p in panels], title)
     finally:
         renderer.release()
-    written.append(write_png(out / "contact_sheet.png", contact_sheet(rows)))
-    return written
+    images_out["contact_sheet.png"] = contact_sheet(list(images_out.values()))
+    return images_out
+
+
+def make_figures(painting, height=None, out_dir=".", *, settings: RenderSettings | None = None,
+                 panel_width: int = 480, progress=None) -> list[Path]:
+    """Render the paper's figures for a painting into the folder ``out_dir``; returns the files written.
+
+    ``out_dir`` is made if missing and gets :data:`FIGURE_FILES` (other files in it are kept); it is
+    checked before any rendering and written as a whole or not at all. The other parameters are
+    :func:`figure_images`'s.
+    """
+    with Outputs(inputs=input_paths(painting, height)) as out:
+        folder = out.folder(out_dir, owned=FIGURE_FILES)
+        images = figure_images(painting, height, settings=settings, panel_width=panel_width, progress=progress)
+        files = [out.write(folder / name, png_bytes(img)) for name, img in images.items()]
+    return files

@@ -13,18 +13,18 @@ Conventions (see DESIGN.md):
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from .errors import InputError
-from .validate import check_finite_array, check_number
+from .outputs import Outputs, is_regular_file, write_file
+from .validate import check_finite_array, check_limited
 
 __all__ = [
     "read_painting",
@@ -33,12 +33,16 @@ __all__ = [
     "as_height",
     "resolve_inputs",
     "read_folder_params",
+    "read_data_file",
+    "input_paths",
     "folder_height_scale",
     "write_png",
     "write_height_png",
     "write_image",
-    "check_output_path",
-    "atomic_path",
+    "png_bytes",
+    "image_bytes",
+    "height_png_bytes",
+    "IMAGE_SUFFIXES",
     "MAX_PIXELS",
 ]
 
@@ -57,32 +61,45 @@ class Inputs:
     painting_name: str
     height_name: str
     height_scale: float | None = None  # from a painting folder's params.json, if it gives one
+    height_scale_source: str | None = None  # that params.json
+    warnings: tuple[str, ...] = ()  # likely mistakes that are not errors: swapped files, another aspect
 
 
-def _open_image(path: Path, role: str) -> Image.Image:
+def _check_readable(path: Path, role: str) -> None:
+    """A missing file, a folder, or something that is not a regular file (a pipe would block forever)."""
     if not path.exists():
         raise InputError(f"{role} file {str(path)!r} does not exist")
     if path.is_dir():
         raise InputError(f"{role} {str(path)!r} is a folder; expected an image file")
-    old = Image.MAX_IMAGE_PIXELS
-    Image.MAX_IMAGE_PIXELS = MAX_PIXELS
+    if not is_regular_file(path):
+        raise InputError(f"{role} file {str(path)!r} is not a regular file (a pipe, device or socket); give an image file")
+
+
+def _open_image(path: Path, role: str) -> Image.Image:
+    """Open and decode an image, refusing (by its header, before decoding) one over :data:`MAX_PIXELS`.
+
+    Pillow's process-wide ``MAX_IMAGE_PIXELS`` is left as it is; impasto's own limit is checked here.
+    """
+    _check_readable(path, role)
     try:
         img = Image.open(path)
+        if img.width * img.height > MAX_PIXELS:
+            raise InputError(f"{role} file {str(path)!r} is {img.width}x{img.height}, larger than impasto's limit "
+                             f"of {MAX_PIXELS:,} pixels")
         img.load()
+    except InputError:
+        raise
     except Image.DecompressionBombError:
-        raise InputError(
-            f"{role} file {str(path)!r} is larger than impasto's limit of {MAX_PIXELS:,} pixels"
-        ) from None
+        raise InputError(f"{role} file {str(path)!r} is larger than impasto's limit of {MAX_PIXELS:,} pixels") from None
     except UnidentifiedImageError:
         raise InputError(f"{role} file {str(path)!r} is not an image impasto can read (PNG, JPEG, TIFF, ...)") from None
     except OSError as exc:
-        raise InputError(f"{role} file {str(path)!r} could not be read: {exc}") from None
-    finally:
-        Image.MAX_IMAGE_PIXELS = old
+        raise InputError(f"{role} file {str(path)!r} could not be read: {exc.strerror or exc}") from None
+    except (ValueError, SyntaxError, EOFError, IndexError, TypeError, KeyError, MemoryError) as exc:
+        # Pillow's decoders raise these on corrupt or hostile data (e.g. a text chunk too large)
+        raise InputError(f"{role} file {str(path)!r} is corrupt or not a supported image: {exc}") from None
     if img.width == 0 or img.height == 0:
         raise InputError(f"{role} file {str(path)!r} is an empty image ({img.width}x{img.height})")
-    if img.width * img.height > MAX_PIXELS:
-        raise InputError(f"{role} file {str(path)!r} is larger than impasto's limit of {MAX_PIXELS:,} pixels")
     return img
 
 
@@ -187,6 +204,22 @@ def read_painting(path: PathLike, role: str = "painting") -> np.ndarray:
     return as_painting(_image_to_array(img), name=f"{role} file {str(path)!r}")
 
 
+def _load_npy(path: Path, name: str) -> np.ndarray:
+    """A ``.npy`` array, its header checked (shape, dtype, size) before any data is read."""
+    _check_readable(path, "heightfield")
+    try:
+        arr = np.load(path, mmap_mode="r", allow_pickle=False)  # maps the file: the header is checked, no data read
+        if not isinstance(arr, np.ndarray):
+            raise InputError(f"{name} holds {type(arr).__name__}, not one array")
+        if arr.size > MAX_PIXELS:
+            raise InputError(f"{name} holds an array of shape {arr.shape}, larger than impasto's limit of {MAX_PIXELS:,} values")
+        return np.array(arr)
+    except InputError:
+        raise
+    except (OSError, ValueError, EOFError, SyntaxError, TypeError, MemoryError) as exc:
+        raise InputError(f"{name} is not a readable .npy array: {exc}") from None
+
+
 def read_height(path: PathLike) -> np.ndarray:
     """Read a heightfield file as ``float32 (H, W)``.
 
@@ -196,13 +229,7 @@ def read_height(path: PathLike) -> np.ndarray:
     path = Path(path)
     name = f"heightfield file {str(path)!r}"
     if path.suffix.lower() == ".npy":
-        if not path.exists():
-            raise InputError(f"heightfield file {str(path)!r} does not exist")
-        try:
-            arr = np.load(path, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise InputError(f"{name} is not a readable .npy array: {exc}") from None
-        return as_height(arr, name=name)
+        return as_height(_load_npy(path, name), name=name)
     img = _open_image(path, "heightfield")
     return as_height(_image_to_array(img), name=name)
 
@@ -211,10 +238,13 @@ def resolve_inputs(painting, height=None) -> Inputs:
     """Turn the user's painting/height arguments into arrays.
 
     ``painting`` and ``height`` may be paths or arrays; when ``painting`` is a folder written by
-    ``impasto paint`` and ``height`` is None, its ``painting.png`` and ``height.png`` are used.
+    ``impasto paint`` and ``height`` is None, its ``painting.png`` and ``height.png`` are used. The
+    height scale a painting folder's ``params.json`` records is returned with them, also when its
+    ``height.png`` is given as a file.
     """
+    is_path = isinstance(painting, (str, os.PathLike))
     if height is None:
-        if isinstance(painting, (str, os.PathLike)) and Path(painting).is_dir():
+        if is_path and Path(painting).is_dir():
             folder = Path(painting)
             p, h = folder / "painting.png", folder / "height.png"
             missing = [str(x.name) for x in (p, h) if not x.exists()]
@@ -223,12 +253,11 @@ def resolve_inputs(painting, height=None) -> Inputs:
                     f"folder {str(folder)!r} is not an impasto painting folder: it lacks {', '.join(missing)}"
                 )
             painting, height = p, h
-            return Inputs(read_painting(p), read_height(h), str(p), str(h), folder_height_scale(folder))
-        elif isinstance(painting, (str, os.PathLike)) and not Path(painting).exists():
+        elif is_path and not Path(painting).exists():
             raise InputError(f"painting file or folder {str(painting)!r} does not exist")
         else:
             hint = ""
-            if isinstance(painting, (str, os.PathLike)) and (Path(painting).parent / "height.png").is_file():
+            if is_path and (Path(painting).parent / "height.png").is_file():
                 hint = f" (its folder {str(Path(painting).parent)!r} has a height.png: give the folder instead)"
             raise InputError("a heightfield is needed: give PAINTING HEIGHT, or a folder written by 'impasto paint'" + hint)
     if isinstance(painting, (str, os.PathLike)):
@@ -239,7 +268,89 @@ def resolve_inputs(painting, height=None) -> Inputs:
         h_arr, h_name = read_height(height), str(height)
     else:
         h_arr, h_name = as_height(height), "height array"
-    return Inputs(p_arr, h_arr, p_name, h_name)
+    scale, source = recorded_height_scale(height)
+    return Inputs(p_arr, h_arr, p_name, h_name, scale, source, _likely_mistakes(painting, p_arr, h_arr))
+
+
+def _likely_mistakes(painting, p_arr: np.ndarray, h_arr: np.ndarray) -> tuple[str, ...]:
+    notes = []
+    if isinstance(painting, (str, os.PathLike)):
+        path = Path(painting)
+        with contextlib.suppress(Exception):
+            with Image.open(path) as img:
+                mode = img.mode
+            if mode in ("I;16", "I;16B", "I;16L", "I", "F") or path.stem.lower() in ("height", "heightfield", "heights"):
+                notes.append(f"the painting {str(path)!r} looks like a heightfield ({mode}"
+                             f"{', named ' + path.name if 'height' in path.stem.lower() else ''}): are PAINTING and HEIGHT swapped?")
+    (ph, pw), (hh, hw) = p_arr.shape[:2], h_arr.shape
+    if abs((pw / ph) / (hw / hh) - 1.0) > 0.01 and abs(round(hw * ph / hh) - pw) > 1:
+        notes.append(f"the heightfield is {hw}x{hh} and the painting {pw}x{ph}: their aspects differ "
+                     f"({hw / hh:.3g} vs {pw / ph:.3g}), so the relief is stretched to the painting")
+    return tuple(notes)
+
+
+def recorded_height_scale(height) -> tuple[float | None, str | None]:
+    """The height scale that the ``params.json`` beside a painting folder's ``height.png`` records (the
+    relief it was painted with) and that file's path; (None, None) for other heightfields."""
+    if not isinstance(height, (str, os.PathLike)) or Path(height).name != "height.png":
+        return None, None
+    folder = Path(height).parent
+    scale = folder_height_scale(folder)
+    return (scale, str(folder / "params.json")) if scale is not None else (None, None)
+
+
+#: The largest settings or params file impasto reads, in bytes.
+MAX_DATA_FILE = 16_000_000
+
+
+def read_data_file(path: PathLike, what: str) -> dict:
+    """A JSON or TOML (by suffix) file holding one object, read with every failure named: missing,
+    not a regular file, unreadable, too large, not UTF-8, invalid, nested too deeply."""
+    path = Path(path)
+    kind = "TOML" if path.suffix.lower() == ".toml" else "JSON"
+    if not path.exists():
+        raise InputError(f"{what} {str(path)!r} does not exist")
+    if not is_regular_file(path):
+        raise InputError(f"{what} {str(path)!r} is not a regular file")
+    try:
+        if path.stat().st_size > MAX_DATA_FILE:
+            raise InputError(f"{what} {str(path)!r} is larger than {MAX_DATA_FILE:,} bytes; a {kind} file of settings is small")
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{what} {str(path)!r} cannot be read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{what} {str(path)!r} is not UTF-8 text: {exc}") from None
+    try:
+        if kind == "TOML":
+            import tomllib
+
+            data = tomllib.loads(text)
+        else:
+            data = json.loads(text)
+    except RecursionError:
+        raise InputError(f"{what} {str(path)!r} is nested too deeply to be {kind} settings") from None
+    except ValueError as exc:  # JSONDecodeError and TOMLDecodeError are ValueErrors
+        raise InputError(f"{what} {str(path)!r} is not valid {kind}: {exc}") from None
+    if not isinstance(data, dict):
+        raise InputError(f"{what} {str(path)!r} must hold a {kind} object of settings; got {type(data).__name__}")
+    return data
+
+
+def input_paths(painting, height=None) -> dict[str, list[Path]]:
+    """The files a command reads for ``painting``/``height`` (paths, arrays or a painting folder), by
+    role, for :class:`impasto.outputs.Outputs` to refuse an output that would overwrite one."""
+    roles: dict[str, list[Path]] = {}
+    if isinstance(painting, (str, os.PathLike)):
+        p = Path(painting)
+        if height is None and p.is_dir():
+            roles["painting"] = [p / "painting.png"]
+            roles["heightfield"] = [p / "height.png"]
+            roles["painting's params"] = [p / "params.json"]
+        else:
+            roles["painting"] = [p]
+    if isinstance(height, (str, os.PathLike)):
+        roles["heightfield"] = [Path(height)]
+    return roles
 
 
 def read_folder_params(folder: PathLike) -> dict | None:
@@ -247,19 +358,7 @@ def read_folder_params(folder: PathLike) -> dict | None:
     path = Path(folder) / "params.json"
     if not path.exists():
         return None
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"painting folder file {str(path)!r} is not valid JSON: {exc}") from None
-    if not isinstance(data, dict):
-        raise InputError(f"painting folder file {str(path)!r} must hold a JSON object; got {type(data).__name__}")
-    return data
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+    return read_data_file(path, "painting folder file")
 
 
 def folder_height_scale(folder: PathLike) -> float | None:
@@ -268,82 +367,49 @@ def folder_height_scale(folder: PathLike) -> float | None:
     scale = params.get("height_scale") if params else None
     if scale is None:
         return None
-    return check_number(f"height_scale in {str(Path(folder) / 'params.json')!r}", scale, minimum=0)
+    return check_limited(f"height_scale in {str(Path(folder) / 'params.json')!r}", scale, "height_scale", symmetric=False, minimum=0)
 
 
-@contextlib.contextmanager
-def atomic_path(path: PathLike) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; rename it over ``path`` only if the block succeeds."""
-    path = Path(path)
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.exists():
-        raise InputError(f"output folder {str(parent)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        yield tmp_path
-        os.chmod(tmp_path, 0o666 & ~_umask())  # mkstemp makes the file private; the output is an ordinary file
-        os.replace(tmp_path, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            tmp_path.unlink()
-        raise
-
-
-def write_png(path: PathLike, array: np.ndarray) -> Path:
-    """Write ``uint8`` or ``uint16`` data of shape (H, W), (H, W, 3) or (H, W, 4) as PNG, atomically.
+def png_bytes(array: np.ndarray, name: str = "image", compress_level: int = 6) -> bytes:
+    """``uint8`` or ``uint16`` data of shape (H, W), (H, W, 3) or (H, W, 4) encoded as PNG (zlib level
+    ``compress_level``).
 
     16-bit grey goes through Pillow; 16-bit colour (which Pillow cannot write) through pypng.
     """
-    path = Path(path)
     arr = np.ascontiguousarray(array)
     if arr.dtype not in (np.uint8, np.uint16):
-        raise InputError(f"image for {str(path)!r} must be uint8 or uint16; got {arr.dtype}")
-    with atomic_path(path) as tmp:
-        if arr.dtype == np.uint16 and arr.ndim == 3:
-            import png  # pypng: the one light writer of 16-bit RGB(A) PNG
+        raise InputError(f"{name} must be uint8 or uint16 to be written as PNG; got {arr.dtype}")
+    buf = io.BytesIO()
+    if arr.dtype == np.uint16 and arr.ndim == 3:
+        import png  # pypng: the one light writer of 16-bit RGB(A) PNG
 
-            h, w, c = arr.shape
-            writer = png.Writer(width=w, height=h, bitdepth=16, greyscale=False, alpha=(c == 4))
-            with open(tmp, "wb") as f:
-                writer.write_array(f, arr.reshape(-1))
-        else:
-            Image.fromarray(arr).save(tmp, format="PNG")
-    return path
+        h, w, c = arr.shape
+        png.Writer(width=w, height=h, bitdepth=16, greyscale=False, alpha=(c == 4),
+                   compression=compress_level).write_array(buf, arr.reshape(-1))
+    else:
+        Image.fromarray(arr).save(buf, format="PNG", compress_level=compress_level)
+    return buf.getvalue()
 
 
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp")
 _IMAGE_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".tif": "TIFF", ".tiff": "TIFF", ".bmp": "BMP"}
 
 
-def check_output_path(path: PathLike, kinds=tuple(_IMAGE_FORMATS)) -> Path:
-    """Check, before any work, that ``path`` has a known image suffix and its folder exists."""
-    path = Path(path)
-    if path.suffix.lower() not in kinds:
-        raise InputError(f"output {str(path)!r} must end in one of {', '.join(kinds)}; got {path.suffix or 'no suffix'!r}")
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"output folder {str(parent)!r} does not exist")
-    if path.is_dir():
-        raise InputError(f"output {str(path)!r} is a folder; expected a file name")
-    return path
-
-
-def write_image(path: PathLike, rgb: np.ndarray) -> Path:
-    """Write an 8-bit sRGB image ``uint8 (H, W, 3)`` as PNG, JPEG, TIFF or BMP (by suffix), atomically."""
-    path = check_output_path(path)
+def image_bytes(rgb: np.ndarray, suffix: str = ".png", name: str = "image") -> bytes:
+    """An 8-bit sRGB image ``uint8 (H, W, 3)`` encoded as PNG, JPEG (quality 95), TIFF or BMP, by ``suffix``."""
     arr = np.ascontiguousarray(rgb)
     if arr.dtype != np.uint8:
-        raise InputError(f"image for {str(path)!r} must be uint8; got {arr.dtype}")
-    if path.suffix.lower() == ".png":
-        return write_png(path, arr)
-    with atomic_path(path) as tmp:
-        Image.fromarray(arr).save(tmp, format=_IMAGE_FORMATS[path.suffix.lower()], **({"quality": 95} if path.suffix.lower() in (".jpg", ".jpeg") else {}))
-    return path
+        raise InputError(f"{name} must be uint8; got {arr.dtype}")
+    suffix = suffix.lower()
+    if suffix == ".png":
+        return png_bytes(arr, name)
+    buf = io.BytesIO()
+    Image.fromarray(arr).save(buf, format=_IMAGE_FORMATS[suffix], **({"quality": 95} if suffix in (".jpg", ".jpeg") else {}))
+    return buf.getvalue()
 
 
-def write_height_png(path: PathLike, height: np.ndarray) -> Path:
-    """Write a heightfield in [0, 1] as a 16-bit grey PNG (h * 65535, rounded), atomically.
+def height_png_bytes(height: np.ndarray, name: str = "heights") -> bytes:
+    """A heightfield in [0, 1] as a 16-bit grey PNG (h * 65535, rounded).
 
     Values outside [0, 1] are refused rather than clipped: a float heightfield of another range
     belongs in a ``.npy`` or float TIFF file.
@@ -351,5 +417,24 @@ def write_height_png(path: PathLike, height: np.ndarray) -> Path:
     h = as_height(height)
     lo, hi = float(h.min()), float(h.max())
     if lo < 0.0 or hi > 1.0:
-        raise InputError(f"heights for {str(path)!r} must lie in [0, 1] for a 16-bit PNG; got {lo:g} to {hi:g}")
-    return write_png(path, np.rint(h.astype(np.float64) * 65535.0).astype(np.uint16))
+        raise InputError(f"{name} must lie in [0, 1] for a 16-bit PNG; got {lo:g} to {hi:g}")
+    return png_bytes(np.rint(h.astype(np.float64) * 65535.0).astype(np.uint16), name)
+
+
+def write_png(path: PathLike, array: np.ndarray) -> Path:
+    """Write ``uint8``/``uint16`` data of shape (H, W), (H, W, 3) or (H, W, 4) as PNG, atomically."""
+    return write_file(path, png_bytes(array, f"image for {str(path)!r}"))
+
+
+def write_image(path: PathLike, rgb: np.ndarray) -> Path:
+    """Write an 8-bit sRGB image ``uint8 (H, W, 3)`` as PNG, JPEG, TIFF or BMP (by suffix), atomically."""
+    path = Path(path)
+    with Outputs() as out:
+        out.file(path, kinds=IMAGE_SUFFIXES)
+        out.write(path, image_bytes(rgb, path.suffix, f"image for {str(path)!r}"))
+    return path
+
+
+def write_height_png(path: PathLike, height: np.ndarray) -> Path:
+    """Write a heightfield in [0, 1] as a 16-bit grey PNG (h * 65535, rounded), atomically."""
+    return write_file(path, height_png_bytes(height, f"heights for {str(path)!r}"))

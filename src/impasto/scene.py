@@ -13,10 +13,11 @@ from dataclasses import dataclass, field, replace
 from .errors import InputError
 from .heightfield import NORMAL_FILTERS
 from .mesh import BUILTIN_MESHES
-from .validate import check_choice, check_number, check_vector, parse_size
+from .validate import LIMITS, check_choice, check_limited, check_number, check_vector, parse_size
 
 __all__ = [
     "MODES",
+    "DEFAULT_HEIGHT_SCALE",
     "WIREFRAME",
     "CAMERA_PRESETS",
     "SHADING",
@@ -34,6 +35,8 @@ CAMERA_PRESETS = ("top", "oblique", "grazing")
 #: The default raking light: from the upper left, 50 degrees above the painting.
 DEFAULT_LIGHT_AZIMUTH = 135.0
 DEFAULT_LIGHT_ELEVATION = 50.0
+#: Relief of a heightfield that brings none of its own (a painting folder's params.json gives its own).
+DEFAULT_HEIGHT_SCALE = 0.05
 #: What the fragment shader outputs: lit colour, or the shading normal as a colour (inspection view).
 SHADING = ("lit", "normals")
 
@@ -61,10 +64,11 @@ class Material:
     blend: float = 1.0
 
     def __post_init__(self):
-        object.__setattr__(self, "ambient", check_number("ambient", self.ambient, minimum=0))
-        object.__setattr__(self, "diffuse", check_vector("diffuse", self.diffuse, 3, minimum=0))
-        object.__setattr__(self, "specular", check_vector("specular", self.specular, 3, minimum=0))
-        object.__setattr__(self, "shininess", check_number("shininess", self.shininess, minimum=0))
+        light = LIMITS["light"]
+        object.__setattr__(self, "ambient", check_limited("ambient", self.ambient, "light", minimum=0))
+        object.__setattr__(self, "diffuse", check_vector("diffuse", self.diffuse, 3, minimum=0, maximum=light))
+        object.__setattr__(self, "specular", check_vector("specular", self.specular, 3, minimum=0, maximum=light))
+        object.__setattr__(self, "shininess", check_limited("shininess", self.shininess, "shininess", minimum=0))
         object.__setattr__(self, "blend", check_number("blend", self.blend, minimum=0, maximum=1))
 
 
@@ -82,26 +86,29 @@ class Light:
     def __post_init__(self):
         check_choice("light kind", self.kind, ("directional", "point"))
         d = check_vector("light direction", self.direction, 3)
-        length = math.sqrt(sum(c * c for c in d))
+        length = math.hypot(*d)  # no overflow: 1e200,0,0 is +x, not the zero vector
         if length == 0:
             raise InputError("light direction must not be the zero vector; got 0,0,0")
-        object.__setattr__(self, "direction", tuple(c / length for c in d))
-        object.__setattr__(self, "position", check_vector("light position", self.position, 3))
+        if abs(length - 1.0) > 4e-16:  # a unit vector is kept bit for bit (settings files round-trip)
+            d = tuple(c / length for c in d)
+        object.__setattr__(self, "direction", d)
+        bound = LIMITS["position"]
+        object.__setattr__(self, "position", check_vector("light position", self.position, 3, minimum=-bound, maximum=bound))
 
     @classmethod
     def directional(cls, direction) -> "Light":
-        return cls(kind="directional", direction=tuple(direction))
+        return cls(kind="directional", direction=direction)
 
     @classmethod
     def raking(cls, azimuth: float = DEFAULT_LIGHT_AZIMUTH, elevation: float = DEFAULT_LIGHT_ELEVATION) -> "Light":
         """A directional light from ``azimuth`` degrees, ``elevation`` degrees above the painting."""
-        az = check_number("light azimuth", azimuth)
+        az = check_limited("light azimuth", azimuth, "angle")
         el = check_number("light elevation", elevation, minimum=-90, maximum=90)
         return cls(kind="directional", direction=direction_from_angles(az, el))
 
     @classmethod
     def point(cls, position) -> "Light":
-        return cls(kind="point", position=tuple(position))
+        return cls(kind="point", position=position)
 
 
 @dataclass(frozen=True)
@@ -133,18 +140,19 @@ class Camera:
     def __post_init__(self):
         check_choice("camera", self.preset, CAMERA_PRESETS)
         if self.azimuth is not None:
-            object.__setattr__(self, "azimuth", check_number("azimuth", self.azimuth))
+            object.__setattr__(self, "azimuth", check_limited("azimuth", self.azimuth, "angle"))
         if self.elevation is not None:
             object.__setattr__(self, "elevation", check_number("elevation", self.elevation, minimum=-90, maximum=90))
         if self.distance is not None:
-            object.__setattr__(self, "distance", check_number("distance", self.distance, minimum=0, exclusive_minimum=True))
+            object.__setattr__(self, "distance", check_limited("distance", self.distance, "distance", minimum=0, exclusive_minimum=True))
         if self.fov is not None:
             fov = check_number("fov", self.fov, minimum=0, exclusive_minimum=True)
             if fov >= 179:
                 raise InputError(f"fov must be below 179 degrees; got {fov:g}")
             object.__setattr__(self, "fov", fov)
         if self.pan is not None:
-            object.__setattr__(self, "pan", check_vector("pan", self.pan, 2))
+            bound = LIMITS["position"]
+            object.__setattr__(self, "pan", check_vector("pan", self.pan, 2, minimum=-bound, maximum=bound))
 
     def resolved(self) -> dict:
         """The preset's values with the overrides applied: azimuth, elevation, fov, orthographic, distance."""
@@ -187,7 +195,7 @@ class RenderSettings:
     """
 
     mode: str = "both"
-    height_scale: float = 0.05
+    height_scale: float = DEFAULT_HEIGHT_SCALE
     midlevel: float = 0.0
     normal_filter: str = "central"
     grid: int | None = None
@@ -203,8 +211,8 @@ class RenderSettings:
 
     def __post_init__(self):
         check_choice("mode", self.mode, MODES)
-        object.__setattr__(self, "height_scale", check_number("height_scale", self.height_scale))
-        object.__setattr__(self, "midlevel", check_number("midlevel", self.midlevel))
+        object.__setattr__(self, "height_scale", check_limited("height_scale", self.height_scale, "height_scale"))
+        object.__setattr__(self, "midlevel", check_limited("midlevel", self.midlevel, "midlevel"))
         check_choice("normal_filter", self.normal_filter, NORMAL_FILTERS)
         if self.grid is not None:
             object.__setattr__(self, "grid", int(check_number("grid", self.grid, minimum=1, maximum=4096, integer=True)))

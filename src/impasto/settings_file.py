@@ -20,10 +20,10 @@ import json
 from pathlib import Path
 
 from .errors import InputError
-from .io import atomic_path
+from .outputs import write_file
 from .scene import Camera, Light, Material, RenderSettings
 
-__all__ = ["settings_to_dict", "settings_from_dict", "save_settings", "load_settings", "check_settings_path",
+__all__ = ["settings_to_dict", "settings_from_dict", "save_settings", "load_settings", "check_settings_path", "settings_text",
            "SETTINGS_SUFFIXES"]
 
 SETTINGS_SUFFIXES = (".json", ".toml")
@@ -84,36 +84,26 @@ def check_settings_path(path) -> str:
     return suffix
 
 
+def settings_text(path, settings: RenderSettings) -> str:
+    """``settings`` as the text of the file ``path`` (JSON or TOML, by its suffix)."""
+    data = settings_to_dict(settings)
+    if check_settings_path(path) == ".json":
+        return json.dumps(data, indent=2) + "\n"
+    import tomli_w
+
+    return tomli_w.dumps(data)
+
+
 def save_settings(path, settings: RenderSettings) -> Path:
     """Write ``settings`` to ``path`` (.json or .toml), atomically."""
-    path = Path(path)
-    suffix = check_settings_path(path)
-    data = settings_to_dict(settings)
-    if suffix == ".json":
-        text = json.dumps(data, indent=2) + "\n"
-    else:
-        import tomli_w
-
-        text = tomli_w.dumps(data)
-    with atomic_path(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    return path
+    return write_file(path, settings_text(path, settings), kinds=SETTINGS_SUFFIXES)
 
 
 def load_settings(path) -> RenderSettings:
     """Read settings written by :func:`save_settings` (or by hand) from a .json or .toml file."""
-    path = Path(path)
-    suffix = check_settings_path(path)
-    if not path.is_file():
-        raise InputError(f"settings file {str(path)!r} does not exist")
-    try:
-        text = path.read_text(encoding="utf-8")
-        if suffix == ".json":
-            data = json.loads(text)
-        else:
-            import tomllib
+    from .io import read_data_file
 
-            data = tomllib.loads(text)
-    except (UnicodeDecodeError, ValueError) as exc:  # JSONDecodeError and TOMLDecodeError are ValueErrors
-        raise InputError(f"settings file {str(path)!r} is not valid {suffix[1:].upper()}: {exc}") from None
+    path = Path(path)
+    check_settings_path(path)
+    data = read_data_file(path, "settings file")
     return settings_from_dict(data, where=f"settings file {str(path)!r}")

@@ -15,6 +15,7 @@ import numpy as np
 from .errors import InputError
 
 __all__ = [
+    "LIMITS",
     "check_choice",
     "check_finite_array",
     "check_number",
@@ -25,9 +26,30 @@ __all__ = [
 ]
 
 
+#: Bounds on settings whose results would overflow, vanish or make no picture: each has its home here,
+#: and the settings classes, the command line and the exports all check against it.
+LIMITS = {
+    "height_scale": 100.0,  # |object units per unit of height|; the painting is 1 unit tall
+    "midlevel": 1000.0,  # |height that stays on the surface|
+    "distance": 1e4,  # camera distance, object units
+    "position": 1e4,  # |a point light's or a pan's coordinates|, object units
+    "angle": 1e6,  # |azimuth| in degrees
+    "shininess": 1e4,  # Blinn-Phong exponent
+    "light": 100.0,  # ambient, and each channel of diffuse and specular
+}
+
+
+def check_limited(name: str, value, limit: str, *, symmetric: bool = True, **kw) -> float:
+    """:func:`check_number` within ``LIMITS[limit]`` (and above minus it, if ``symmetric``)."""
+    bound = LIMITS[limit]
+    if symmetric:
+        kw.setdefault("minimum", -bound)
+    return check_number(name, value, maximum=bound, **kw)
+
+
 def check_choice(name: str, value: str, choices: Iterable[str]) -> str:
     choices = tuple(choices)
-    if value not in choices:
+    if not isinstance(value, str) or value not in choices:
         raise InputError(f"{name} must be one of {', '.join(choices)}; got {value!r}")
     return value
 
@@ -64,13 +86,16 @@ def check_number(
     return number
 
 
-def check_vector(name: str, value, length: int = 3, *, minimum: float | None = None) -> tuple[float, ...]:
-    """Check a sequence of ``length`` finite numbers (each at least ``minimum`` if given)."""
+def check_vector(name: str, value, length: int = 3, *, minimum: float | None = None,
+                 maximum: float | None = None) -> tuple[float, ...]:
+    """Check a sequence of ``length`` finite numbers (each within ``minimum``..``maximum`` if given)."""
     if isinstance(value, str):
-        return parse_vector(name, value, length, minimum=minimum)
+        return parse_vector(name, value, length, minimum=minimum, maximum=maximum)
     try:
+        if isinstance(value, (bytes, dict)) or any(isinstance(v, (bool, str, bytes)) for v in value):
+            raise TypeError
         items = [float(v) for v in value]
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"{name} must be {length} numbers; got {value!r}") from None
     if len(items) != length:
         raise InputError(f"{name} must be {length} numbers; got {len(items)} ({value!r})")
@@ -79,10 +104,13 @@ def check_vector(name: str, value, length: int = 3, *, minimum: float | None = N
             raise InputError(f"{name} must be finite numbers; got {value!r}")
         if minimum is not None and v < minimum:
             raise InputError(f"{name} must be numbers of at least {minimum:g}; got {value!r}")
+        if maximum is not None and v > maximum:
+            raise InputError(f"{name} must be numbers of at most {maximum:g}; got {value!r}")
     return tuple(items)
 
 
-def parse_vector(name: str, text: str, length: int = 3, *, minimum: float | None = None) -> tuple[float, ...]:
+def parse_vector(name: str, text: str, length: int = 3, *, minimum: float | None = None,
+                 maximum: float | None = None) -> tuple[float, ...]:
     """Parse ``"X,Y,Z"`` (commas, optional spaces) into a tuple of floats."""
     parts = [p for p in text.replace(" ", "").split(",")]
     example = ",".join(["1"] * length)
@@ -92,7 +120,7 @@ def parse_vector(name: str, text: str, length: int = 3, *, minimum: float | None
         raise InputError(f"{name} must be {length} comma-separated numbers such as {example}; got {text!r}") from None
     if len(items) != length:
         raise InputError(f"{name} must be {length} comma-separated numbers such as {example}; got {text!r}")
-    return check_vector(name, items, length, minimum=minimum)
+    return check_vector(name, items, length, minimum=minimum, maximum=maximum)
 
 
 def parse_size(name: str, value) -> tuple[int, int]:
@@ -107,7 +135,9 @@ def parse_size(name: str, value) -> tuple[int, int]:
             raise InputError(f"{name} must be WIDTHxHEIGHT in pixels, such as 1024x768; got {value!r}") from None
     else:
         try:
-            w, h = (int(v) for v in value)
+            if isinstance(value, (str, bytes, dict)) or len(value) != 2:
+                raise TypeError
+            w, h = (int(check_number(name, v, integer=True)) for v in value)
         except (TypeError, ValueError):
             raise InputError(f"{name} must be (width, height) in pixels; got {value!r}") from None
     if w <= 0 or h <= 0:

@@ -108,7 +108,7 @@ class Viewer:
     """
 
     def __init__(self, painting, height, settings: RenderSettings, *, size=(1280, 720), title="impasto",
-                 frames: int | None = None, screenshot=None, save_settings=None, panel: bool = True,
+                 frames: int | None = None, screenshot=None, save_settings=None, outputs=None, panel: bool = True,
                  drag_grid: int | None = 64):
         Window, imgui, ImguiRenderer = _import_window()
         self.imgui = imgui
@@ -124,6 +124,7 @@ class Viewer:
         self.ctx = self.wnd.ctx
         self.renderer = Renderer(painting, height, ctx=self.ctx)
         self.frames, self.screenshot_path, self.save_settings_path = frames, screenshot, save_settings
+        self.outputs = outputs  # an impasto.outputs.Outputs the closing files are written into (registered there)
         self.drag_grid = drag_grid
         self._present_program = self._present_vao = None
         self.show_panel, self.show_help = panel, False
@@ -409,6 +410,31 @@ class Viewer:
         self.wnd.fbo.use()
         return write_png(path, img)
 
+    def view_settings(self) -> RenderSettings:
+        """The settings of the view on screen, with its size and grid: ``impasto render --settings`` of
+        them draws the same picture."""
+        s = self.drawn
+        return s.replace(grid=s.grid if s.grid is not None else self.renderer.grid_for(s), size=self._render_size())
+
+    def _write_closing_files(self) -> None:
+        from .io import png_bytes
+        from .outputs import Outputs
+        from .settings_file import settings_text
+
+        out = self.outputs if self.outputs is not None else Outputs()
+        paths = [p for p in (self.screenshot_path, self.save_settings_path) if p]
+        if self.outputs is None:
+            for p in paths:
+                out.file(p)
+        if self.screenshot_path:
+            img = self.renderer.render(self.drawn)
+            self.wnd.fbo.use()
+            out.write(self.screenshot_path, png_bytes(img))
+        if self.save_settings_path:
+            out.write(self.save_settings_path, settings_text(self.save_settings_path, self.view_settings()))
+        if self.outputs is None:
+            out.commit()
+
     def run(self) -> int:
         count = 0
         try:
@@ -420,12 +446,7 @@ class Viewer:
                     self.wnd.swap_buffers()
                     break
                 self.wnd.swap_buffers()
-            if self.screenshot_path:
-                self.screenshot(self.screenshot_path)
-            if self.save_settings_path:
-                from .settings_file import save_settings
-
-                save_settings(self.save_settings_path, self.drawn.replace(size=None))
+            self._write_closing_files()
         finally:
             self.pool.shutdown(wait=False, cancel_futures=True)
             self.renderer.release()

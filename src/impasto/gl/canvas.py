@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..painter.strokes import StrokeLayer, bspline_samples
-from .context import bind_default_framebuffer, get_context
+from .context import bind_default_framebuffer, get_context, check_texture_size, clear_errors
 from .programs import build_program
 
 __all__ = ["StrokeCanvas", "tessellate"]
@@ -123,9 +123,8 @@ class StrokeCanvas:
         self._mgl = moderngl
         self.ctx = ctx if ctx is not None else get_context()
         self.width, self.height = int(size[0]), int(size[1])
-        limit = self.ctx.info.get("GL_MAX_TEXTURE_SIZE", 8192)
-        if max(self.width, self.height) > limit:
-            raise InputError(f"photo of {self.width}x{self.height} pixels exceeds this OpenGL's texture limit of {limit} per side")
+        check_texture_size(self.ctx, "the photo (with --max-side, as painted)", self.width, self.height)
+        clear_errors(self.ctx)
         ctx = self.ctx
         self.program = build_program(ctx, "stroke.vert", "stroke.frag")
         variants, along, across, _ = brush.shape

@@ -4,9 +4,14 @@ from __future__ import annotations
 
 import threading
 
-from ..errors import GLUnavailableError
+from ..errors import GLLimitError, GLUnavailableError
 
-__all__ = ["create_context", "get_context", "bind_default_framebuffer", "GL_FRAMEBUFFER_SRGB", "GL_SRGB8_ALPHA8"]
+__all__ = ["create_context", "get_context", "bind_default_framebuffer", "clear_errors", "check_texture_size",
+           "check_target_size", "GL_FRAMEBUFFER_SRGB", "GL_SRGB8_ALPHA8", "MAX_TARGET_SAMPLES"]
+
+#: Pixels x samples of one render target at most (2**28: 16384 x 16384 at 1 sample, 8192 x 8192 at 4,
+#: about 2 GiB of colour and depth). Beyond it llvmpipe and most GPUs run out of memory mid-draw.
+MAX_TARGET_SAMPLES = 2**28
 
 GL_FRAMEBUFFER_SRGB = 0x8DB9
 GL_SRGB8_ALPHA8 = 0x8C43
@@ -47,3 +52,42 @@ def bind_default_framebuffer(ctx) -> None:
     """Bind framebuffer 0. moderngl re-binds the framebuffer it last bound whenever it makes a new
     one, so a released framebuffer must never be the one left bound (GL_INVALID_OPERATION)."""
     ctx.detect_framebuffer(0).use()
+
+
+def clear_errors(ctx) -> None:
+    """Read every pending GL error, so that a failure before (ours or a caller's) is not reported later."""
+    for _ in range(32):
+        if ctx.error == "GL_NO_ERROR":
+            return
+
+
+def _limit(ctx, name: str) -> int:
+    value = ctx.info.get(name, 16384)
+    return int(min(value) if isinstance(value, (tuple, list)) else value)
+
+
+def check_texture_size(ctx, what: str, width: int, height: int) -> None:
+    """Refuse a texture larger than the context's ``GL_MAX_TEXTURE_SIZE``, saying what fits."""
+    limit = _limit(ctx, "GL_MAX_TEXTURE_SIZE")
+    if width > limit or height > limit:
+        f = limit / max(width, height)
+        raise GLLimitError(f"{what} is {width}x{height}; this OpenGL ({ctx.info.get('GL_RENDERER', '?')}) takes images "
+                           f"up to {limit} pixels a side: scale it to at most {int(width * f)}x{int(height * f)}")
+
+
+def check_target_size(ctx, size: tuple[int, int], samples: int) -> None:
+    """Refuse a render target the context cannot hold: a side over its limits, or more than
+    :data:`MAX_TARGET_SAMPLES` pixels x samples; the message says what fits."""
+    w, h = size
+    limit = min(_limit(ctx, "GL_MAX_RENDERBUFFER_SIZE"), _limit(ctx, "GL_MAX_VIEWPORT_DIMS"), _limit(ctx, "GL_MAX_TEXTURE_SIZE"))
+    if w > limit or h > limit:
+        raise GLLimitError(f"size {w}x{h} is larger than this OpenGL ({ctx.info.get('GL_RENDERER', '?')}) draws: "
+                           f"at most {limit} pixels a side")
+    n = max(1, samples)
+    if w * h * n > MAX_TARGET_SAMPLES:
+        fits = max(1, MAX_TARGET_SAMPLES // (w * h))
+        what = f"at most {fits} sample{'s' if fits > 1 else ''} per pixel fit (--samples {fits})" if w * h <= MAX_TARGET_SAMPLES else "none fits"
+        side = int((MAX_TARGET_SAMPLES / n * w / h) ** 0.5)
+        raise GLLimitError(f"size {w}x{h} at {n} samples is {w * h * n:,} samples, over impasto's limit of "
+                           f"{MAX_TARGET_SAMPLES:,} (about 2 GiB of GPU memory): at this size {what}; at {n} samples, "
+                           f"at most {side}x{int(side * h / w)}")

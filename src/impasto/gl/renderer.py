@@ -25,7 +25,8 @@ from ..errors import ImpastoError, InputError
 from ..io import as_height, as_painting
 from ..mesh import BUILTIN_MESHES, Mesh, build_mesh
 from ..scene import RenderSettings, default_grid
-from .context import GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, bind_default_framebuffer, get_context
+from .context import (GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, bind_default_framebuffer, check_target_size,
+                      check_texture_size, clear_errors, get_context)
 from .programs import build_program
 
 __all__ = ["Renderer", "srgb_to_linear"]
@@ -112,6 +113,9 @@ class Renderer:
         self.height = as_height(height)
         self._height_range = (float(self.height.min()), float(self.height.max()))
         ph, pw = self.painting.shape[:2]
+        check_texture_size(self.ctx, "the painting", pw, ph)
+        check_texture_size(self.ctx, "the heightfield", self.height.shape[1], self.height.shape[0])
+        clear_errors(self.ctx)
         rgba = np.empty((ph, pw, 4), dtype=np.uint8)
         rgba[:, :, :3] = self.painting[::-1]
         rgba[:, :, 3] = 255
@@ -347,9 +351,16 @@ class Renderer:
             raise InputError(f"settings must be an impasto.RenderSettings; got {type(settings).__name__}")
         size = self.output_size(settings)
         samples = min(int(settings.samples), int(self.ctx.max_samples)) if settings.samples > 1 else 0
-        fbo, resolve = self._target(size, samples)
-        fbo.use()
-        self.draw(settings, size)
+        check_target_size(self.ctx, size, samples)
+        clear_errors(self.ctx)  # an earlier failure's error must not be reported as this render's
+        try:
+            fbo, resolve = self._target(size, samples)
+            fbo.use()
+            self.draw(settings, size)
+        except self._mgl.Error as exc:  # e.g. out of GPU memory: said as impasto's error, the context left clean
+            clear_errors(self.ctx)
+            self._bind_default_framebuffer()
+            raise ImpastoError(f"OpenGL could not draw {size[0]}x{size[1]} at {max(samples, 1)} samples: {exc}") from None
         if resolve is not None:
             self.ctx.copy_framebuffer(resolve, fbo)
             fbo = resolve
@@ -363,6 +374,7 @@ class Renderer:
         data = fbo.read(components=3, alignment=1)
         error = self.ctx.error
         if error != "GL_NO_ERROR":
+            clear_errors(self.ctx)
             raise ImpastoError(f"OpenGL reported {error} while rendering")
         img = np.frombuffer(data, dtype=np.uint8).reshape(size[1], size[0], 3)
         return np.ascontiguousarray(img[::-1])

@@ -4,26 +4,22 @@ Files: ``painting.png`` (sRGB), ``height.png`` (16-bit grey, h in [0, 1]), ``nor
 convention, at the painting's own height scale), ``strokes.json``, ``strokes.svg``, ``params.json``
 and ``preview.png`` (the painting rendered by impasto's renderer under a raking light).
 
-Everything is written into a temporary folder beside the target and moved into place at the end, so
-a failure leaves no half-written painting behind.
+The folder is written through :class:`impasto.outputs.Outputs`: it switches from the old painting to
+the new one as a whole, and a failure leaves no half-written painting behind.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
-from ..io import _umask
+from ..outputs import Outputs
 from .layers import CANVAS_COLOR, Painting
 from .strokes import bspline_beziers
 
-__all__ = ["write_painting_folder", "preview_image", "FOLDER_FILES", "PREVIEW_LIGHT"]
+__all__ = ["write_painting_folder", "folder_contents", "preview_image", "FOLDER_FILES", "PREVIEW_LIGHT"]
 
 FOLDER_FILES = ("painting.png", "height.png", "normal.png", "strokes.json", "strokes.svg", "params.json", "preview.png")
 #: Raking light of the preview: azimuth and elevation in degrees.
@@ -131,41 +127,34 @@ def preview_image(p: Painting):
                   light_azimuth=az, light_elevation=el)
 
 
+def folder_contents(p: Painting, *, source: str = "array", preview: bool = True) -> dict[str, bytes | str]:
+    """The files of the folder for painting ``p``, by name (:data:`FOLDER_FILES`, in that order;
+    without ``preview.png`` if not ``preview``), encoded and ready to write."""
+    from ..heightfield import encode_normal_map, normals
+    from ..io import height_png_bytes, png_bytes
+
+    n = normals(p.height, max(p.height_scale, 0.0), "central")
+    files = {
+        "painting.png": png_bytes(p.painting),
+        "height.png": height_png_bytes(p.height),
+        "normal.png": png_bytes(encode_normal_map(n, "opengl", 8)),
+        "strokes.json": json.dumps(_strokes_json(p), separators=(",", ":")),
+        "strokes.svg": _strokes_svg(p),
+        "params.json": json.dumps(_params_json(p, source), indent=2),
+    }
+    if preview:
+        files["preview.png"] = png_bytes(preview_image(p))
+    return files
+
+
 def write_painting_folder(p: Painting, out_dir, *, source: str = "array", preview: bool = True) -> list[Path]:
     """Write the folder of :data:`FOLDER_FILES` for painting ``p``; returns the files, in that order.
 
-    Existing files of those names in ``out_dir`` are replaced; other files are left alone.
+    The folder switches to the new painting as a whole (:class:`impasto.outputs.Outputs`): files of
+    other names in it are kept, files of those names that are not written (``preview.png`` when not
+    ``preview``) are gone.
     """
-    from ..heightfield import encode_normal_map, normals
-    from ..io import write_height_png, write_png
-
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"output {str(out)!r} exists and is not a folder")
-    parent = out.parent if str(out.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"output folder's parent {str(parent)!r} does not exist")
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
-    try:
-        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; the result is an ordinary folder
-        write_png(tmp / "painting.png", p.painting)
-        write_height_png(tmp / "height.png", p.height)
-        n = normals(p.height, max(p.height_scale, 0.0), "central")
-        write_png(tmp / "normal.png", encode_normal_map(n, "opengl", 8))
-        (tmp / "strokes.json").write_text(json.dumps(_strokes_json(p), separators=(",", ":")), encoding="utf-8")
-        (tmp / "strokes.svg").write_text(_strokes_svg(p), encoding="utf-8")
-        (tmp / "params.json").write_text(json.dumps(_params_json(p, source), indent=2), encoding="utf-8")
-        names = list(FOLDER_FILES)
-        if preview:
-            write_png(tmp / "preview.png", preview_image(p))
-        else:
-            names.remove("preview.png")
-        if not out.exists():
-            os.replace(tmp, out)
-        else:
-            for name in names:
-                os.replace(tmp / name, out / name)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
-    return [out / name for name in names]
+    with Outputs() as out:
+        folder = out.folder(out_dir, owned=FOLDER_FILES)
+        files = [out.write(folder / name, data) for name, data in folder_contents(p, source=source, preview=preview).items()]
+    return files

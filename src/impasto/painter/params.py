@@ -62,28 +62,32 @@ class PaintParams:
         if isinstance(radii, (int, float)):
             radii = (radii,)
         try:
+            if isinstance(radii, (str, bytes, dict)):
+                raise TypeError
             radii = tuple(float(check_number("radius", r, minimum=0.5, maximum=256)) for r in radii)
+            if len(radii) > 16:
+                raise InputError(f"radii must name at most 16 brush radii; got {len(radii)}")
         except TypeError:
             raise InputError(f"radii must be a list of brush radii in pixels; got {self.radii!r}") from None
         if not radii:
             raise InputError("radii must name at least one brush radius; got none")
         object.__setattr__(self, "radii", tuple(sorted(set(radii), reverse=True)))
-        check_number("threshold", self.threshold, minimum=0)
-        check_number("curvature", self.curvature, minimum=0, maximum=1)
-        check_number("blur", self.blur, minimum=0, maximum=16)
-        check_number("alpha", self.alpha, minimum=0, exclusive_minimum=True, maximum=1)
-        check_number("grid", self.grid, minimum=0, exclusive_minimum=True, maximum=16)
+        numbers = dict(threshold=dict(minimum=0, maximum=1000), curvature=dict(minimum=0, maximum=1),
+                       blur=dict(minimum=0, maximum=16), alpha=dict(minimum=0, exclusive_minimum=True, maximum=1),
+                       grid=dict(minimum=0, exclusive_minimum=True, maximum=16), relief=dict(minimum=0, maximum=100),
+                       buildup=dict(minimum=0, maximum=100),
+                       **{name: dict(minimum=0, maximum=4) for name in ("jitter_hue", "jitter_saturation", "jitter_value",
+                                                                     "jitter_red", "jitter_green", "jitter_blue")})
+        for name, bounds in numbers.items():  # stored as checked floats: "0.5" from a params.json is refused
+            object.__setattr__(self, name, check_number(name, getattr(self, name), **bounds))
         lo = check_number("min_length", self.min_length, minimum=0, maximum=1000, integer=True)
         hi = check_number("max_length", self.max_length, minimum=0, maximum=1000, integer=True)
         if lo > hi:
             raise InputError(f"min_length must not exceed max_length; got min_length {lo} > max_length {hi}")
         object.__setattr__(self, "min_length", lo)
         object.__setattr__(self, "max_length", hi)
-        for name in ("jitter_hue", "jitter_saturation", "jitter_value", "jitter_red", "jitter_green", "jitter_blue"):
-            check_number(name, getattr(self, name), minimum=0, maximum=4)
         check_choice("brush", self.brush, BRUSHES)
-        check_number("relief", self.relief, minimum=0, maximum=100)
-        check_number("buildup", self.buildup, minimum=0, maximum=100)
+        check_choice("style", self.style, STYLES)
         object.__setattr__(self, "seed", check_number("seed", self.seed, minimum=0, maximum=2**63 - 1, integer=True))
         if self.max_side is not None:
             object.__setattr__(self, "max_side", check_number("max_side", self.max_side, minimum=4, maximum=65536, integer=True))
@@ -101,6 +105,8 @@ class PaintParams:
 
     @classmethod
     def from_dict(cls, data: dict) -> "PaintParams":
+        if not isinstance(data, dict):
+            raise InputError(f"paint parameters must be a table of names and values; got {type(data).__name__}")
         unknown = sorted(set(data) - set(PARAM_NAMES))
         if unknown:
             raise InputError(f"unknown paint parameter(s) {', '.join(unknown)}; known: {', '.join(PARAM_NAMES)}")

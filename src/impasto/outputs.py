@@ -1,0 +1,360 @@
+"""Writing a command's outputs so that no failure loses or half-writes anything.
+
+:class:`Outputs` is the one way impasto writes files. A command registers every output first
+(:meth:`Outputs.file`, :meth:`Outputs.folder`), which checks it *before any work*: the suffix, the name's
+length, that it is not one of the command's inputs, that its folder exists (missing folders are made, and
+removed again on failure) and can be written, by creating the output's hidden staging file or folder
+beside it. The work then writes into the staging copies (:meth:`Outputs.write`), and only when all of
+it has succeeded are they renamed into place:
+
+- a file is replaced by one ``rename``: a reader sees the old file or the new one, never a mix;
+- a folder switches as a whole: the new folder takes over the files of the old one that the command
+  does not own (hard links, so nothing is copied), and the two are exchanged in one step
+  (``renameat2(RENAME_EXCHANGE)`` on Linux; elsewhere two renames in a row), then the old one is removed.
+
+On any failure (an error, Ctrl-C, SIGTERM, SIGHUP) the staging copies are removed and every earlier
+output is as it was. A process killed outright (SIGKILL, power loss) leaves its staging copies as hidden
+``.impasto-<pid>-*`` entries; the next command that writes into the same folder removes those whose
+process is gone. Every failure is an :class:`~impasto.errors.OutputError` that names the output:
+``cannot write 'PATH': <reason>``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import errno
+import os
+import re
+import shutil
+import stat
+import tempfile
+from pathlib import Path
+from typing import Iterable
+
+from .errors import InputError, OutputError
+
+__all__ = ["Outputs", "write_file", "clean_leftovers", "STAGING_PREFIX"]
+
+#: Hidden staging files and folders are named ``.impasto-<pid>-<random>[suffix]``.
+STAGING_PREFIX = ".impasto-"
+_STAGING = re.compile(r"^\.impasto-(\d+)-")
+_RENAME_EXCHANGE = 2
+
+
+def _reason(exc: OSError) -> str:
+    return exc.strerror or str(exc) or type(exc).__name__
+
+
+def cannot_write(path, exc: OSError) -> OutputError:
+    return OutputError(f"cannot write {str(path)!r}: {_reason(exc)}")
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):
+        return True
+    return True
+
+
+def clean_leftovers(folder) -> list[Path]:
+    """Remove the staging files and folders in ``folder`` left by impasto processes that are gone."""
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        m = _STAGING.match(entry.name)
+        if m is None or _alive(int(m.group(1))):
+            continue
+        path = Path(entry.path)
+        with contextlib.suppress(OSError):
+            if entry.is_dir(follow_symlinks=False):
+                shutil.rmtree(path)
+            else:
+                path.unlink()
+            removed.append(path)
+    return removed
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two paths in one step (Linux ``renameat2``); False where the system cannot."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd = -100
+    rc = renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), _RENAME_EXCHANGE)
+    if rc == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP, errno.EOPNOTSUPP):
+        return False
+    raise OSError(err, os.strerror(err), str(b))
+
+
+def _link_tree(src: Path, dst: Path) -> None:
+    """Give ``dst`` the entry ``src`` (file, link or folder) as hard links, copying where links fail."""
+    if src.is_symlink():
+        os.symlink(os.readlink(src), dst)
+    elif src.is_dir():
+        shutil.copytree(src, dst, symlinks=True, copy_function=_link_or_copy)
+    else:
+        _link_or_copy(src, dst)
+
+
+def _link_or_copy(src, dst) -> None:
+    try:
+        os.link(src, dst, follow_symlinks=False)
+    except OSError:
+        shutil.copy2(src, dst, follow_symlinks=False)
+
+
+def _name_max(folder: Path) -> int:
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):
+        return 255
+
+
+def _same(a: Path, b: Path) -> bool:
+    try:
+        if os.path.realpath(a) == os.path.realpath(b):
+            return True
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+class Outputs:
+    """The outputs of one command, checked before any work and written all together or not at all.
+
+    Use as a context manager: leaving the block normally commits every output, an exception (or
+    Ctrl-C) removes every staging copy and leaves the earlier outputs untouched::
+
+        with Outputs(inputs={"painting": "in.png"}) as out:
+            target = out.file("render.png", kinds=(".png",))   # checked now
+            ...                                                # the work
+            out.write(target, png_bytes)                       # into the staging copy
+        # renamed into place here
+
+    ``inputs`` maps a role ("painting", "heightfield", ...) to a path, or to several: an output that is
+    one of them is refused.
+    """
+
+    def __init__(self, inputs: dict | None = None):
+        self._inputs: list[tuple[str, Path]] = []
+        for role, paths in (inputs or {}).items():
+            for p in [paths] if isinstance(paths, (str, os.PathLike)) else (paths or ()):
+                if isinstance(p, (str, os.PathLike)):
+                    self._inputs.append((role, Path(p)))
+        self._files: dict[Path, Path] = {}  # final -> staging file
+        self._folders: dict[Path, tuple[Path, frozenset]] = {}  # final -> (staging folder, owned names)
+        self._made: list[Path] = []  # folders made for outputs, removed again on failure
+        self._written: list[Path] = []
+        self.committed = False
+
+    # ------------------------------------------------------------------ registering
+    def _check_name(self, path: Path, what: str) -> Path:
+        if str(path) in ("", "."):
+            raise InputError(f"{what} must name a file or folder; got {str(path)!r}")
+        if path in self._files or path in self._folders:
+            raise InputError(f"{what} {str(path)!r} is given twice")
+        parent = path.parent
+        self._make_parent(parent, path)
+        limit = _name_max(parent)
+        if len(os.fsencode(path.name)) > limit:
+            raise OutputError(f"cannot write {str(path)!r}: its name is longer than the {limit} bytes this file system allows")
+        return parent
+
+    def _make_parent(self, parent: Path, path: Path) -> None:
+        if parent.is_dir():
+            return
+        if parent.exists():
+            raise InputError(f"output {str(path)!r}: {str(parent)!r} is not a folder")
+        missing = []
+        p = parent
+        while not p.exists() and p != p.parent:
+            missing.append(p)
+            p = p.parent
+        try:
+            parent.mkdir(parents=True)
+        except OSError as exc:
+            raise cannot_write(path, exc) from None
+        self._made.extend(reversed(missing))
+
+    def _refuse_input(self, path: Path, what: str, owned: Iterable[str] | None = None) -> None:
+        for role, inp in self._inputs:
+            if owned is None:
+                hit = _same(path, inp)
+            else:  # a folder: refuse it if it would replace an input inside it
+                hit = any(_same(path / name, inp) for name in owned)
+            if hit:
+                raise InputError(f"{what} {str(path)!r} would overwrite the {role} {str(inp)!r}, an input of this "
+                                 "command; choose another name")
+
+    def file(self, path, *, kinds: Iterable[str] | None = None, what: str = "output") -> Path:
+        """Register the file ``path`` (its suffix one of ``kinds``, if given); returns it as a Path."""
+        path = Path(path)
+        if kinds is not None:
+            kinds = tuple(kinds)
+            if path.suffix.lower() not in kinds:
+                raise InputError(f"{what} {str(path)!r} must end in one of {', '.join(kinds)}; got {path.suffix or 'no suffix'!r}")
+        self._refuse_input(path, what)
+        if path.is_dir():
+            raise InputError(f"{what} {str(path)!r} is a folder; expected a file name")
+        if path.exists() and not path.is_file():
+            raise InputError(f"{what} {str(path)!r} exists and is not a regular file (a device, pipe or socket); "
+                             "impasto replaces only files")
+        parent = self._check_name(path, what)
+        clean_leftovers(parent)
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", suffix=path.suffix[:16], dir=parent)
+            os.close(fd)
+        except OSError as exc:
+            self.abort()
+            raise cannot_write(path, exc) from None
+        self._files[path] = Path(tmp)
+        return path
+
+    def folder(self, path, *, owned: Iterable[str] = (), what: str = "output folder") -> Path:
+        """Register the folder ``path``; the command writes the files ``owned`` (others in it are kept).
+
+        The folder is made anew: a file of an owned name that the command does not write this time
+        (``preview.png`` after ``--no-preview``) is gone from it afterwards.
+        """
+        path = Path(path)
+        owned = frozenset(owned)
+        if path.exists() and not path.is_dir():
+            raise InputError(f"{what} {str(path)!r} exists and is not a folder")
+        self._refuse_input(path, what, owned)
+        parent = self._check_name(path, what)
+        clean_leftovers(parent)
+        if path.is_dir():
+            clean_leftovers(path)
+        try:
+            tmp = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=parent))
+            os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; the result is an ordinary folder
+        except OSError as exc:
+            self.abort()
+            raise cannot_write(path, exc) from None
+        self._folders[path] = (tmp, owned)
+        return path
+
+    # ------------------------------------------------------------------ writing
+    def staging(self, path) -> Path:
+        """The staging path of a registered output (a file, or a file inside a registered folder)."""
+        path = Path(path)
+        if path in self._files:
+            return self._files[path]
+        for folder, (tmp, _) in self._folders.items():
+            with contextlib.suppress(ValueError):
+                return tmp / path.relative_to(folder)
+        raise InputError(f"{str(path)!r} was not registered as an output")  # a programming error, named
+
+    def write(self, path, data: bytes | str) -> Path:
+        """Write ``data`` (bytes, or text as UTF-8) as the output ``path``; returns ``path``."""
+        path = Path(path)
+        target = self.staging(path)
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            with open(target, "wb") as f:
+                f.write(data.encode("utf-8") if isinstance(data, str) else data)
+        except OSError as exc:
+            raise cannot_write(path, exc) from None
+        self._written.append(path)
+        return path
+
+    # ------------------------------------------------------------------ finishing
+    def commit(self) -> list[Path]:
+        """Rename every staging copy into place; returns the files written, in the order written."""
+        mode = 0o666 & ~_umask()
+        try:
+            for final, tmp in list(self._files.items()):
+                try:
+                    os.chmod(tmp, mode)  # mkstemp makes the file private; the output is an ordinary file
+                    os.replace(tmp, final)
+                except OSError as exc:
+                    raise cannot_write(final, exc) from None
+                del self._files[final]
+            for final, (tmp, owned) in list(self._folders.items()):
+                try:
+                    self._switch(final, tmp, owned)
+                except OSError as exc:
+                    raise cannot_write(final, exc) from None
+                del self._folders[final]
+        except BaseException:
+            self.abort()
+            raise
+        self._made.clear()
+        self.committed = True
+        return list(self._written)
+
+    @staticmethod
+    def _switch(final: Path, tmp: Path, owned: frozenset) -> None:
+        if not final.exists():
+            os.rename(tmp, final)
+            return
+        written = set(os.listdir(tmp))
+        for entry in os.scandir(final):  # keep what the command does not own
+            if entry.name in written or entry.name in owned or _STAGING.match(entry.name):
+                continue
+            _link_tree(Path(entry.path), tmp / entry.name)
+        if not _exchange(tmp, final):
+            old = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=final.parent))
+            os.rmdir(old)
+            os.rename(final, old)
+            os.rename(tmp, final)
+            tmp = old
+        shutil.rmtree(tmp, ignore_errors=True)  # the old folder, now under the staging name
+
+    def abort(self) -> None:
+        """Remove every staging copy and the folders made for the outputs; earlier outputs stay."""
+        for tmp in self._files.values():
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+        for tmp, _ in self._folders.values():
+            shutil.rmtree(tmp, ignore_errors=True)
+        for folder in reversed(self._made):
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        self._files.clear()
+        self._folders.clear()
+        self._made.clear()
+
+    def __enter__(self) -> "Outputs":
+        return self
+
+    def __exit__(self, kind, exc, tb) -> None:
+        if kind is None:
+            self.commit()
+        else:
+            self.abort()
+
+
+def write_file(path, data: bytes | str, *, kinds: Iterable[str] | None = None, inputs: dict | None = None) -> Path:
+    """Write one file atomically (an :class:`Outputs` of one file); returns its path."""
+    with Outputs(inputs) as out:
+        out.write(out.file(path, kinds=kinds), data)
+    return Path(path)
+
+
+def is_regular_file(path) -> bool:
+    """True for a regular file (not a folder, pipe, device or socket)."""
+    try:
+        return stat.S_ISREG(os.stat(path).st_mode)
+    except OSError:
+        return False
