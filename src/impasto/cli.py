@@ -52,11 +52,11 @@ def _vec3(name, minimum=None, maximum=None):
 
 
 def _num(name, **kw):
-    return _arg(lambda t: check_number(name, t, **kw))
+    return _arg(lambda t: check_number(name, t, text=True, **kw))
 
 
 def _int(name, **kw):
-    return _arg(lambda t: int(check_number(name, t, integer=True, **kw)))
+    return _arg(lambda t: int(check_number(name, t, integer=True, text=True, **kw)))
 
 
 def _lim(name: str, minimum: float | None = None) -> dict:
@@ -69,7 +69,7 @@ def _radii(text: str) -> tuple[float, ...]:
     parts = [t for t in str(text).replace(" ", "").split(",") if t]
     if not parts:
         raise InputError(f"--radii must be brush radii in pixels, e.g. 8,4,2; got {text!r}")
-    return tuple(check_number("--radii", t, minimum=0.5, maximum=256) for t in parts)
+    return tuple(check_number("--radii", t, minimum=0.5, maximum=256, text=True) for t in parts)
 
 
 def _csv(values) -> str:
@@ -440,14 +440,16 @@ class _Progress:
 
 
 def _paint_params(args) -> PaintParams:
-    from .io import read_folder_params
+    from .io import read_data_file
     from .painter.params import style_params
 
     given = {k: getattr(args, k) for k in PARAM_NAMES if k not in ("style",) and getattr(args, k, None) is not None}
     if args.params:
         path = Path(args.params)
-        data = read_folder_params(path.parent if path.name == "params.json" else path) if path.exists() else None
-        if data is None or not isinstance(data.get("params"), dict):
+        if path.is_dir():
+            path = path / "params.json"
+        data = read_data_file(path, "--params file")
+        if not isinstance(data.get("params"), dict):
             raise InputError(f"--params {args.params!r} is not the params.json of an 'impasto paint' folder")
         return PaintParams.from_dict(data["params"]).replace(**given)
     return style_params(args.style, **given)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import concurrent.futures
 import json
 import math
+import os
 import struct
 import time
 from pathlib import Path
@@ -157,6 +158,9 @@ def export_gltf(painting, height=None, out="painting.glb", *, grid: int | None =
     if suffix not in GLTF_SUFFIXES:
         raise InputError(f"output {str(out)!r} must end in .glb or .gltf; got {out.suffix or 'no suffix'!r}")
     check_choice("normal_filter", normal_filter, ("central", "sobel", "scharr"))
+    if not isinstance(mesh, (str, os.PathLike)) or not str(mesh):
+        raise InputError(f"mesh must be one of {', '.join(BUILTIN_MESHES)} or a mesh file; got {mesh!r}")
+    mesh = str(mesh)
     outputs = Outputs(inputs=input_paths(painting, height))
     outputs.file(out)
     side = {} if suffix == ".glb" else {name: out.parent / name for name in gltf_side_files(out)}
@@ -317,8 +321,11 @@ is 1 tall ({width_units:g} x 1). Normal maps were made at that scale, so they ma
 
 Blender: Principled BSDF. basecolor.png -> Base Color (sRGB); normal_opengl.png (Non-Color) -> Normal Map
   node (Tangent Space) -> Normal; height.png (Non-Color) -> Displacement node (Midlevel {midlevel:g},
-  Scale {scale:g} x your object's height) -> Material Output Displacement (Cycles: Displacement and Bump);
-  ao.png can multiply Base Color for Eevee.
+  Scale {scale:g} x your object's height) -> Material Output Displacement (Cycles: Displacement and Bump).
+  True displacement moves vertices: subdivide the plane first (Subdivision Surface modifier, Simple, or
+  Edit Mode > Subdivide, to about one vertex per height.png pixel); on a 4-vertex plane the Displacement
+  node only lifts it. Set Color Management > View Transform to Standard: Blender's default (AgX; Filmic
+  before 4.0) darkens and desaturates the painting's colours. ao.png can multiply Base Color for Eevee.
 three.js: MeshStandardMaterial({{ map (colorSpace = SRGBColorSpace), normalMap: normal_opengl.png,
   displacementMap: height.png, displacementScale: {scale:g}, displacementBias: {bias:g}, aoMap: ao.png }})
   (aoMap reads the second uv set unless the material's aoMap channel is set to 0).

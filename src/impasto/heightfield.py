@@ -1,6 +1,6 @@
 """Normals from heights, and normal-map files: the NumPy reference the shaders are tested against.
 
-Conventions (DESIGN.md):
+Conventions (docs/DESIGN.md):
 
 - ``height`` is ``(H, W)`` with row 0 at the top of the painting; texture ``v`` grows upwards.
 - ``gradient_uv`` gives ``dh/du`` and ``dh/dv`` *per texture-coordinate unit* (u to the right, v up).

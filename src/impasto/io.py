@@ -1,6 +1,6 @@
 """Reading paintings and heightfields, and writing images atomically.
 
-Conventions (see DESIGN.md):
+Conventions (see docs/DESIGN.md):
 
 - A *painting* (the decal) is sRGB, returned as ``uint8`` of shape ``(H, W, 3)``; row 0 is the top.
 - A *heightfield* is one channel, returned as ``float32`` of shape ``(H, W)`` in [0, 1] for integer
@@ -16,6 +16,7 @@ import contextlib
 import io
 import json
 import os
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -75,29 +76,39 @@ def _check_readable(path: Path, role: str) -> None:
         raise InputError(f"{role} file {str(path)!r} is not a regular file (a pipe, device or socket); give an image file")
 
 
+def _read_error(exc: BaseException, path: Path, role: str) -> BaseException:
+    """The error to raise for ``exc`` met while decoding an image: impasto's own, naming the file."""
+    if isinstance(exc, InputError) or not isinstance(exc, Exception):
+        return exc  # ours already, or Ctrl-C
+    if isinstance(exc, Image.DecompressionBombError):
+        return InputError(f"{role} file {str(path)!r} is larger than impasto's limit of {MAX_PIXELS:,} pixels")
+    if isinstance(exc, UnidentifiedImageError):
+        return InputError(f"{role} file {str(path)!r} is not an image impasto can read (PNG, JPEG, TIFF, ...)")
+    if isinstance(exc, OSError):
+        return InputError(f"{role} file {str(path)!r} could not be read: {exc.strerror or exc}")
+    if isinstance(exc, (ValueError, SyntaxError, EOFError, IndexError, TypeError, KeyError, MemoryError, struct.error)):
+        # Pillow's decoders raise these on corrupt or hostile data (e.g. a text chunk too large)
+        return InputError(f"{role} file {str(path)!r} is corrupt or not a supported image: {exc}")
+    return exc
+
+
 def _open_image(path: Path, role: str) -> Image.Image:
     """Open and decode an image, refusing (by its header, before decoding) one over :data:`MAX_PIXELS`.
 
     Pillow's process-wide ``MAX_IMAGE_PIXELS`` is left as it is; impasto's own limit is checked here.
     """
     _check_readable(path, role)
+    img = None
     try:
         img = Image.open(path)
         if img.width * img.height > MAX_PIXELS:
             raise InputError(f"{role} file {str(path)!r} is {img.width}x{img.height}, larger than impasto's limit "
                              f"of {MAX_PIXELS:,} pixels")
         img.load()
-    except InputError:
-        raise
-    except Image.DecompressionBombError:
-        raise InputError(f"{role} file {str(path)!r} is larger than impasto's limit of {MAX_PIXELS:,} pixels") from None
-    except UnidentifiedImageError:
-        raise InputError(f"{role} file {str(path)!r} is not an image impasto can read (PNG, JPEG, TIFF, ...)") from None
-    except OSError as exc:
-        raise InputError(f"{role} file {str(path)!r} could not be read: {exc.strerror or exc}") from None
-    except (ValueError, SyntaxError, EOFError, IndexError, TypeError, KeyError, MemoryError) as exc:
-        # Pillow's decoders raise these on corrupt or hostile data (e.g. a text chunk too large)
-        raise InputError(f"{role} file {str(path)!r} is corrupt or not a supported image: {exc}") from None
+    except BaseException as exc:
+        if img is not None:
+            img.close()
+        raise _read_error(exc, path, role) from None
     if img.width == 0 or img.height == 0:
         raise InputError(f"{role} file {str(path)!r} is an empty image ({img.width}x{img.height})")
     return img
@@ -200,15 +211,24 @@ def read_painting(path: PathLike, role: str = "painting") -> np.ndarray:
     from PIL import ImageOps
 
     path = Path(path)
-    img = ImageOps.exif_transpose(_open_image(path, role))
-    return as_painting(_image_to_array(img), name=f"{role} file {str(path)!r}")
+    with _open_image(path, role) as img:  # closed here: a TIFF keeps its file open after loading
+        arr = _image_to_array(ImageOps.exif_transpose(img))
+    return as_painting(arr, name=f"{role} file {str(path)!r}")
 
 
 def _load_npy(path: Path, name: str) -> np.ndarray:
     """A ``.npy`` array, its header checked (shape, dtype, size) before any data is read."""
     _check_readable(path, "heightfield")
     try:
-        arr = np.load(path, mmap_mode="r", allow_pickle=False)  # maps the file: the header is checked, no data read
+        with open(path, "rb") as f:  # the header first: a claimed size is refused before any memory is taken
+            version = np.lib.format.read_magic(f)
+            read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+            shape, _, dtype = read(f)
+        if int(np.prod(shape, dtype=np.float64)) > MAX_PIXELS:
+            raise InputError(f"{name} holds an array of shape {shape}, larger than impasto's limit of {MAX_PIXELS:,} values")
+        if dtype.hasobject:
+            raise InputError(f"{name} holds Python objects; a heightfield is numbers")
+        arr = np.load(path, mmap_mode="r", allow_pickle=False)  # maps the file: only what is there is read
         if not isinstance(arr, np.ndarray):
             raise InputError(f"{name} holds {type(arr).__name__}, not one array")
         if arr.size > MAX_PIXELS:
@@ -216,7 +236,7 @@ def _load_npy(path: Path, name: str) -> np.ndarray:
         return np.array(arr)
     except InputError:
         raise
-    except (OSError, ValueError, EOFError, SyntaxError, TypeError, MemoryError) as exc:
+    except Exception as exc:  # numpy's header parser raises many kinds (ValueError, EOFError, TokenError, ...)
         raise InputError(f"{name} is not a readable .npy array: {exc}") from None
 
 
@@ -230,8 +250,9 @@ def read_height(path: PathLike) -> np.ndarray:
     name = f"heightfield file {str(path)!r}"
     if path.suffix.lower() == ".npy":
         return as_height(_load_npy(path, name), name=name)
-    img = _open_image(path, "heightfield")
-    return as_height(_image_to_array(img), name=name)
+    with _open_image(path, "heightfield") as img:
+        arr = _image_to_array(img)
+    return as_height(arr, name=name)
 
 
 def resolve_inputs(painting, height=None) -> Inputs:

@@ -6,7 +6,7 @@ gradients of the texture coordinates ``grad_u``, ``grad_v`` (N, 3): the vectors 
 ``grad_u . dP/du = 1``, ``grad_u . dP/dv = 0`` and so on, lying in the tangent plane. The normal of
 the surface displaced by ``s * h(u, v)`` along the normal is then, to first order,
 ``normalize(N - s * (dh/du * grad_u + dh/dv * grad_v))``; on the plane of aspect a,
-``grad_u = (1/a, 0, 0)`` and ``grad_v = (0, 1, 0)``, which gives DESIGN.md's formula exactly.
+``grad_u = (1/a, 0, 0)`` and ``grad_v = (0, 1, 0)``, which gives docs/DESIGN.md's formula exactly.
 Triangles are counter-clockwise seen from outside (from +z on the plane).
 """
 

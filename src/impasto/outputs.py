@@ -169,15 +169,24 @@ class Outputs:
 
     # ------------------------------------------------------------------ registering
     def _check_name(self, path: Path, what: str) -> Path:
+        """Checks of the name alone, before anything looks at the file system under it."""
         if str(path) in ("", "."):
             raise InputError(f"{what} must name a file or folder; got {str(path)!r}")
         if path in self._files or path in self._folders:
             raise InputError(f"{what} {str(path)!r} is given twice")
+        for part in path.parts:
+            if len(os.fsencode(part)) > 255:
+                raise OutputError(f"cannot write {str(path)!r}: the name {part[:24]!r}... is longer than the 255 bytes "
+                                  "file systems allow")
+        return path.parent
+
+    def _prepare_parent(self, path: Path) -> Path:
         parent = path.parent
         self._make_parent(parent, path)
         limit = _name_max(parent)
         if len(os.fsencode(path.name)) > limit:
             raise OutputError(f"cannot write {str(path)!r}: its name is longer than the {limit} bytes this file system allows")
+        clean_leftovers(parent)
         return parent
 
     def _make_parent(self, parent: Path, path: Path) -> None:
@@ -207,8 +216,17 @@ class Outputs:
                                  "command; choose another name")
 
     def file(self, path, *, kinds: Iterable[str] | None = None, what: str = "output") -> Path:
-        """Register the file ``path`` (its suffix one of ``kinds``, if given); returns it as a Path."""
-        path = Path(path)
+        """Register the file ``path`` (its suffix one of ``kinds``, if given); returns it as a Path.
+
+        A refusal (here or in :meth:`folder`) abandons the outputs registered before it too."""
+        try:
+            return self._file(Path(path), kinds, what)
+        except BaseException:
+            self.abort()
+            raise
+
+    def _file(self, path: Path, kinds, what: str) -> Path:
+        self._check_name(path, what)
         if kinds is not None:
             kinds = tuple(kinds)
             if path.suffix.lower() not in kinds:
@@ -219,13 +237,11 @@ class Outputs:
         if path.exists() and not path.is_file():
             raise InputError(f"{what} {str(path)!r} exists and is not a regular file (a device, pipe or socket); "
                              "impasto replaces only files")
-        parent = self._check_name(path, what)
-        clean_leftovers(parent)
+        parent = self._prepare_parent(path)
         try:
             fd, tmp = tempfile.mkstemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", suffix=path.suffix[:16], dir=parent)
             os.close(fd)
         except OSError as exc:
-            self.abort()
             raise cannot_write(path, exc) from None
         self._files[path] = Path(tmp)
         return path
@@ -236,20 +252,24 @@ class Outputs:
         The folder is made anew: a file of an owned name that the command does not write this time
         (``preview.png`` after ``--no-preview``) is gone from it afterwards.
         """
-        path = Path(path)
-        owned = frozenset(owned)
+        try:
+            return self._folder(Path(path), frozenset(owned), what)
+        except BaseException:
+            self.abort()
+            raise
+
+    def _folder(self, path: Path, owned: frozenset, what: str) -> Path:
+        self._check_name(path, what)
         if path.exists() and not path.is_dir():
             raise InputError(f"{what} {str(path)!r} exists and is not a folder")
         self._refuse_input(path, what, owned)
-        parent = self._check_name(path, what)
-        clean_leftovers(parent)
+        parent = self._prepare_parent(path)
         if path.is_dir():
             clean_leftovers(path)
         try:
             tmp = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=parent))
             os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; the result is an ordinary folder
         except OSError as exc:
-            self.abort()
             raise cannot_write(path, exc) from None
         self._folders[path] = (tmp, owned)
         return path

@@ -1,7 +1,7 @@
 """Plain, OpenGL-free descriptions of what to draw: material, light, camera and render settings.
 
 All positions and directions are in object space: the painting lies on z = 0, x to the right, y up,
-z out of the painting towards the viewer; the painting is 1 unit tall (DESIGN.md). Angles are in
+z out of the painting towards the viewer; the painting is 1 unit tall (docs/DESIGN.md). Angles are in
 degrees. Colours of the material are linear RGB; the background is sRGB.
 """
 
@@ -28,7 +28,7 @@ __all__ = [
     "direction_from_angles",
 ]
 
-#: Render modes (DESIGN.md): geometry and normal used.
+#: Render modes (docs/DESIGN.md): geometry and normal used.
 MODES = ("texture", "normal", "displacement", "both")
 WIREFRAME = ("off", "overlay", "only")
 CAMERA_PRESETS = ("top", "oblique", "grazing")
@@ -173,7 +173,7 @@ class RenderSettings:
     Attributes
     ----------
     mode : {"texture", "normal", "displacement", "both"}
-        See the table in DESIGN.md.
+        See the table in docs/DESIGN.md.
     height_scale : float
         Object units per unit of height; the painting is 1 unit tall.
     midlevel : float

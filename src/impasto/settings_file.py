@@ -63,14 +63,14 @@ def _build(kind, data, where: str):
 def settings_from_dict(data: dict, where: str = "settings") -> RenderSettings:
     """The :class:`RenderSettings` a dict describes (from :func:`settings_to_dict` or a file)."""
     kind, values = _build(RenderSettings, data, where)
-    for name, part in _PARTS.items():
-        if name in values:
-            sub, sub_values = _build(part, data[name], f"{where} [{name}]")
-            values[name] = sub(**sub_values)
     try:
+        for name, part in _PARTS.items():
+            if name in values:
+                sub, sub_values = _build(part, data[name], f"{where} [{name}]")
+                values[name] = sub(**sub_values)
         return kind(**values)
     except InputError as exc:
-        raise InputError(f"{where}: {exc}") from None
+        raise InputError(exc.args[0] if str(exc).startswith(where) else f"{where}: {exc}") from None
     except TypeError as exc:
         raise InputError(f"{where}: {exc}") from None
 

@@ -62,13 +62,17 @@ def check_number(
     maximum: float | None = None,
     exclusive_minimum: bool = False,
     integer: bool = False,
+    text: bool = False,
 ) -> float:
-    """Check a finite real number within bounds; return it as float (or int if ``integer``)."""
+    """Check a finite real number within bounds; return it as float (or int if ``integer``).
+
+    A string is a number only where ``text`` says it was typed (the command line); from the API or a
+    settings file, ``"0.5"`` is refused like any other string."""
     try:
-        if isinstance(value, bool):
+        if isinstance(value, bool) or (isinstance(value, (str, bytes)) and not text):
             raise TypeError
         number = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(f"{name} must be a number; got {value!r}") from None
     if not math.isfinite(number):
         raise InputError(f"{name} must be a finite number; got {value!r}")

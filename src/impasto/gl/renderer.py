@@ -5,7 +5,7 @@ Passes, each small:
 1. ``gradient``: a full-screen pass over the heightfield writes its slope ``(dh/du, dh/dv)`` with the
    chosen filter into an RG32F texture (once per heightfield and filter, then cached).
 2. ``surface``: the mesh, displaced in the vertex shader by the heightfield (vertex texture fetch),
-   shaded per pixel with Blinn-Phong; the normal comes from the mode (DESIGN.md's table).
+   shaded per pixel with Blinn-Phong; the normal comes from the mode (docs/DESIGN.md's table).
 3. ``wire``: the mesh's edges, displaced the same way, over the surface (polygon offset) or alone
    over a depth-only surface (hidden lines removed).
 

@@ -2,7 +2,7 @@
 //
 // Drop this file into your own OpenGL program (it has no #version, no uniforms, no inputs or outputs,
 // only functions; every name starts with impasto_) and call what you need. impasto's own renderer is
-// built from these same functions. Conventions (impasto's DESIGN.md):
+// built from these same functions. Conventions (impasto's docs/DESIGN.md):
 //   - heights h are in [0, 1]; a surface point moves along its unit normal N by s * (h - midlevel),
 //     s in object units (impasto's painting is 1 unit tall);
 //   - slopes dh = (dh/du, dh/dv) are per texture-coordinate unit, u to the right, v up (OpenGL);
