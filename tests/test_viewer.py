@@ -51,15 +51,20 @@ def run(args, display, **kw):
 
 def test_screenshot_and_saved_settings_reproduce_with_impasto_render(display, folder, tmp_path):
     shot, saved = tmp_path / "shot.png", tmp_path / "seen.toml"
-    p = run(["-m", "impasto.cli", "view", str(folder), "--frames", "3", "--window", "200x120", "--screenshot", str(shot),
+    p = run(["-m", "impasto.cli", "view", str(folder), "--frames", "3", "--window", "900x300", "--screenshot", str(shot),
              "--save-settings", str(saved), "--light-elevation", "20", "--mode", "both", "--samples", "1"], display)
     assert p.returncode == 0, p.stderr
     assert "frames" in p.stderr and str(shot) in p.stdout
     out = tmp_path / "render.png"
-    p = run(["-m", "impasto.cli", "render", str(folder), "--settings", str(saved), "--size", "200x120", "-o", str(out)], display)
+    # the saved view holds its size and grid: render --settings alone draws the same picture
+    import tomllib
+
+    seen = tomllib.loads(saved.read_text())
+    assert seen["size"][1] == 300 and 900 - 400 < seen["size"][0] < 900 - 330 and seen["grid"] >= 1  # beside the panel
+    p = run(["-m", "impasto.cli", "render", str(folder), "--settings", str(saved), "-o", str(out)], display)
     assert p.returncode == 0, p.stderr
     a, b = np.asarray(Image.open(shot)), np.asarray(Image.open(out))
-    assert a.shape == (120, 200, 3) and np.array_equal(a, b)
+    assert a.shape == (300, seen["size"][0], 3) and np.array_equal(a, b)
     assert a.std() > 5  # a painting, not an empty frame
 
 
@@ -82,6 +87,14 @@ def test_window_events_grid_rebuild_and_bad_mesh(display, folder):
     assert out["first_frame_grid"] == 32 and out["grid_eventually"] == 700  # the old mesh kept drawing meanwhile
     assert "nor an existing file" in out["bad_mesh_message"] and out["mesh_after_bad_file"] == "plane"
     assert out["gl_error"] == "GL_NO_ERROR"
+
+
+def test_the_scene_is_drawn_beside_the_settings_panel(display, folder):
+    p = run([str(HELPER), str(folder), "panel"], display)
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    assert 330 < out["panel_scene_x"] < 400 and out["panel_scene_size"] == [900 - out["panel_scene_x"], 300]
+    assert out["panel_scene_vs_render"] <= 1  # beside the panel: the same pixels as the screenshot of that view
 
 
 def test_bad_files_exit_with_a_message_and_no_window(display, tmp_path):

@@ -36,6 +36,7 @@ __all__ = ["Viewer", "ViewerUnavailableError", "virtual_display"]
 _INSTALL = "the viewer needs its optional dependencies: pip install 'impasto[viewer]' (moderngl-window, glfw, imgui-bundle)"
 _DOUBLE_CLICK_S = 0.35
 _PANEL_WIDTH = 330
+_LABEL_WIDTH = 118  # pixels kept right of each widget for its label: "light elevation" fits
 
 
 class ViewerUnavailableError(ImpastoError):
@@ -128,6 +129,8 @@ class Viewer:
         self.drag_grid = drag_grid
         self._present_program = self._present_vao = None
         self.show_panel, self.show_help = panel, False
+        self._pixel_ratio = max(1.0, self.wnd.buffer_size[0] / max(1, self.wnd.size[0]))
+        self._panel_px = int(round((_PANEL_WIDTH + 16) * self._pixel_ratio))  # updated from the panel as drawn
         start = settings.replace(size=None)
         lo, hi = self.renderer.mesh(start).mesh.bounds
         framed = self.renderer.view(start.replace(camera=Camera("oblique")), self._render_size())
@@ -215,9 +218,18 @@ class Viewer:
             self.nav.zoom(y_offset)
 
     # ------------------------------------------------------------------ frames
+    def _scene_x(self) -> int:
+        """Left edge of the scene in the window's pixels: right of the settings panel while it is shown
+        (and the window is at least twice as wide as the panel), so the panel covers none of the painting."""
+        w = int(self.wnd.buffer_size[0])
+        if not self.show_panel or w - self._panel_px < w / 2:
+            return 0
+        return self._panel_px
+
     def _render_size(self) -> tuple[int, int]:
+        """The scene's size in pixels: the window's, less the panel's column while it is shown."""
         w, h = self.wnd.buffer_size
-        return max(1, int(w)), max(1, int(h))
+        return max(1, int(w) - self._scene_x()), max(1, int(h))
 
     def _settings_to_draw(self) -> RenderSettings:
         """The wanted settings if their mesh is ready; otherwise start building it and keep the last mesh."""
@@ -247,10 +259,13 @@ class Viewer:
         target = self.renderer.render_target(self.shown)
         screen = self.wnd.fbo
         self.ctx.disable_direct(GL_FRAMEBUFFER_SRGB)  # the window shows bytes as they are
-        if target.size == screen.size:
+        x0 = self._scene_x()
+        if target.size == screen.size and x0 == 0:
             self.ctx.copy_framebuffer(screen, target)  # a raw copy: the target's bytes are sRGB already
         else:
-            self._present(target, screen)
+            screen.use()
+            screen.clear(*settings.background, 1.0)  # behind the panel: the background (sRGB bytes as they are)
+            self._present(target, screen, x0, settings.size)
         self.ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
         screen.use()
         if self.show_panel or self.show_help:
@@ -269,8 +284,9 @@ class Viewer:
             quick = quick.replace(grid=self.drag_grid)
         return quick
 
-    def _present(self, target, screen) -> None:
-        """Draw ``target``'s colour scaled to fill ``screen`` (bilinear)."""
+    def _present(self, target, screen, x0: int, size: tuple[int, int]) -> None:
+        """Draw ``target``'s colour scaled (bilinear) into the scene's part of ``screen``: ``size`` pixels
+        from ``x0`` on."""
         if self._present_program is None:
             from .gl.programs import build_program
 
@@ -281,9 +297,13 @@ class Viewer:
         image.filter = (self.ctx.LINEAR, self.ctx.LINEAR)
         image.use(0)
         self._present_program["u_image"].value = 0
-        self._present_program["u_window"].value = tuple(float(x) for x in screen.size)
+        self._present_program["u_origin"].value = (float(x0), 0.0)
+        self._present_program["u_window"].value = tuple(float(x) for x in size)
         self.ctx.disable(self.ctx.DEPTH_TEST)
+        full = screen.viewport
+        screen.viewport = (x0, 0, size[0], size[1])
         self._present_vao.render(vertices=3)
+        screen.viewport = full
 
     def read_screen(self) -> np.ndarray:
         """The window's back buffer as drawn by the last :meth:`frame` (before the swap): uint8 (H, W, 3), top row first."""
@@ -311,10 +331,15 @@ class Viewer:
             imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
             imgui.set_next_window_size((_PANEL_WIDTH, 0), imgui.Cond_.first_use_ever)
             imgui.begin("impasto")
+            imgui.push_item_width(-_LABEL_WIDTH)  # widgets leave room for their labels
             self._panel()
+            imgui.pop_item_width()
+            right = imgui.get_window_pos().x + imgui.get_window_size().x
             imgui.end()
+            self._panel_px = int(round((right + 8) * self._pixel_ratio))
         if self.show_help:
             imgui.set_next_window_pos((_PANEL_WIDTH + 24, 8), imgui.Cond_.always)
+            imgui.set_next_window_bg_alpha(0.9)
             imgui.begin("help", flags=imgui.WindowFlags_.always_auto_resize)
             imgui.text(help_text())
             imgui.end()
@@ -365,7 +390,7 @@ class Viewer:
             diffuse=tuple(imgui.color_edit3("diffuse", list(m.diffuse))[1]),
             specular=tuple(imgui.color_edit3("specular", list(m.specular))[1]),
             shininess=imgui.slider_float("shininess", m.shininess, 1.0, 256.0, "%.0f", imgui.SliderFlags_.logarithmic)[1],
-            blend=imgui.slider_float("blend (0: lighting only)", m.blend, 0.0, 1.0)[1],
+            blend=imgui.slider_float("decal blend", m.blend, 0.0, 1.0)[1],
         )
         if imgui.button("specular enhancement"):
             mat.update(specular=(1.0, 1.0, 1.0), shininess=64.0, blend=0.0)

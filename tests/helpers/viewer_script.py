@@ -1,7 +1,7 @@
 """Drives the viewer through its window events in a process of its own (a glfw window's GL context
 must not share a process with the tests' EGL context). Prints one JSON object of what it saw.
 
-    python viewer_script.py PAINTING_DIR
+    python viewer_script.py PAINTING_DIR [panel]
 """
 
 import json
@@ -17,6 +17,23 @@ from impasto.viewer import Viewer
 
 inputs = resolve_inputs(sys.argv[1])
 start = RenderSettings(camera=Camera("oblique"), height_scale=0.02, samples=1, grid=32)
+out = {}
+if sys.argv[2:] == ["panel"]:
+    # with the settings panel shown, the scene is drawn beside it, none of it under the panel
+    v = Viewer(inputs.painting, inputs.height, start, size=(900, 300), panel=True)
+    for _ in range(3):
+        v.frame()
+    screen = v.read_screen()
+    x0 = v._scene_x()
+    ref = v.renderer.render(v.drawn)  # what a screenshot writes (test_viewer checks that against impasto render)
+    out["panel_scene_x"] = x0
+    out["panel_scene_size"] = list(v._render_size())
+    out["panel_scene_vs_render"] = int(np.abs(screen[:, x0:].astype(int) - ref).max())
+    v.pool.shutdown()
+    v.renderer.release()
+    v.wnd.destroy()
+    print(json.dumps(out))
+    sys.exit(0)
 v = Viewer(inputs.painting, inputs.height, start, size=(320, 200), panel=False)
 out = {}
 keys, mouse = v.wnd.keys, v.wnd.mouse
@@ -99,4 +116,5 @@ out["gl_error"] = v.ctx.error
 v.pool.shutdown()
 v.renderer.release()
 v.wnd.destroy()
+
 print(json.dumps(out))

@@ -288,6 +288,9 @@ class Renderer:
     def draw(self, settings: RenderSettings, size: tuple[int, int]) -> View:
         """Draw into the framebuffer in use (cleared here); returns the resolved view."""
         mgl, ctx = self._mgl, self.ctx
+        # the viewer's GUI leaves blending on (moderngl-window's imgui renderer: enable_only(BLEND)); the
+        # slope pass and the surface must not blend, so a frame after the GUI draws as impasto render does
+        ctx.disable(mgl.BLEND)
         view = self.view(settings, size)
         gm = self.mesh(settings)
         slope = self.gradient(settings.normal_filter) if settings.pixel_normals else None
