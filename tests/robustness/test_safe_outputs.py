@@ -22,7 +22,7 @@ from impasto.cli import main
 from impasto.errors import ImpastoError, InputError
 from impasto.outputs import Outputs
 
-from _make import cli, heights, leftovers, one_line_error, photo, snapshot
+from _make import heights, leftovers, one_line_error, photo, snapshot
 
 pytestmark = pytest.mark.usefixtures("gl_context")
 
