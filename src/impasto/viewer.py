@@ -178,7 +178,7 @@ class Viewer:
             return
         action_name = self.nav.key(name)
         if action_name == "screenshot":
-            self.message = f"wrote {self.screenshot()}"
+            self.message = self._screenshot_message()
         elif action_name == "help":
             self.show_help = not self.show_help
         elif action_name == "quit":
@@ -415,7 +415,7 @@ class Viewer:
         if imgui.button("reset"):
             nav.reset()
         if imgui.button("screenshot"):
-            self.message = f"wrote {self.screenshot()}"
+            self.message = self._screenshot_message()
         imgui.same_line()
         if imgui.button("help"):
             self.show_help = not self.show_help
@@ -426,6 +426,13 @@ class Viewer:
             nav.set_light(az2, el2)
 
     # ------------------------------------------------------------------ outputs
+    def _screenshot_message(self) -> str:
+        """A screenshot from the key or the button: what was written, or why not (the window stays open)."""
+        try:
+            return f"wrote {self.screenshot()}"
+        except ImpastoError as exc:
+            return str(exc)
+
     def screenshot(self, path=None) -> Path:
         """Write what is on screen, at full resolution, through ``Renderer.render`` (``impasto render``'s pixels)."""
         from .io import write_png
