@@ -15,9 +15,10 @@ def test_import_impasto_does_not_need_opengl():
     assert out.stdout.strip() == "False"
 
 
-def test_import_impasto_leaves_the_painters_scipy_for_painting():
-    # scipy.ndimage costs ~0.8 s to import: only painting needs it, not `import impasto` or a render
-    code = "import sys, impasto, impasto.cli, impasto.painter; print('scipy.ndimage' in sys.modules)"
+def test_painting_needs_no_scipy():
+    # scipy.ndimage costs about a second to import: the painter's blur is its own (bit for bit scipy's)
+    code = ("import sys, numpy as np, impasto; impasto.paint(np.full((12, 16, 3), 90, np.uint8)); "
+            "print(any(m.startswith('scipy') for m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 

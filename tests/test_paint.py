@@ -572,3 +572,42 @@ def test_thin_dark_lines_and_small_text_survive(gl):
     assert ground - lum[text].mean() > 40
     for rows, cols in ((slice(19, 21), slice(20, 220)), (slice(40, 140), slice(29, 31))):
         assert ground - lum[rows, cols].mean() > 60, (rows, cols)
+
+
+@pytest.mark.parametrize("shape, sigma", [((40, 60, 3), (4.0, 4.0, 0)), ((40, 60), (0.5, 0.5)), ((37, 23, 3), (16.0, 16.0, 0)),
+                                          ((5, 7, 3), (6.0, 2.5, 0)), ((40, 60, 3), (1.0, 0, 0))])
+def test_the_painters_blur_is_scipys_bit_for_bit(shape, sigma):
+    """The painter's own Gaussian (no scipy import at paint time) against scipy.ndimage, the reference:
+    the same float32 numbers, including kernels longer than the image (mirrored again and again)."""
+    ndimage = pytest.importorskip("scipy.ndimage")
+    from impasto.painter.strokes import _gaussian
+
+    a = (np.random.default_rng(3).random(shape) * 255).astype(np.float32)
+    ref = ndimage.gaussian_filter(a, sigma=sigma, mode="reflect", truncate=3.0)
+    assert np.array_equal(_gaussian(a, sigma), ref)
+
+
+def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
+    """What the folder's encoders write (on worker threads) decodes to exactly the painting's arrays and
+    values: the sRGB painting, 16-bit heights, the normal map, every stroke's points and colour."""
+    from impasto.heightfield import encode_normal_map, normals
+    from impasto.painter.folder import preview_image, write_painting_folder
+
+    p = paint(shapes(), style="impressionist", seed=2)
+    write_painting_folder(p, tmp_path / "f")
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "painting.png")), p.painting)
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "height.png")).astype(np.uint16),
+                          np.rint(p.height.astype(np.float64) * 65535).astype(np.uint16))
+    expected_normal = encode_normal_map(normals(p.height, p.height_scale, "central"), "opengl", 8)
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "normal.png")), expected_normal)
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "preview.png")), preview_image(p))
+    strokes = json.loads((tmp_path / "f" / "strokes.json").read_text())["strokes"]
+    k = 0
+    for batch in p.layers:
+        for i in range(len(batch)):
+            s = strokes[k]
+            assert s["points"] == np.round(batch.points[i, : batch.count[i]].astype(np.float64), 2).tolist()
+            assert s["color"] == np.round(batch.color[i].astype(np.float64), 1).tolist() and s["radius"] == batch.radius
+            k += 1
+    assert k == len(strokes) == p.stroke_count
+    assert json.loads((tmp_path / "f" / "params.json").read_text())["height_scale"] == p.height_scale

@@ -85,14 +85,19 @@ def _strokes_svg(p: Painting) -> str:
         width = f"{20 * batch.radius:g}"
         colors = np.clip(np.rint(batch.color), 0, 255).astype(int).tolist()
         bez = np.rint(10 * bspline_beziers(batch.points)).astype(np.int64)  # (S, spans, 4, 2)
+        # per stroke: the start point, then each span's three further control points, x y each
+        flat = np.concatenate([bez[:, 0, 0], bez[:, :, 1:].reshape(len(bez), -1)], axis=1).tolist()
+        paths: dict[int, str] = {}  # one format string per span count: a stroke is formatted in one step
         for k, n in enumerate(batch.count.tolist()):
             rgb = "rgb({},{},{})".format(*colors[k])
             if n == 1:
-                x, y = bez[k, 0, 0]
+                x, y = flat[k][:2]
                 out.append(f'<circle cx="{x}" cy="{y}" r="{r10}" fill="{rgb}" stroke="none"{fop}/>')
                 continue
-            seg = bez[k, : n + 1, 1:].reshape(-1, 6).tolist()
-            d = "M{},{}".format(*bez[k, 0, 0]) + "".join("C{},{} {},{} {},{}".format(*c) for c in seg)
+            fmt = paths.get(n)
+            if fmt is None:
+                fmt = paths[n] = "M%d,%d" + "C%d,%d %d,%d %d,%d" * (n + 1)
+            d = fmt % tuple(flat[k][: 2 + 6 * (n + 1)])
             out.append(f'<path d="{d}" stroke="{rgb}" stroke-width="{width}"{op}/>')
     out.append("</g></svg>")
     return "\n".join(out) + "\n"
@@ -130,20 +135,26 @@ def preview_image(p: Painting):
 def folder_contents(p: Painting, *, source: str = "array", preview: bool = True) -> dict[str, bytes | str]:
     """The files of the folder for painting ``p``, by name (:data:`FOLDER_FILES`, in that order;
     without ``preview.png`` if not ``preview``), encoded and ready to write."""
+    import concurrent.futures
+
     from ..heightfield import encode_normal_map, normals
     from ..io import height_png_bytes, png_bytes
 
-    n = normals(p.height, max(p.height_scale, 0.0), "central")
-    files = {
-        "painting.png": png_bytes(p.painting),
-        "height.png": height_png_bytes(p.height),
-        "normal.png": png_bytes(encode_normal_map(n, "opengl", 8)),
-        "strokes.json": json.dumps(_strokes_json(p), separators=(",", ":")),
-        "strokes.svg": _strokes_svg(p),
-        "params.json": json.dumps(_params_json(p, source), indent=2),
-    }
+    def normal_png():
+        return png_bytes(encode_normal_map(normals(p.height, max(p.height_scale, 0.0), "central"), "opengl", 8))
+
+    # the files are made on worker threads while this thread (the one with the OpenGL context) renders
+    # the preview: zlib releases the GIL, and llvmpipe's draw leaves time for the strokes' formatting
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        jobs = {"painting.png": pool.submit(png_bytes, p.painting), "height.png": pool.submit(height_png_bytes, p.height),
+                "normal.png": pool.submit(normal_png),
+                "strokes.json": pool.submit(lambda: json.dumps(_strokes_json(p), separators=(",", ":"))),
+                "strokes.svg": pool.submit(_strokes_svg, p),
+                "params.json": pool.submit(lambda: json.dumps(_params_json(p, source), indent=2))}
+        shown = preview_image(p) if preview else None
+        files = {name: job.result() for name, job in jobs.items()}
     if preview:
-        files["preview.png"] = png_bytes(preview_image(p))
+        files["preview.png"] = png_bytes(shown)
     return files
 
 

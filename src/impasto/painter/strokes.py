@@ -51,12 +51,52 @@ class StrokeLayer:
         return StrokeLayer(self.points[order], self.count[order], self.color[order], self.radius)
 
 
-def _gaussian(a: np.ndarray, sigma: tuple) -> np.ndarray:
-    """scipy's Gaussian filter, imported when first painted with (importing scipy.ndimage takes ~0.8 s,
-    which ``import impasto`` and every ``impasto render`` would otherwise pay)."""
-    from scipy.ndimage import gaussian_filter
+#: Gaussian kernels reach ``_TRUNCATE`` standard deviations each way.
+_TRUNCATE = 3.0
+#: (rows along the blurred axis, columns across it) of one tile of :func:`_gaussian_1d`'s work.
+_TILE = (64, 512)
 
-    return gaussian_filter(a, sigma=sigma, mode="reflect", truncate=3.0)
+
+def _gaussian_1d(a: np.ndarray, sigma: float, axis: int) -> np.ndarray:
+    """``a`` blurred along ``axis`` by a Gaussian of std ``sigma``, edges mirrored (``d c b a | a b c d``).
+
+    The same numbers as ``scipy.ndimage.gaussian_filter1d(a, sigma, axis, mode="reflect", truncate=3)``,
+    bit for bit (a test compares them): the kernel is normalised in float64 and the taps are summed in
+    float64 in scipy's order, each symmetric pair first. Written here because importing scipy.ndimage
+    costs every painting process about a second. The work goes in tiles of :data:`_TILE` (rows along the
+    axis, columns across it) that stay in the processor's cache, which makes it about as fast as scipy's.
+    """
+    r = int(_TRUNCATE * float(sigma) + 0.5)
+    taps = np.exp(-0.5 / (sigma * sigma) * np.arange(-r, r + 1, dtype=np.float64) ** 2)
+    taps /= taps.sum()
+    moved = np.moveaxis(a, axis, 0)
+    n = moved.shape[0]
+    x = np.ascontiguousarray(moved).reshape(n, -1)
+    index = np.mod(np.arange(-r, n + r), 2 * n)  # mirrored, as often as the kernel is longer than the axis
+    index = np.where(index >= n, 2 * n - 1 - index, index)
+    out = np.empty(x.shape, dtype=a.dtype)
+    rows, cols = _TILE
+    for c0 in range(0, x.shape[1], cols):
+        c1 = min(x.shape[1], c0 + cols)
+        for r0 in range(0, n, rows):
+            k = min(n, r0 + rows) - r0
+            block = x[index[r0 : r0 + k + 2 * r], c0:c1].astype(np.float64)
+            acc = block[r : r + k] * taps[r]
+            pair = np.empty_like(acc)
+            for j in range(1, r + 1):
+                np.add(block[r + j : r + j + k], block[r - j : r - j + k], out=pair)
+                pair *= taps[r + j]
+                acc += pair
+            out[r0 : r0 + k, c0:c1] = acc
+    return np.ascontiguousarray(np.moveaxis(out.reshape(moved.shape), 0, axis))  # C order, as scipy returns it
+
+
+def _gaussian(a: np.ndarray, sigma: tuple) -> np.ndarray:
+    """A separable Gaussian blur of ``a`` with std ``sigma[k]`` px along axis k (0: that axis untouched)."""
+    for axis, s in enumerate(sigma):
+        if s > 1e-15:
+            a = _gaussian_1d(a, s, axis)
+    return a
 
 
 def blurred(photo: np.ndarray, sigma: float) -> np.ndarray:
