@@ -234,16 +234,44 @@ def test_renderer_keeps_only_recent_meshes_and_targets(gl):
     """A viewer's grid slider and window resizes ask for many meshes and sizes: the renderer keeps a few."""
     from impasto.gl import Renderer
     from impasto.gl.renderer import _KEEP
-    from impasto.scene import RenderSettings
+    from impasto.scene import Camera, RenderSettings
 
     r = Renderer(np.full((16, 16, 3), 100, np.uint8), np.zeros((16, 16)))
     try:
         for grid in range(1, 12):
             for size in ((8 + grid, 8), (9, 9)):
-                img = r.render(RenderSettings(grid=grid, size=size, samples=1, mode="texture"))
+                img = r.render(RenderSettings(grid=grid, size=size, samples=1, mode="texture", camera=Camera("oblique")))
                 assert img.shape == (size[1], size[0], 3)
         assert len(r._meshes) == _KEEP and len(r._targets) <= _KEEP
         assert r.has_mesh(RenderSettings(grid=11)) and not r.has_mesh(RenderSettings(grid=1))
         assert r._targets and ((9, 9), 0) in r._targets  # the size used all along stayed
+    finally:
+        r.release()
+
+
+def test_a_straight_down_view_draws_the_same_without_the_grid(gl):
+    """The top view under a directional light needs neither the displaced grid nor mipmaps: the fast path
+    (two triangles, level 0) gives the grid's picture but for float rounding, and other views keep both."""
+    from impasto.gl import Renderer
+    from impasto.scene import Camera, Light, RenderSettings
+
+    h, _, _ = sine_height(96, 128)
+    rng = np.random.default_rng(5)
+    painting = rng.integers(0, 256, (96, 128, 3), dtype=np.uint8)
+    r = Renderer(painting, h)
+    try:
+        modes = ("both", "normal", "texture")
+        settings = {m: RenderSettings(mode=m, height_scale=0.08, light=Light.raking(135, 25)) for m in modes}
+        fast = {m: r.render(s) for m, s in settings.items()}
+        assert list(r._meshes) == [("plane", 1)] and r._no_mipmaps  # neither the grid nor mipmaps were made
+        for mode, s in settings.items():
+            assert Renderer.flat_equivalent(s).grid == 1
+            # the same picture through the grid: a view a hair off straight down leaves the fast path
+            grid = r.render(s.replace(camera=Camera("top", elevation=89.999999)))
+            diff = np.abs(fast[mode].astype(int) - grid)
+            assert diff.max() <= 1 and (diff > 0).mean() < 0.005, mode
+        for s in (RenderSettings(mode="displacement"), RenderSettings(light=Light.point((0, 0, 2))),
+                  RenderSettings(camera=Camera("oblique")), RenderSettings(wireframe="overlay")):
+            assert Renderer.flat_equivalent(s) is s
     finally:
         r.release()

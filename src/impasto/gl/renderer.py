@@ -120,8 +120,8 @@ class Renderer:
         rgba[:, :, :3] = self.painting[::-1]
         rgba[:, :, 3] = 255
         self.decal = self.ctx.texture((pw, ph), 4, rgba.tobytes(), internal_format=GL_SRGB8_ALPHA8)
-        self.decal.build_mipmaps()
-        self.decal.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        self._no_mipmaps: list = []  # textures whose mipmaps are built when a view first minifies them
+        self._lazy_mipmaps(self.decal)
         self.decal.repeat_x = self.decal.repeat_y = False
         hh, hw = self.height.shape
         self.height_texture = self.ctx.texture((hw, hh), 1, np.ascontiguousarray(self.height[::-1]).tobytes(), dtype="f4")
@@ -214,11 +214,50 @@ class Renderer:
             else:
                 self._bind_default_framebuffer()
             self._gradient_fbos.append(fbo)
-            tex.build_mipmaps()
-            tex.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
+            self._lazy_mipmaps(tex)
             tex.repeat_x = tex.repeat_y = False
             self._gradients[normal_filter] = tex
         return self._gradients[normal_filter]
+
+    def _lazy_mipmaps(self, tex) -> None:
+        """Sample ``tex`` from level 0 until a view minifies it (:meth:`_magnified`): mipmaps cost llvmpipe
+        about 0.15 s a 600x400 texture, and a view that shows the painting at its own size or larger never
+        reads them (at a level of detail <= 0 OpenGL magnifies, from level 0 alone)."""
+        tex.filter = (self._mgl.LINEAR, self._mgl.LINEAR)
+        self._no_mipmaps.append(tex)
+
+    def _use_mipmaps(self) -> None:
+        for tex in self._no_mipmaps:
+            tex.build_mipmaps()
+            tex.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
+        self._no_mipmaps = []
+
+    def _magnified(self, settings: RenderSettings, size: tuple[int, int]) -> bool:
+        """Whether the view shows every texture at its own size or larger: the straight-down orthographic
+        preset on the plane, not zoomed out, panned or turned, at least as many pixels as the painting and
+        the heightfield have."""
+        c = settings.camera.resolved()
+        if not (c["orthographic"] and c["elevation"] == 90.0 and c["azimuth"] == -90.0 and c["distance"] is None
+                and tuple(c["pan"]) == (0.0, 0.0) and settings.mesh == "plane"):
+            return False
+        (ph, pw), (hh, hw) = self.painting.shape[:2], self.height.shape
+        return min(size[0] / pw, size[1] / ph) >= 1.0 and min(size[0] / hw, size[1] / hh) >= 1.0
+
+    @staticmethod
+    def flat_equivalent(settings: RenderSettings) -> RenderSettings:
+        """Settings that draw ``settings``' picture on the undisplaced two-triangle plane, or ``settings``.
+
+        Looking straight down orthographically at the plane under a directional light, displacement
+        moves points only along the view, and neither the per-pixel normal nor the light depends on how
+        far: the grid, most of such a view's cost on llvmpipe, changes nothing but float rounding (at
+        most 1 level in about 0.1 % of pixels, where the grid's triangle edges were). The displaced
+        mesh's own vertex normals (``displacement``), point lights, wireframes and other meshes keep it.
+        """
+        c = settings.camera.resolved()
+        if not (c["orthographic"] and c["elevation"] == 90.0 and settings.mesh == "plane" and settings.wireframe == "off"
+                and settings.light.kind == "directional" and settings.mode != "displacement"):
+            return settings
+        return settings.replace(mode="normal" if settings.pixel_normals else "texture", grid=1)
 
     def _target(self, size: tuple[int, int], samples: int):
         key = (size, samples)
@@ -291,9 +330,12 @@ class Renderer:
         # the viewer's GUI leaves blending on (moderngl-window's imgui renderer: enable_only(BLEND)); the
         # slope pass and the surface must not blend, so a frame after the GUI draws as impasto render does
         ctx.disable(mgl.BLEND)
+        settings = self.flat_equivalent(settings)
         view = self.view(settings, size)
         gm = self.mesh(settings)
         slope = self.gradient(settings.normal_filter) if settings.pixel_normals else None
+        if self._no_mipmaps and not self._magnified(settings, size):
+            self._use_mipmaps()  # before the first draw that minifies: every such view samples them as always
         ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
         bg = tuple(float(c) for c in srgb_to_linear(settings.background))
         ctx.clear(*bg, 1.0, depth=1.0)
