@@ -44,10 +44,18 @@ w.destroy()
 """
 
 
+def _env(env=None) -> dict:
+    """The children's environment: bytecode written and read, as in an installed package (a checkout run
+    with PYTHONDONTWRITEBYTECODE would compile impasto's modules in every process)."""
+    out = dict(env if env is not None else os.environ)
+    out.pop("PYTHONDONTWRITEBYTECODE", None)
+    return out
+
+
 def run(argv, env=None) -> tuple[float, float]:
     """Seconds and peak memory (MB) of one child process; fails loudly if it fails."""
     t = time.perf_counter()
-    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=_env(env))
     _, status, usage = os.wait4(proc.pid, 0)
     seconds = time.perf_counter() - t
     err = proc.stderr.read().decode()
