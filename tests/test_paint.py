@@ -611,3 +611,17 @@ def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
             k += 1
     assert k == len(strokes) == p.stroke_count
     assert json.loads((tmp_path / "f" / "params.json").read_text())["height_scale"] == p.height_scale
+
+
+def test_strokes_json_is_written_as_json_dumps_writes_it(gl):
+    """The fast writer of strokes.json gives json.dumps's text character for character (same numbers,
+    shortest form), for long strokes and for dots, and its number formatting is repr's on hard cases."""
+    from impasto.painter.folder import _decimal_strings, _strokes_json, _strokes_json_text
+
+    for style in ("impressionist", "pointillist"):
+        p = paint(shapes(), style=style, seed=1)
+        assert _strokes_json_text(p) == json.dumps(_strokes_json(p), separators=(",", ":")), style
+    hard = np.array([-0.0, 0.0, 0.005, 0.015, 2.675, -1.005, 0.1, 123456.785, 99.995, -0.004, 1e-9, 640.0, 7.1])
+    for decimals in (1, 2):
+        expected = [repr(float(v)) for v in np.round(hard, decimals)]
+        assert _decimal_strings(hard, decimals).tolist() == expected, decimals

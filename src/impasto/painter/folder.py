@@ -36,7 +36,20 @@ COMPOSITING = (
 )
 
 
+def _strokes_json_header(p: Painting) -> dict:
+    h, w = p.painting.shape[:2]
+    return {
+        "width": w,
+        "height": h,
+        "coordinates": "image pixels: x to the right, y down, origin at the top-left corner of the image",
+        "color": "sRGB 0..255",
+        "curve": "clamped uniform cubic B-spline through the control points, radius in pixels, round caps",
+        "brush": p.params.brush,
+    }
+
+
 def _strokes_json(p: Painting) -> dict:
+    """strokes.json as a dict: the reference :func:`_strokes_json_text` writes, faster."""
     strokes = []
     order = 0
     for batch, layer, variant in zip(p.layers, p.layer_index, p.variants):
@@ -53,16 +66,47 @@ def _strokes_json(p: Painting) -> dict:
                 "points": pts[k, : batch.count[k]].tolist(),
             })
             order += 1
-    h, w = p.painting.shape[:2]
-    return {
-        "width": w,
-        "height": h,
-        "coordinates": "image pixels: x to the right, y down, origin at the top-left corner of the image",
-        "color": "sRGB 0..255",
-        "curve": "clamped uniform cubic B-spline through the control points, radius in pixels, round caps",
-        "brush": p.params.brush,
-        "strokes": strokes,
-    }
+    return {**_strokes_json_header(p), "strokes": strokes}
+
+
+def _decimal_strings(values: np.ndarray, decimals: int) -> np.ndarray:
+    """``repr(float(v))`` of every ``v`` of ``np.round(values, decimals)`` (what ``json.dumps`` writes for
+    it), same shape, as an object array of str. Each rounded value is the float nearest ``k / 10**decimals``
+    for a whole ``k``, whose shortest repr is that decimal without trailing zeros: its whole part and its
+    decimals come from two small tables instead of one float repr each (the bulk of writing strokes.json)."""
+    q = np.round(np.asarray(values, np.float64), decimals)
+    scale = 10**decimals
+    k = np.abs(np.rint(q * scale)).astype(np.int64)
+    whole, frac = np.divmod(k, scale)
+    wholes = np.array([str(i) for i in range(int(whole.max(initial=0)) + 1)], dtype=object)
+    fracs = np.array(["." + (f"{f:0{decimals}d}".rstrip("0") or "0") for f in range(scale)], dtype=object)
+    out = wholes[whole] + fracs[frac]
+    negative = np.signbit(q)  # -0.0 keeps its sign, as repr does
+    if negative.any():
+        out[negative] = "-" + out[negative]
+    return out
+
+
+def _strokes_json_text(p: Painting) -> str:
+    """``json.dumps(_strokes_json(p), separators=(",", ":"))``, character for character (a test compares
+    them), several times faster: the numbers are formatted per batch, each stroke in one step."""
+    head = _strokes_json_header(p)
+    parts = []
+    order = 0
+    opacity = json.dumps(p.params.alpha)
+    for batch, layer, variant in zip(p.layers, p.layer_index, p.variants):
+        pts = _decimal_strings(batch.points, 2)
+        pairs = ("[" + pts[..., 0] + "," + pts[..., 1] + "]").tolist()  # (S, L) of "[x,y]"
+        cols = _decimal_strings(batch.color, 1).tolist()
+        radius = json.dumps(batch.radius)
+        fixed = f'"layer":{layer},"radius":{radius},'
+        for k, n in enumerate(batch.count.tolist()):
+            points = ",".join(pairs[k][:n])
+            c = cols[k]
+            parts.append(f'{{"order":{order},{fixed}"color":[{c[0]},{c[1]},{c[2]}],"opacity":{opacity},'
+                         f'"brush_variant":{int(variant[k])},"points":[{points}]}}')
+            order += 1
+    return json.dumps(head, separators=(",", ":"))[:-1] + ',"strokes":[' + ",".join(parts) + "]}"
 
 
 def _strokes_svg(p: Painting) -> str:
@@ -148,7 +192,7 @@ def folder_contents(p: Painting, *, source: str = "array", preview: bool = True)
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
         jobs = {"painting.png": pool.submit(png_bytes, p.painting), "height.png": pool.submit(height_png_bytes, p.height),
                 "normal.png": pool.submit(normal_png),
-                "strokes.json": pool.submit(lambda: json.dumps(_strokes_json(p), separators=(",", ":"))),
+                "strokes.json": pool.submit(_strokes_json_text, p),
                 "strokes.svg": pool.submit(_strokes_svg, p),
                 "params.json": pool.submit(lambda: json.dumps(_params_json(p, source), indent=2))}
         shown = preview_image(p) if preview else None
