@@ -195,10 +195,9 @@ def folder_contents(p: Painting, *, source: str = "array", preview: bool = True)
                 "strokes.json": pool.submit(_strokes_json_text, p),
                 "strokes.svg": pool.submit(_strokes_svg, p),
                 "params.json": pool.submit(lambda: json.dumps(_params_json(p, source), indent=2))}
-        shown = preview_image(p) if preview else None
+        if preview:
+            jobs["preview.png"] = pool.submit(png_bytes, preview_image(p))
         files = {name: job.result() for name, job in jobs.items()}
-    if preview:
-        files["preview.png"] = png_bytes(shown)
     return files
 
 
