@@ -186,7 +186,15 @@ class _Painter:
         self.img, self.params, self.progress = img, params, progress
         h, w = img.shape[:2]
         self.rng = np.random.default_rng(params.seed)
-        self.canvas = StrokeCanvas((w, h), brush_textures(params.brush), background=CANVAS_COLOR)
+        # each layer's reference and direction field are the photo's alone: they are made on a worker
+        # thread one layer ahead (numpy releases the GIL), the first while the brush and canvas are made
+        self.pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
+        self.jobs = [self.pool.submit(self._prepare, params.radii[0])]
+        try:
+            self.canvas = StrokeCanvas((w, h), brush_textures(params.brush), background=CANVAS_COLOR)
+        except BaseException:
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            raise
         self.layers = len(params.radii)
         self.batches_max = self.layers + _FILL_ROUNDS
         self.result = Painting(np.empty(0), np.empty(0), 0.0, np.empty(0), [], [], params)
@@ -195,8 +203,17 @@ class _Painter:
         return self
 
     def __exit__(self, *exc):
+        self.pool.shutdown(wait=False, cancel_futures=True)  # an error mid-painting leaves no work queued
         self.canvas.release()
         return False
+
+    def _prepare(self, radius: float):
+        """A layer's reference (the photo blurred) and the direction its strokes follow."""
+        params = self.params
+        ref = blurred(self.img, params.blur * radius)
+        # (dots never move: no directions needed)
+        directions = stroke_directions(luminance_gradient(ref), radius) if params.max_length > 0 else None
+        return ref, directions
 
     def _report(self, event: str, layer: int, strokes: int, **extra) -> None:
         if self.progress is not None:
@@ -210,54 +227,41 @@ class _Painter:
         photo_f = img.astype(np.float32)
         rgba = None
         height = np.zeros((h, w), np.float32)
-
-        def prepare(radius: float):
-            """A layer's reference and direction field: the photo's alone, so the next layer's are made on
-            a worker thread while llvmpipe draws this layer's strokes (numpy releases the GIL)."""
-            ref = blurred(img, params.blur * radius)
-            # (dots never move: no directions needed)
-            directions = stroke_directions(luminance_gradient(ref), radius) if params.max_length > 0 else None
-            return ref, directions
-
-        pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
-        try:
-            jobs = [pool.submit(prepare, params.radii[0])]
-            for li, radius in enumerate(params.radii):
-                t0 = time.perf_counter()
-                ref, directions = jobs[li].result()
-                if li + 1 < len(params.radii):  # one layer ahead, no more: its arrays are the size of the photo
-                    jobs.append(pool.submit(prepare, params.radii[li + 1]))
-                step = max(1, int(round(params.grid * radius)))
-                threshold = layer_threshold(params.threshold, step)
-                if li == 0:
-                    canvas_rgb = None
-                    starts = place_strokes(None, step, threshold, rng, shape=(h, w))
-                else:
-                    canvas_rgb = rgba[..., :3] * 255.0
-                    starts = place_strokes(np.linalg.norm(ref - canvas_rgb, axis=2), step, threshold, rng)
-                    # the layer below has dried: new paint lies on it, bridging its valleys narrower than the brush
-                    canvas.set_below(np.maximum(height, blurred(height, 0.5 * radius)))
-                trace = _LayerTrace(ref, canvas_rgb, directions, threshold)
-                count = self._batch(li, starts, radius, trace, 0)
-                for round_ in range(1, _FILL_ROUNDS + 1 if li == 0 else 1):
-                    # close the first layer's gaps: cells holding a pixel no stroke reached, on a finer grid each round
-                    need = canvas.read_color()[..., 3] < 0.5 * params.alpha
-                    if not need.any():
-                        break
-                    starts = place_strokes(None, max(1, step >> (round_ - 1)), 0.0, rng, need=need)
-                    count += self._batch(li, starts, radius, trace, count, fill=True)
-                before_rgba, before_height = rgba, height
-                rgba, height = canvas.read_color(), canvas.read_height()
-                lowered = 0.0
-                if before_rgba is not None:
-                    covered = (np.abs(rgba - before_rgba).max(axis=2) > 1e-6) | (np.abs(height - before_height) > 1e-6)
-                    lowered = float(np.count_nonzero(covered & (height < before_height - 1e-4)) / max(1, np.count_nonzero(covered)))
-                err = float(np.linalg.norm(photo_f - rgba[..., :3] * 255.0, axis=2).mean())
-                result.stats.append(LayerStats(radius, count, time.perf_counter() - t0, err, lowered))
-                self._report("layer", li, count, seconds=result.stats[-1].seconds)
-                jobs[li] = None  # this layer's reference is done with
-        finally:  # an error or Ctrl-C mid-painting leaves no work queued
-            pool.shutdown(wait=False, cancel_futures=True)
+        jobs = self.jobs
+        for li, radius in enumerate(params.radii):
+            t0 = time.perf_counter()
+            ref, directions = jobs[li].result()
+            if li + 1 < len(params.radii):  # one layer ahead, no more: its arrays are the size of the photo
+                jobs.append(self.pool.submit(self._prepare, params.radii[li + 1]))
+            step = max(1, int(round(params.grid * radius)))
+            threshold = layer_threshold(params.threshold, step)
+            if li == 0:
+                canvas_rgb = None
+                starts = place_strokes(None, step, threshold, rng, shape=(h, w))
+            else:
+                canvas_rgb = rgba[..., :3] * 255.0
+                starts = place_strokes(np.linalg.norm(ref - canvas_rgb, axis=2), step, threshold, rng)
+                # the layer below has dried: new paint lies on it, bridging its valleys narrower than the brush
+                canvas.set_below(np.maximum(height, blurred(height, 0.5 * radius)))
+            trace = _LayerTrace(ref, canvas_rgb, directions, threshold)
+            count = self._batch(li, starts, radius, trace, 0)
+            for round_ in range(1, _FILL_ROUNDS + 1 if li == 0 else 1):
+                # close the first layer's gaps: cells holding a pixel no stroke reached, on a finer grid each round
+                need = canvas.read_color()[..., 3] < 0.5 * params.alpha
+                if not need.any():
+                    break
+                starts = place_strokes(None, max(1, step >> (round_ - 1)), 0.0, rng, need=need)
+                count += self._batch(li, starts, radius, trace, count, fill=True)
+            before_rgba, before_height = rgba, height
+            rgba, height = canvas.read_color(), canvas.read_height()
+            lowered = 0.0
+            if before_rgba is not None:
+                covered = (np.abs(rgba - before_rgba).max(axis=2) > 1e-6) | (np.abs(height - before_height) > 1e-6)
+                lowered = float(np.count_nonzero(covered & (height < before_height - 1e-4)) / max(1, np.count_nonzero(covered)))
+            err = float(np.linalg.norm(photo_f - rgba[..., :3] * 255.0, axis=2).mean())
+            result.stats.append(LayerStats(radius, count, time.perf_counter() - t0, err, lowered))
+            self._report("layer", li, count, seconds=result.stats[-1].seconds)
+            jobs[li] = None  # this layer's reference is done with
         result.coverage = np.ascontiguousarray(rgba[..., 3])
         result.painting = np.clip(np.rint(rgba[..., :3] * 255.0), 0, 255).astype(np.uint8)
         units = np.maximum(height, 0.0) / float(h)
