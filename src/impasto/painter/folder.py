@@ -69,6 +69,10 @@ def _strokes_json(p: Painting) -> dict:
     return {**_strokes_json_header(p), "strokes": strokes}
 
 
+#: Strokes formatted at once by :func:`_strokes_json_text` (its temporary strings stay a few MB).
+_JSON_CHUNK = 2048
+
+
 def _decimal_strings(values: np.ndarray, decimals: int) -> np.ndarray:
     """``repr(float(v))`` of every ``v`` of ``np.round(values, decimals)`` (what ``json.dumps`` writes for
     it), same shape, as an object array of str. Each rounded value is the float nearest ``k / 10**decimals``
@@ -95,17 +99,19 @@ def _strokes_json_text(p: Painting) -> str:
     order = 0
     opacity = json.dumps(p.params.alpha)
     for batch, layer, variant in zip(p.layers, p.layer_index, p.variants):
-        pts = _decimal_strings(batch.points, 2)
-        pairs = ("[" + pts[..., 0] + "," + pts[..., 1] + "]").tolist()  # (S, L) of "[x,y]"
-        cols = _decimal_strings(batch.color, 1).tolist()
         radius = json.dumps(batch.radius)
         fixed = f'"layer":{layer},"radius":{radius},'
-        for k, n in enumerate(batch.count.tolist()):
-            points = ",".join(pairs[k][:n])
-            c = cols[k]
-            parts.append(f'{{"order":{order},{fixed}"color":[{c[0]},{c[1]},{c[2]}],"opacity":{opacity},'
-                         f'"brush_variant":{int(variant[k])},"points":[{points}]}}')
-            order += 1
+        for first in range(0, len(batch), _JSON_CHUNK):  # a chunk at a time: the strings of a whole batch are big
+            part = slice(first, first + _JSON_CHUNK)
+            pts = _decimal_strings(batch.points[part], 2)
+            pairs = ("[" + pts[..., 0] + "," + pts[..., 1] + "]").tolist()  # (strokes, L) of "[x,y]"
+            cols = _decimal_strings(batch.color[part], 1).tolist()
+            for k, n in enumerate(batch.count[part].tolist()):
+                points = ",".join(pairs[k][:n])
+                c = cols[k]
+                parts.append(f'{{"order":{order},{fixed}"color":[{c[0]},{c[1]},{c[2]}],"opacity":{opacity},'
+                             f'"brush_variant":{int(variant[first + k])},"points":[{points}]}}')
+                order += 1
     return json.dumps(head, separators=(",", ":"))[:-1] + ',"strokes":[' + ",".join(parts) + "]}"
 
 

@@ -49,6 +49,8 @@ MIN_PAINT_SIDE = 4
 #: Rounds of gap-closing strokes after the first layer (each round halves the grid step).
 _FILL_ROUNDS = 8
 #: How much a stroke's paint load varies (its relief is multiplied by 1 +- this, uniformly per stroke).
+#: Photos of at most this many pixels have their next layer prepared while a layer paints.
+_LOOKAHEAD_PIXELS = 1_000_000
 _LOAD_SPREAD = 0.25
 #: The amplitude of the pressure wave along a stroke (relief x (1 +- this)).
 _PRESSURE = 0.2
@@ -190,6 +192,9 @@ class _Painter:
         # thread one layer ahead (numpy releases the GIL), the first while the brush and canvas are made
         self.pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
         self.jobs = [self.pool.submit(self._prepare, params.radii[0])]
+        # ahead by one layer only where it costs little memory: making a direction field takes ~80 bytes a
+        # pixel, which on a large photo would raise the painting's peak memory while a layer paints
+        self.ahead = h * w <= _LOOKAHEAD_PIXELS
         try:
             self.canvas = StrokeCanvas((w, h), brush_textures(params.brush), background=CANVAS_COLOR)
         except BaseException:
@@ -230,9 +235,9 @@ class _Painter:
         jobs = self.jobs
         for li, radius in enumerate(params.radii):
             t0 = time.perf_counter()
-            ref, directions = jobs[li].result()
+            ref, directions = jobs[li].result() if jobs[li] is not None else self._prepare(radius)
             if li + 1 < len(params.radii):  # one layer ahead, no more: its arrays are the size of the photo
-                jobs.append(self.pool.submit(self._prepare, params.radii[li + 1]))
+                jobs.append(self.pool.submit(self._prepare, params.radii[li + 1]) if self.ahead else None)
             step = max(1, int(round(params.grid * radius)))
             threshold = layer_threshold(params.threshold, step)
             if li == 0:
