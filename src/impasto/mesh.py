@@ -164,6 +164,8 @@ def load_mesh(path) -> Mesh:
         raise InputError(
             f"mesh {str(path)!r} is neither a built-in mesh ({', '.join(BUILTIN_MESHES)}) nor an existing file"
         )
+    if not path.is_file():  # a folder, or a pipe that trimesh would wait on forever
+        raise InputError(f"mesh {str(path)!r} is not a regular file (a folder, pipe or device); give an OBJ, PLY or glTF file")
     try:
         import trimesh
     except ImportError:

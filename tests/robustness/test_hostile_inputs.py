@@ -116,7 +116,8 @@ def test_a_pipe_as_input_is_refused_not_waited_on(files):
     for argv in (["render", fifo, files / "h.png", "-o", files / "o.png"],
                  ["render", files / "p.png", fifo, "-o", files / "o.png"],
                  ["render", files / "p.png", files / "h.png", "-o", files / "o.png", "--settings", files / "pipe.json"],
-                 ["paint", fifo, "-o", files / "d"]):
+                 ["paint", fifo, "-o", files / "d"],
+                 ["render", files / "p.png", files / "h.png", "-o", files / "o.png", "--mesh", fifo]):
         if not (files / "pipe.json").exists():
             os.mkfifo(files / "pipe.json")
         proc = cli(*argv, timeout=60)  # a blocking read would hang here until the timeout fails the test
