@@ -130,6 +130,15 @@ def _name_max(folder: Path) -> int:
         return 255
 
 
+def _through_links(path: Path) -> Path:
+    """The file or folder a symbolic link names (an output written through a link replaces what it points
+    to, and the link stays), or ``path`` itself."""
+    try:
+        return Path(os.path.realpath(path)) if path.is_symlink() else path
+    except OSError:  # a name too long to look at: the checks after this say so
+        return path
+
+
 def _same(a: Path, b: Path) -> bool:
     try:
         if os.path.realpath(a) == os.path.realpath(b):
@@ -220,7 +229,7 @@ class Outputs:
 
         A refusal (here or in :meth:`folder`) abandons the outputs registered before it too."""
         try:
-            return self._file(Path(path), kinds, what)
+            return self._file(_through_links(Path(path)), kinds, what)
         except BaseException:
             self.abort()
             raise
@@ -253,7 +262,7 @@ class Outputs:
         (``preview.png`` after ``--no-preview``) is gone from it afterwards.
         """
         try:
-            return self._folder(Path(path), frozenset(owned), what)
+            return self._folder(_through_links(Path(path)), frozenset(owned), what)
         except BaseException:
             self.abort()
             raise

@@ -269,3 +269,16 @@ def test_a_failed_render_leaves_the_gl_context_clean(gl, tmp_path):
     with pytest.raises(ImpastoError, match="--samples 1"):
         impasto.render(np.zeros((4, 4, 3), np.uint8), np.zeros((4, 4)), size=(16384, 16384))
     assert (impasto.render(*args, mode="texture", samples=1) == before).all()
+
+
+def test_outputs_through_symbolic_links_replace_what_they_point_to(work):
+    real = work / "real"
+    shutil.copytree(work / "d", real)
+    (work / "link").symlink_to(real, target_is_directory=True)
+    assert main(["paint", str(work / "photo.png"), "-o", str(work / "link"), "--seed", "5"]) == 0
+    assert (work / "link").is_symlink()  # the link stays, and leads to the new painting
+    assert json.loads((real / "params.json").read_text())["params"]["seed"] == 5 and (real / "notes.txt").is_file()
+    (work / "out.png").symlink_to(work / "target.png")
+    assert main(["render", str(work / "d"), "-o", str(work / "out.png")]) == 0
+    assert (work / "out.png").is_symlink() and (work / "target.png").stat().st_size > 0
+    assert leftovers(work, real) == []
