@@ -57,8 +57,8 @@ def _bristle(x, y, rng):
     phase = rng.uniform(0, 2 * np.pi, n)
     cycles = rng.uniform(1.5, 4.0, n)
     dry_end = rng.uniform(0.7, 1.0, n)  # where each bristle runs out of paint
-    ridges = np.zeros_like(x)
-    wet = np.zeros_like(x)
+    ridges = np.zeros(np.broadcast_shapes(x.shape, y.shape))
+    wet = np.zeros_like(ridges)
     for c, w, a, wb, ph, cy, end in zip(centres, widths, amps, wobble, phase, cycles, dry_end):
         yc = c + wb * np.sin(2 * np.pi * cy * x + ph)
         g = np.exp(-(((y - yc) / w) ** 2))
@@ -89,6 +89,8 @@ def _knife(x, y, rng):
     return np.ones_like(x), height
 
 
+#: Each maker takes ``x`` (along, 1) in [0, 1] from the start tip, ``y`` (1, across) in [-1, 1] and the
+#: random stream; it returns opacity and height, each of a shape that broadcasts to (along, across).
 _MAKERS = {"bristle": _bristle, "round": _round, "knife": _knife}
 assert set(_MAKERS) == set(BRUSHES)
 
@@ -109,8 +111,9 @@ def brush_textures(name: str = "bristle", variants: int = BRUSH_VARIANTS, shape=
 @lru_cache(maxsize=8)
 def _brush_textures(name: str, variants: int, shape: tuple[int, int], seed: int) -> np.ndarray:
     along, across = shape
-    x = np.linspace(0.0, 1.0, along)[:, None] * np.ones((1, across))
-    y = np.ones((along, 1)) * np.linspace(-1.0, 1.0, across)[None, :]
+    # a column and a row that broadcast to the texture: what depends on one of them alone is made once
+    x = np.linspace(0.0, 1.0, along)[:, None]
+    y = np.linspace(-1.0, 1.0, across)[None, :]
     rng = np.random.default_rng([seed, BRUSHES.index(name)])
     out = np.empty((variants, along, across, 2), dtype=np.float32)
     for k in range(variants):
