@@ -616,11 +616,23 @@ def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
 def test_strokes_json_is_written_as_json_dumps_writes_it(gl):
     """The fast writer of strokes.json gives json.dumps's text character for character (same numbers,
     shortest form), for long strokes and for dots, and its number formatting is repr's on hard cases."""
-    from impasto.painter.folder import _decimal_strings, _strokes_json, _strokes_json_text
+    from impasto.painter.folder import _decimal_strings, _strokes_json_header, _strokes_json_text
+
+    def reference(p):  # the straightforward way: a dict of lists of rounded floats, through json.dumps
+        strokes, order = [], 0
+        for batch, layer, variant in zip(p.layers, p.layer_index, p.variants):
+            pts = np.round(batch.points.astype(np.float64), 2)
+            cols = np.round(batch.color.astype(np.float64), 1)
+            for k in range(len(batch)):
+                strokes.append({"order": order, "layer": layer, "radius": batch.radius, "color": cols[k].tolist(),
+                                "opacity": p.params.alpha, "brush_variant": int(variant[k]),
+                                "points": pts[k, : batch.count[k]].tolist()})
+                order += 1
+        return json.dumps({**_strokes_json_header(p), "strokes": strokes}, separators=(",", ":"))
 
     for style in ("impressionist", "pointillist"):
         p = paint(shapes(), style=style, seed=1)
-        assert _strokes_json_text(p) == json.dumps(_strokes_json(p), separators=(",", ":")), style
+        assert _strokes_json_text(p) == reference(p), style
     hard = np.array([-0.0, 0.0, 0.005, 0.015, 2.675, -1.005, 0.1, 123456.785, 99.995, -0.004, 1e-9, 640.0, 7.1])
     for decimals in (1, 2):
         expected = [repr(float(v)) for v in np.round(hard, decimals)]

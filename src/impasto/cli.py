@@ -29,7 +29,7 @@ from .scene import (
 )
 from .painter.folder import FOLDER_FILES
 from .painter.params import BRUSHES, PARAM_NAMES, STYLES, PaintParams
-from .validate import LIMITS, check_number, parse_color255, parse_size, parse_vector
+from .validate import check_number, limits, parse_color255, parse_size, parse_vector
 
 __all__ = ["main", "build_parser"]
 
@@ -59,12 +59,6 @@ def _int(name, **kw):
     return _arg(lambda t: int(check_number(name, t, integer=True, text=True, **kw)))
 
 
-def _lim(name: str, minimum: float | None = None) -> dict:
-    """Bounds of :data:`impasto.validate.LIMITS` for an option: ``-limit..limit`` (or ``minimum..limit``)."""
-    bound = LIMITS[name]
-    return {"minimum": -bound if minimum is None else minimum, "maximum": bound}
-
-
 def _radii(text: str) -> tuple[float, ...]:
     parts = [t for t in str(text).replace(" ", "").split(",") if t]
     if not parts:
@@ -89,27 +83,27 @@ def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False, vie
     g = p.add_argument_group("surface")
     if not figures:
         g.add_argument("--mode", choices=MODES, help=f"{' | '.join(MODES)} (default {s.mode})")
-    g.add_argument("--height-scale", type=_num("--height-scale", **_lim("height_scale")), metavar="S", help=f"object units per unit of height; the painting is 1 unit tall (default {s.height_scale:g})")
-    g.add_argument("--midlevel", type=_num("--midlevel", **_lim("midlevel")), metavar="M", help=f"height that stays on the surface (default {s.midlevel:g})")
+    g.add_argument("--height-scale", type=_num("--height-scale", **limits("height_scale")), metavar="S", help=f"object units per unit of height; the painting is 1 unit tall (default {s.height_scale:g})")
+    g.add_argument("--midlevel", type=_num("--midlevel", **limits("midlevel")), metavar="M", help=f"height that stays on the surface (default {s.midlevel:g})")
     g.add_argument("--normal-filter", choices=NORMAL_FILTERS, help=f"{' | '.join(NORMAL_FILTERS)} (default {s.normal_filter})")
     if not figures:
         g.add_argument("--grid", type=_int("--grid", minimum=1, maximum=4096), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256)")
         g.add_argument("--mesh", metavar="|".join(BUILTIN_MESHES) + "|FILE", help=f"surface to paint on (default {s.mesh}); FILE: OBJ/PLY/glTF with UVs")
         g = p.add_argument_group("camera")
         g.add_argument("--camera", choices=CAMERA_PRESETS, help=f"top (orthographic, pixel-exact) | oblique | grazing (default {camera_default})")
-        g.add_argument("--azimuth", type=_num("--azimuth", **_lim("angle")), metavar="DEG", help="camera azimuth, counter-clockwise from +x (presets: -90, in front of the bottom edge)")
+        g.add_argument("--azimuth", type=_num("--azimuth", **limits("angle")), metavar="DEG", help="camera azimuth, counter-clockwise from +x (presets: -90, in front of the bottom edge)")
         g.add_argument("--elevation", type=_num("--elevation", minimum=-90, maximum=90), metavar="DEG", help="camera elevation above the painting's plane")
-        g.add_argument("--distance", type=_num("--distance", exclusive_minimum=True, **_lim("distance", 0)), metavar="D", help="camera distance from the centre (object units)")
+        g.add_argument("--distance", type=_num("--distance", exclusive_minimum=True, **limits("distance", 0)), metavar="D", help="camera distance from the centre (object units)")
         g.add_argument("--fov", type=_num("--fov", minimum=0, exclusive_minimum=True, maximum=178), metavar="DEG", help="vertical field of view (default 30)")
     g = p.add_argument_group("light and material")
     g.add_argument("--light-dir", type=_vec3("--light-dir"), metavar="X,Y,Z", help="directional light, towards the light, object space")
-    g.add_argument("--light-pos", type=_vec3("--light-pos", **_lim("position")), metavar="X,Y,Z", help="point light position, object space (as the paper)")
-    g.add_argument("--light-azimuth", type=_num("--light-azimuth", **_lim("angle")), metavar="DEG", help=f"raking light azimuth (default {DEFAULT_LIGHT_AZIMUTH:g}: upper left)")
+    g.add_argument("--light-pos", type=_vec3("--light-pos", **limits("position")), metavar="X,Y,Z", help="point light position, object space (as the paper)")
+    g.add_argument("--light-azimuth", type=_num("--light-azimuth", **limits("angle")), metavar="DEG", help=f"raking light azimuth (default {DEFAULT_LIGHT_AZIMUTH:g}: upper left)")
     g.add_argument("--light-elevation", type=_num("--light-elevation", minimum=-90, maximum=90), metavar="DEG", help=f"raking light elevation (default {DEFAULT_LIGHT_ELEVATION:g})")
-    g.add_argument("--ambient", type=_num("--ambient", **_lim("light", 0)), metavar="A", help=f"ambient term (default {m.ambient:g})")
-    g.add_argument("--diffuse", type=_vec3("--diffuse", **_lim("light", 0)), metavar="R,G,B", help=f"light x material diffuse, linear (default {_csv(m.diffuse)})")
-    g.add_argument("--specular", type=_vec3("--specular", **_lim("light", 0)), metavar="R,G,B", help=f"light x material specular, linear (default {_csv(m.specular)})")
-    g.add_argument("--shininess", type=_num("--shininess", **_lim("shininess", 0)), metavar="N", help=f"Blinn-Phong exponent (default {m.shininess:g})")
+    g.add_argument("--ambient", type=_num("--ambient", **limits("light", 0)), metavar="A", help=f"ambient term (default {m.ambient:g})")
+    g.add_argument("--diffuse", type=_vec3("--diffuse", **limits("light", 0)), metavar="R,G,B", help=f"light x material diffuse, linear (default {_csv(m.diffuse)})")
+    g.add_argument("--specular", type=_vec3("--specular", **limits("light", 0)), metavar="R,G,B", help=f"light x material specular, linear (default {_csv(m.specular)})")
+    g.add_argument("--shininess", type=_num("--shininess", **limits("shininess", 0)), metavar="N", help=f"Blinn-Phong exponent (default {m.shininess:g})")
     g.add_argument("--blend", type=_num("--blend", minimum=0, maximum=1), metavar="B", help=f"decal blend: 1 = painting, 0 = lighting only (default {m.blend:g})")
     g = p.add_argument_group("output")
     if not figures:
@@ -199,7 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="The normal map the renderer shades with, as an RGB PNG.")
     p.add_argument("height", metavar="HEIGHT", help="the heightfield, or a folder written by 'impasto paint' (then its height scale is the default)")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output .png")
-    p.add_argument("--height-scale", type=_num("--height-scale", **_lim("height_scale")), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--height-scale", type=_num("--height-scale", **limits("height_scale")), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
     p.add_argument("--normal-filter", choices=NORMAL_FILTERS, default="central", help=f"{' | '.join(NORMAL_FILTERS)} (default central)")
     p.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="green = +v (opengl, glTF) or flipped (directx)")
     p.add_argument("--bits", type=int, choices=(8, 16), default=8, help="bits per channel, 8 or 16 (default 8)")
@@ -213,13 +207,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="painting.glb (one file) or painting.gltf (+ .bin and PNGs beside it)")
     p.add_argument("--grid", type=_int("--grid", minimum=1, maximum=8192), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256; --flat: 1)")
-    p.add_argument("--height-scale", type=_num("--height-scale", **_lim("height_scale")), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
-    p.add_argument("--midlevel", type=_num("--midlevel", **_lim("midlevel")), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
+    p.add_argument("--height-scale", type=_num("--height-scale", **limits("height_scale")), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--midlevel", type=_num("--midlevel", **limits("midlevel")), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
     p.add_argument("--size-cm", type=_arg(lambda t: parse_vector("--size-cm", t, 2, minimum=0)), metavar="W,H", help="real size of the painting in centimetres (glTF is in metres; default: 1 unit = 1 m)")
     p.add_argument("--flat", action="store_true", help="an undisplaced surface that the normal map alone lights (a plane: 4 vertices)")
     p.add_argument("--mesh", default="plane", metavar="|".join(BUILTIN_MESHES) + "|FILE", help="surface to paint on (default plane)")
     p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central", help="central | sobel | scharr (default central)")
-    p.add_argument("--shininess", type=_num("--shininess", **_lim("shininess", 0)), default=Material().shininess, metavar="N", help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
+    p.add_argument("--shininess", type=_num("--shininess", **limits("shininess", 0)), default=Material().shininess, metavar="N", help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
 
     p = sub.add_parser("maps", help="write the texture set engines expect: base colour, normal (OpenGL, DirectX), height, AO",
                        description="basecolor.png, normal_opengl.png, normal_directx.png, 16-bit height.png, ao.png, maps.json "
@@ -227,8 +221,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
     p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield (not needed with a folder)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing; its other files are kept)")
-    p.add_argument("--height-scale", type=_num("--height-scale", **_lim("height_scale")), metavar="S", help=f"relief in object units (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
-    p.add_argument("--midlevel", type=_num("--midlevel", **_lim("midlevel")), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
+    p.add_argument("--height-scale", type=_num("--height-scale", **limits("height_scale")), metavar="S", help=f"relief in object units (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--midlevel", type=_num("--midlevel", **limits("midlevel")), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
     p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central", help="central | sobel | scharr (default central)")
 
     p = sub.add_parser("glsl", help="write impasto.glsl: the paper's displacement, normal-from-height and Blinn-Phong for your own shaders",
@@ -246,12 +240,12 @@ def _say(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def _inputs(args, height_arg: str = "height") -> dict:
+def _inputs(args) -> dict:
     """The files a command reads (painting, heightfield, settings, params), by role, for the outputs'
     check that none of them is overwritten."""
     from .io import input_paths
 
-    roles = input_paths(getattr(args, "painting", None), getattr(args, height_arg, None))
+    roles = input_paths(getattr(args, "painting", None), getattr(args, "height", None))
     for attr, role in (("settings", "settings file"), ("params", "params file"), ("photo", "photo")):
         if getattr(args, attr, None):
             roles[role] = [Path(getattr(args, attr))]
@@ -264,11 +258,11 @@ def _warn(command: str, inputs) -> None:
 
 
 def _scale_note(settings, inputs, given: bool) -> str:
-    if given:
-        return f"height scale {settings.height_scale:g}"
-    if inputs.height_scale_source and settings.height_scale == inputs.height_scale:
-        return f"height scale {settings.height_scale:g} from {inputs.height_scale_source}"
-    return f"height scale {settings.height_scale:g}"
+    """``height scale S``, and where it came from when a painting folder's params.json gave it."""
+    note = f"height scale {settings.height_scale:g}"
+    if not given and inputs.height_scale_source and settings.height_scale == inputs.height_scale:
+        note += f" from {inputs.height_scale_source}"
+    return note
 
 
 def _settings(args, inputs):
@@ -301,13 +295,12 @@ def cmd_render(args) -> int:
         renderer = Renderer(inputs.painting, inputs.height)
         try:
             img = renderer.render(settings)
-            if args.save_settings:  # the grid drawn, so that the file reproduces the picture at any size
-                recorded = settings.replace(grid=settings.grid or renderer.grid_for(settings), size=(img.shape[1], img.shape[0]))
+            drawn = renderer.resolved(settings)  # what --save-settings records: it redraws this picture
         finally:
             renderer.release()
         out.write(target, image_bytes(img, target.suffix))
         if args.save_settings:
-            out.write(saved, settings_text(saved, recorded))
+            out.write(saved, settings_text(saved, drawn))
     note = _scale_note(settings, inputs, args.height_scale is not None or bool(args.settings))
     _say(f"wrote {target} ({img.shape[1]}x{img.shape[0]}, {note}, {time.perf_counter() - t:.2f} s)")
     if args.save_settings:

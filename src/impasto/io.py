@@ -12,7 +12,6 @@ Conventions (see docs/DESIGN.md):
 
 from __future__ import annotations
 
-import contextlib
 import io
 import json
 import os
@@ -24,7 +23,7 @@ import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from .errors import InputError
-from .outputs import Outputs, is_regular_file, write_file
+from .outputs import Outputs, write_file
 from .validate import check_finite_array, check_limited
 
 __all__ = [
@@ -66,14 +65,15 @@ class Inputs:
     warnings: tuple[str, ...] = ()  # likely mistakes that are not errors: swapped files, another aspect
 
 
-def _check_readable(path: Path, role: str) -> None:
-    """A missing file, a folder, or something that is not a regular file (a pipe would block forever)."""
+def _check_readable(path: Path, what: str) -> None:
+    """Refuse, by name, a missing file, a folder, or what is not a regular file (a pipe would block the
+    read forever). ``what`` names the file in the message ("painting file", "settings file")."""
     if not path.exists():
-        raise InputError(f"{role} file {str(path)!r} does not exist")
+        raise InputError(f"{what} {str(path)!r} does not exist")
     if path.is_dir():
-        raise InputError(f"{role} {str(path)!r} is a folder; expected an image file")
-    if not is_regular_file(path):
-        raise InputError(f"{role} file {str(path)!r} is not a regular file (a pipe, device or socket); give an image file")
+        raise InputError(f"{what} {str(path)!r} is a folder; expected a file")
+    if not path.is_file():
+        raise InputError(f"{what} {str(path)!r} is not a regular file (a pipe, device or socket)")
 
 
 def _read_error(exc: BaseException, path: Path, role: str) -> BaseException:
@@ -97,7 +97,7 @@ def _open_image(path: Path, role: str) -> Image.Image:
 
     Pillow's process-wide ``MAX_IMAGE_PIXELS`` is left as it is; impasto's own limit is checked here.
     """
-    _check_readable(path, role)
+    _check_readable(path, f"{role} file")
     img = None
     try:
         img = Image.open(path)
@@ -208,17 +208,22 @@ def read_painting(path: PathLike, role: str = "painting") -> np.ndarray:
     A camera's EXIF orientation is applied, so the image is the way up its viewer shows it. ``role``
     names the file in error messages ("painting", "photo").
     """
+    return _read_painting(Path(path), role)[0]
+
+
+def _read_painting(path: Path, role: str) -> tuple[np.ndarray, str]:
+    """:func:`read_painting`'s array and the file's Pillow mode (a heightfield's is 16-bit or float)."""
     from PIL import ImageOps
 
-    path = Path(path)
     with _open_image(path, role) as img:  # closed here: a TIFF keeps its file open after loading
+        mode = img.mode
         arr = _image_to_array(ImageOps.exif_transpose(img))
-    return as_painting(arr, name=f"{role} file {str(path)!r}")
+    return as_painting(arr, name=f"{role} file {str(path)!r}"), mode
 
 
 def _load_npy(path: Path, name: str) -> np.ndarray:
     """A ``.npy`` array, its header checked (shape, dtype, size) before any data is read."""
-    _check_readable(path, "heightfield")
+    _check_readable(path, "heightfield file")
     try:
         with open(path, "rb") as f:  # the header first: a claimed size is refused before any memory is taken
             version = np.lib.format.read_magic(f)
@@ -228,12 +233,7 @@ def _load_npy(path: Path, name: str) -> np.ndarray:
             raise InputError(f"{name} holds an array of shape {shape}, larger than impasto's limit of {MAX_PIXELS:,} values")
         if dtype.hasobject:
             raise InputError(f"{name} holds Python objects; a heightfield is numbers")
-        arr = np.load(path, mmap_mode="r", allow_pickle=False)  # maps the file: only what is there is read
-        if not isinstance(arr, np.ndarray):
-            raise InputError(f"{name} holds {type(arr).__name__}, not one array")
-        if arr.size > MAX_PIXELS:
-            raise InputError(f"{name} holds an array of shape {arr.shape}, larger than impasto's limit of {MAX_PIXELS:,} values")
-        return np.array(arr)
+        return np.array(np.load(path, mmap_mode="r", allow_pickle=False))  # maps the file: reads what is there
     except InputError:
         raise
     except Exception as exc:  # numpy's header parser raises many kinds (ValueError, EOFError, TokenError, ...)
@@ -281,28 +281,39 @@ def resolve_inputs(painting, height=None) -> Inputs:
             if is_path and (Path(painting).parent / "height.png").is_file():
                 hint = f" (its folder {str(Path(painting).parent)!r} has a height.png: give the folder instead)"
             raise InputError("a heightfield is needed: give PAINTING HEIGHT, or a folder written by 'impasto paint'" + hint)
+    mode = None
     if isinstance(painting, (str, os.PathLike)):
-        p_arr, p_name = read_painting(painting), str(painting)
+        (p_arr, mode), p_name = _read_painting(Path(painting), "painting"), str(painting)
     else:
         p_arr, p_name = as_painting(painting), "painting array"
     if isinstance(height, (str, os.PathLike)):
-        h_arr, h_name = read_height(height), str(height)
+        try:
+            h_arr, h_name = read_height(height), str(height)
+        except InputError as exc:
+            if mode in _HEIGHT_MODES:  # a colour image refused as heights, after a grey one taken as the painting
+                raise InputError(f"{exc}; the painting {str(painting)!r} looks like a heightfield ({mode}): "
+                                 "are PAINTING and HEIGHT swapped?") from None
+            raise
     else:
         h_arr, h_name = as_height(height), "height array"
     scale, source = recorded_height_scale(height)
-    return Inputs(p_arr, h_arr, p_name, h_name, scale, source, _likely_mistakes(painting, p_arr, h_arr))
+    return Inputs(p_arr, h_arr, p_name, h_name, scale, source, _likely_mistakes(painting, mode, p_arr, h_arr))
 
 
-def _likely_mistakes(painting, p_arr: np.ndarray, h_arr: np.ndarray) -> tuple[str, ...]:
+#: Pillow modes of 16-bit and float images: what heightfields are, and paintings are not.
+_HEIGHT_MODES = ("I;16", "I;16B", "I;16L", "I", "F")
+
+
+def _likely_mistakes(painting, mode: str | None, p_arr: np.ndarray, h_arr: np.ndarray) -> tuple[str, ...]:
+    """Warnings for inputs that are probably not what the user meant: a painting file that looks like a
+    heightfield (16-bit or float, or named so), and a heightfield of another aspect than the painting."""
     notes = []
     if isinstance(painting, (str, os.PathLike)):
         path = Path(painting)
-        with contextlib.suppress(Exception):
-            with Image.open(path) as img:
-                mode = img.mode
-            if mode in ("I;16", "I;16B", "I;16L", "I", "F") or path.stem.lower() in ("height", "heightfield", "heights"):
-                notes.append(f"the painting {str(path)!r} looks like a heightfield ({mode}"
-                             f"{', named ' + path.name if 'height' in path.stem.lower() else ''}): are PAINTING and HEIGHT swapped?")
+        named = path.stem.lower() in ("height", "heightfield", "heights")
+        if mode in _HEIGHT_MODES or named:
+            notes.append(f"the painting {str(path)!r} looks like a heightfield ({mode}{', named ' + path.name if named else ''}): "
+                         "are PAINTING and HEIGHT swapped?")
     (ph, pw), (hh, hw) = p_arr.shape[:2], h_arr.shape
     if abs((pw / ph) / (hw / hh) - 1.0) > 0.01 and abs(round(hw * ph / hh) - pw) > 1:
         notes.append(f"the heightfield is {hw}x{hh} and the painting {pw}x{ph}: their aspects differ "
@@ -329,10 +340,7 @@ def read_data_file(path: PathLike, what: str) -> dict:
     not a regular file, unreadable, too large, not UTF-8, invalid, nested too deeply."""
     path = Path(path)
     kind = "TOML" if path.suffix.lower() == ".toml" else "JSON"
-    if not path.exists():
-        raise InputError(f"{what} {str(path)!r} does not exist")
-    if not is_regular_file(path):
-        raise InputError(f"{what} {str(path)!r} is not a regular file")
+    _check_readable(path, what)
     try:
         if path.stat().st_size > MAX_DATA_FILE:
             raise InputError(f"{what} {str(path)!r} is larger than {MAX_DATA_FILE:,} bytes; a {kind} file of settings is small")
@@ -388,7 +396,7 @@ def folder_height_scale(folder: PathLike) -> float | None:
     scale = params.get("height_scale") if params else None
     if scale is None:
         return None
-    return check_limited(f"height_scale in {str(Path(folder) / 'params.json')!r}", scale, "height_scale", symmetric=False, minimum=0)
+    return check_limited(f"height_scale in {str(Path(folder) / 'params.json')!r}", scale, "height_scale", minimum=0)
 
 
 def png_bytes(array: np.ndarray, name: str = "image", compress_level: int = 6) -> bytes:
@@ -412,8 +420,8 @@ def png_bytes(array: np.ndarray, name: str = "image", compress_level: int = 6) -
     return buf.getvalue()
 
 
-IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp")
 _IMAGE_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".tif": "TIFF", ".tiff": "TIFF", ".bmp": "BMP"}
+IMAGE_SUFFIXES = tuple(_IMAGE_FORMATS)
 
 
 def image_bytes(rgb: np.ndarray, suffix: str = ".png", name: str = "image") -> bytes:

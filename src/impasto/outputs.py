@@ -27,7 +27,6 @@ import errno
 import os
 import re
 import shutil
-import stat
 import tempfile
 from pathlib import Path
 from typing import Iterable
@@ -174,7 +173,6 @@ class Outputs:
         self._folders: dict[Path, tuple[Path, frozenset]] = {}  # final -> (staging folder, owned names)
         self._made: list[Path] = []  # folders made for outputs, removed again on failure
         self._written: list[Path] = []
-        self.committed = False
 
     # ------------------------------------------------------------------ registering
     def _check_name(self, path: Path, what: str) -> Path:
@@ -329,7 +327,6 @@ class Outputs:
             self.abort()
             raise
         self._made.clear()
-        self.committed = True
         return list(self._written)
 
     @staticmethod
@@ -379,11 +376,3 @@ def write_file(path, data: bytes | str, *, kinds: Iterable[str] | None = None, i
     with Outputs(inputs) as out:
         out.write(out.file(path, kinds=kinds), data)
     return Path(path)
-
-
-def is_regular_file(path) -> bool:
-    """True for a regular file (not a folder, pipe, device or socket)."""
-    try:
-        return stat.S_ISREG(os.stat(path).st_mode)
-    except OSError:
-        return False

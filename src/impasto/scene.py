@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, replace
 from .errors import InputError
 from .heightfield import NORMAL_FILTERS
 from .mesh import BUILTIN_MESHES
-from .validate import LIMITS, check_choice, check_limited, check_number, check_vector, parse_size
+from .validate import check_choice, check_limited, check_number, check_vector, limits, parse_size
 
 __all__ = [
     "MODES",
@@ -64,10 +64,9 @@ class Material:
     blend: float = 1.0
 
     def __post_init__(self):
-        light = LIMITS["light"]
         object.__setattr__(self, "ambient", check_limited("ambient", self.ambient, "light", minimum=0))
-        object.__setattr__(self, "diffuse", check_vector("diffuse", self.diffuse, 3, minimum=0, maximum=light))
-        object.__setattr__(self, "specular", check_vector("specular", self.specular, 3, minimum=0, maximum=light))
+        object.__setattr__(self, "diffuse", check_vector("diffuse", self.diffuse, 3, **limits("light", 0)))
+        object.__setattr__(self, "specular", check_vector("specular", self.specular, 3, **limits("light", 0)))
         object.__setattr__(self, "shininess", check_limited("shininess", self.shininess, "shininess", minimum=0))
         object.__setattr__(self, "blend", check_number("blend", self.blend, minimum=0, maximum=1))
 
@@ -92,8 +91,7 @@ class Light:
         if abs(length - 1.0) > 4e-16:  # a unit vector is kept bit for bit (settings files round-trip)
             d = tuple(c / length for c in d)
         object.__setattr__(self, "direction", d)
-        bound = LIMITS["position"]
-        object.__setattr__(self, "position", check_vector("light position", self.position, 3, minimum=-bound, maximum=bound))
+        object.__setattr__(self, "position", check_vector("light position", self.position, 3, **limits("position")))
 
     @classmethod
     def directional(cls, direction) -> "Light":
@@ -151,8 +149,7 @@ class Camera:
                 raise InputError(f"fov must be below 179 degrees; got {fov:g}")
             object.__setattr__(self, "fov", fov)
         if self.pan is not None:
-            bound = LIMITS["position"]
-            object.__setattr__(self, "pan", check_vector("pan", self.pan, 2, minimum=-bound, maximum=bound))
+            object.__setattr__(self, "pan", check_vector("pan", self.pan, 2, **limits("position")))
 
     def resolved(self) -> dict:
         """The preset's values with the overrides applied: azimuth, elevation, fov, orthographic, distance."""

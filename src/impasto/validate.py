@@ -16,6 +16,8 @@ from .errors import InputError
 
 __all__ = [
     "LIMITS",
+    "limits",
+    "check_limited",
     "check_choice",
     "check_finite_array",
     "check_number",
@@ -39,12 +41,15 @@ LIMITS = {
 }
 
 
-def check_limited(name: str, value, limit: str, *, symmetric: bool = True, **kw) -> float:
-    """:func:`check_number` within ``LIMITS[limit]`` (and above minus it, if ``symmetric``)."""
+def limits(limit: str, minimum: float | None = None) -> dict:
+    """``LIMITS[limit]`` as keyword bounds for the checks here: ``-limit..limit``, or ``minimum..limit``."""
     bound = LIMITS[limit]
-    if symmetric:
-        kw.setdefault("minimum", -bound)
-    return check_number(name, value, maximum=bound, **kw)
+    return {"minimum": -bound if minimum is None else minimum, "maximum": bound}
+
+
+def check_limited(name: str, value, limit: str, *, minimum: float | None = None, **kw) -> float:
+    """:func:`check_number` within :func:`limits` ``(limit, minimum)``."""
+    return check_number(name, value, **limits(limit, minimum), **kw)
 
 
 def check_choice(name: str, value: str, choices: Iterable[str]) -> str:

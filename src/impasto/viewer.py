@@ -445,8 +445,7 @@ class Viewer:
     def view_settings(self) -> RenderSettings:
         """The settings of the view on screen, with its size and grid: ``impasto render --settings`` of
         them draws the same picture."""
-        s = self.drawn
-        return s.replace(grid=s.grid if s.grid is not None else self.renderer.grid_for(s), size=self._render_size())
+        return self.renderer.resolved(self.drawn)  # drawn: the settings at the scene's size
 
     def _write_closing_files(self) -> None:
         from .io import png_bytes

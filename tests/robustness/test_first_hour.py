@@ -68,6 +68,10 @@ def test_likely_mistakes_are_warned_about(tmp_path, capsys):
     assert "their aspects differ" in capsys.readouterr().err
     assert main(["render", str(grey), str(tmp_path / "h16.png"), "-o", str(tmp_path / "o.png")]) == 0
     assert "warning" not in capsys.readouterr().err  # the right way round: no warning
+    colour = tmp_path / "colour.png"
+    Image.fromarray(np.random.default_rng(0).integers(0, 255, (30, 40, 3), dtype=np.uint8)).save(colour)
+    assert main(["render", str(tmp_path / "h16.png"), str(colour), "-o", str(tmp_path / "o2.png")]) == 1
+    assert "are PAINTING and HEIGHT swapped?" in capsys.readouterr().err  # swapped with a colour painting
 
 
 def _subparsers():

@@ -7,6 +7,7 @@ refusing permissions to a child process without root's override (capsh drops CAP
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import json
 import os
@@ -39,6 +40,31 @@ def painted(tmp_path_factory):
     return root
 
 
+def full_disk_when(monkeypatch, fails):
+    """Make :meth:`Outputs.write` fail as a full disk does for the writes where ``fails(path)`` is true."""
+    real_write = Outputs.write
+
+    def write(self, path, data):
+        if fails(path):
+            raise outputs.cannot_write(path, OSError(errno.ENOSPC, os.strerror(errno.ENOSPC)))
+        return real_write(self, path, data)
+
+    monkeypatch.setattr(Outputs, "write", write)
+
+
+@contextlib.contextmanager
+def tmpfs(tmp_path, name, options):
+    """A small tmpfs mounted for the test (skips where this machine lets no test mount one)."""
+    disk = tmp_path / name
+    disk.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(disk)], capture_output=True).returncode:
+        pytest.skip("cannot mount a tmpfs here (not root, or no CAP_SYS_ADMIN); the patched writes cover it")
+    try:
+        yield disk
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
+
+
 @pytest.fixture
 def work(painted, tmp_path):
     shutil.copytree(painted, tmp_path / "w")
@@ -59,14 +85,7 @@ def test_repaint_switches_the_folder_whole_and_keeps_the_users_files(work, capsy
 @pytest.mark.parametrize("fail_at", ["painting.png", "strokes.json", "preview.png"])
 def test_a_write_that_fails_midway_leaves_the_old_painting_whole(work, monkeypatch, capsys, fail_at):
     before = snapshot(work / "d")
-    real_write = Outputs.write
-
-    def full_disk(self, path, data):
-        if os.path.basename(path) == fail_at:
-            raise outputs.cannot_write(path, OSError(errno.ENOSPC, os.strerror(errno.ENOSPC)))
-        return real_write(self, path, data)
-
-    monkeypatch.setattr(Outputs, "write", full_disk)
+    full_disk_when(monkeypatch, lambda path: os.path.basename(path) == fail_at)
     assert main(["paint", str(work / "photo.png"), "-o", str(work / "d"), "--seed", "3"]) == 1
     err = capsys.readouterr().err
     assert f"cannot write '{work / 'd' / fail_at}': No space left on device" in err
@@ -132,14 +151,7 @@ def test_multi_file_writers_are_all_or_nothing(work, monkeypatch, capsys):
     heights(work / "h.png")
     real_write = Outputs.write
     calls = []
-
-    def fail_third(self, path, data):
-        calls.append(path)
-        if len(calls) == 3:
-            raise outputs.cannot_write(path, OSError(errno.ENOSPC, os.strerror(errno.ENOSPC)))
-        return real_write(self, path, data)
-
-    monkeypatch.setattr(Outputs, "write", fail_third)
+    full_disk_when(monkeypatch, lambda path: calls.append(path) or len(calls) == 3)  # the third write of each
     before = snapshot(work)
     for argv in (["export", str(work / "photo.png"), str(work / "h.png"), "-o", str(work / "asset.gltf")],
                  ["maps", str(work / "d"), "-o", str(work / "maps")],
@@ -156,33 +168,21 @@ def test_multi_file_writers_are_all_or_nothing(work, monkeypatch, capsys):
 
 def test_a_real_full_disk(tmp_path, capsys):
     """A 256 KiB tmpfs: the painting folder cannot fit; the error says so and nothing stays."""
-    disk = tmp_path / "disk"
-    disk.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(disk)], capture_output=True).returncode:
-        pytest.skip("cannot mount a tmpfs here (not root, or no CAP_SYS_ADMIN); the patched full disk above covers it")
-    try:
+    with tmpfs(tmp_path, "disk", "size=256k") as disk:
         src = photo(tmp_path / "photo.png", size=(400, 300))
         (disk / "earlier.txt").write_text("earlier")
         rc = main(["paint", str(src), "-o", str(disk / "d")])
         err = capsys.readouterr().err
         assert rc == 1 and "No space left on device" in err and f"'{disk / 'd'}" in err, err
         assert sorted(os.listdir(disk)) == ["earlier.txt"]
-    finally:
-        subprocess.run(["umount", str(disk)], check=True)
 
 
-def test_a_read_only_file_system_and_a_folder_without_permission(tmp_path, capsys):
-    disk = tmp_path / "ro"
-    disk.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k,ro", "tmpfs", str(disk)], capture_output=True).returncode:
-        pytest.skip("cannot mount a tmpfs here; /proc and the permission test cover unwritable places")
-    try:
+def test_a_read_only_file_system(tmp_path, capsys):
+    with tmpfs(tmp_path, "ro", "size=64k,ro") as disk:
         src = photo(tmp_path / "photo.png")
         for argv in (["paint", str(src), "-o", str(disk / "d")], ["glsl", "-o", str(disk / "x.glsl")]):
             assert main(argv) == 1
             assert "Read-only file system" in capsys.readouterr().err
-    finally:
-        subprocess.run(["umount", str(disk)], check=True)
 
 
 def test_a_folder_without_write_permission_for_a_process_without_root_override(tmp_path):

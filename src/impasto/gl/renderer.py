@@ -148,6 +148,11 @@ class Renderer:
     def grid_for(self, settings: RenderSettings) -> int:
         return settings.grid if settings.grid is not None else default_grid(self.height.shape[0])
 
+    def resolved(self, settings: RenderSettings) -> RenderSettings:
+        """``settings`` with the grid and output size this renderer draws them at filled in: saved as a
+        settings file, they redraw the same picture whatever the painting (``--save-settings``)."""
+        return settings.replace(grid=self.grid_for(settings), size=self.output_size(settings))
+
     def _mesh_key(self, settings: RenderSettings):
         grid = self.grid_for(settings)
         return (settings.mesh, grid if settings.mesh in BUILTIN_MESHES else None)

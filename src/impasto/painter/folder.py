@@ -48,27 +48,6 @@ def _strokes_json_header(p: Painting) -> dict:
     }
 
 
-def _strokes_json(p: Painting) -> dict:
-    """strokes.json as a dict: the reference :func:`_strokes_json_text` writes, faster."""
-    strokes = []
-    order = 0
-    for batch, layer, variant in zip(p.layers, p.layer_index, p.variants):
-        pts = np.round(batch.points.astype(np.float64), 2)
-        cols = np.round(batch.color.astype(np.float64), 1)
-        for k in range(len(batch)):
-            strokes.append({
-                "order": order,
-                "layer": layer,
-                "radius": batch.radius,
-                "color": cols[k].tolist(),
-                "opacity": p.params.alpha,
-                "brush_variant": int(variant[k]),
-                "points": pts[k, : batch.count[k]].tolist(),
-            })
-            order += 1
-    return {**_strokes_json_header(p), "strokes": strokes}
-
-
 #: Strokes formatted at once by :func:`_strokes_json_text` (its temporary strings stay a few MB).
 _JSON_CHUNK = 2048
 
@@ -92,8 +71,10 @@ def _decimal_strings(values: np.ndarray, decimals: int) -> np.ndarray:
 
 
 def _strokes_json_text(p: Painting) -> str:
-    """``json.dumps(_strokes_json(p), separators=(",", ":"))``, character for character (a test compares
-    them), several times faster: the numbers are formatted per batch, each stroke in one step."""
+    """strokes.json's text: the header of :func:`_strokes_json_header` and every stroke (order, layer,
+    radius, colour to 0.1, opacity, brush variant, points to 0.01 px) in paint order. It is the text
+    ``json.dumps(..., separators=(",", ":"))`` gives for that dict, character for character (a test
+    compares them), several times faster: the numbers come from tables, a chunk of strokes at a time."""
     head = _strokes_json_header(p)
     parts = []
     order = 0
