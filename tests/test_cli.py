@@ -138,3 +138,61 @@ def test_painting_folders_bring_their_height_scale(gl, inputs, tmp_path):
     out2 = tmp_path / "figs2"
     assert main(["figures", str(folder), "-o", str(out2), "--panel-width", "48", "--samples", "1", "--height-scale", "0.3"]) == 0
     assert (out / "fig3.png").read_bytes() == (out2 / "fig3.png").read_bytes()
+
+
+@pytest.mark.parametrize("option, key, build", [
+    ("--fov", "fov", lambda v: __import__("impasto").Camera("oblique", fov=v)),
+    ("--distance", "distance", lambda v: __import__("impasto").Camera("oblique", distance=v)),
+    ("--zoom", "zoom", lambda v: __import__("impasto").Camera("top", zoom=v)),
+    ("--elevation", "elevation", lambda v: __import__("impasto").Camera("oblique", elevation=v)),
+    ("--height-scale", "height_scale", lambda v: __import__("impasto").RenderSettings(height_scale=v)),
+    ("--samples", "samples", lambda v: __import__("impasto").RenderSettings(samples=v)),
+    ("--shininess", "shininess", lambda v: __import__("impasto").Material(shininess=v)),
+    ("--blend", "blend", lambda v: __import__("impasto").Material(blend=v)),
+])
+def test_options_accept_exactly_what_the_settings_accept(option, key, build):
+    """Each range is written once (impasto.validate.RANGES): at its ends and just beyond them, the command
+    line and the settings class say the same (they disagreed: --fov stopped at 178, Camera at 179)."""
+    from impasto.cli import build_parser
+    from impasto.errors import InputError
+    from impasto.validate import RANGES
+
+    r = RANGES[key]
+    step = 1 if r.get("integer") else 1e-6 * max(1.0, abs(r["maximum"]))
+    for value, ok in ((r["maximum"], True), (r["maximum"] + step, False), (r["minimum"] - step, False),
+                      (r["minimum"], not r.get("exclusive_minimum"))):
+        text = f"{value:.17g}" if not r.get("integer") else str(int(value))
+        try:
+            build(int(value) if r.get("integer") else value)
+            api_ok = True
+        except InputError:
+            api_ok = False
+        try:
+            build_parser().parse_args(["render", "p.png", "h.png", "-o", "x.png", option, text])
+            cli_ok = True
+        except SystemExit:
+            cli_ok = False
+        assert (api_ok, cli_ok) == (ok, ok), (option, text)
+
+
+def test_distance_is_for_perspective_views_and_zoom_for_any(gl, inputs, tmp_path, capsys):
+    import impasto
+    from impasto.errors import InputError
+
+    with pytest.raises(InputError, match="orthographic.*zoom"):
+        impasto.Camera("top", distance=2.0)
+    y, x = np.mgrid[0:40, 0:60]
+    smooth = np.stack([x * 4, y * 6, 255 - x * 2], axis=-1).astype(np.uint8)  # gentle ramps
+    painting, height = tmp_path / "smooth.png", tmp_path / "flat.png"
+    Image.fromarray(smooth).save(painting)
+    Image.fromarray(np.zeros((40, 60), np.uint8)).save(height)
+    plain, out = tmp_path / "plain.png", tmp_path / "z.png"
+    assert main(["render", str(painting), str(height), "-o", str(plain), "--mode", "texture", "--size", "60x40"]) == 0
+    assert main(["render", str(painting), str(height), "-o", str(out), "--mode", "texture", "--size", "60x40", "--zoom", "2"]) == 0
+    ref = np.asarray(Image.open(plain).convert("RGB"), float)
+    zoomed = np.asarray(Image.open(out).convert("RGB"), float)
+    # the middle half, twice as large, fills the frame: zoomed pixels 2i+1/2j+1 lie a quarter pixel from plain's 15+i
+    assert np.abs(zoomed[1::2, 1::2] - ref[10:30, 15:45]).max() <= 4
+    assert np.abs(zoomed - ref).mean() > 20  # and it is not the unzoomed picture
+    assert main(["render", str(painting), str(height), "-o", str(out), "--distance", "2"]) == 1
+    assert "orthographic" in capsys.readouterr().err

@@ -33,7 +33,7 @@ def test_partial_files_keep_defaults_and_bad_files_are_named(tmp_path):
     cases = {
         "b.toml": ('mode = "cubism"\n', "mode must be one of"),
         "c.json": ('{"height_scal": 1}', "unknown setting(s) height_scal"),
-        "d.json": ('{"camera": {"preset": "top", "zoom": 2}}', "[camera] has unknown setting(s) zoom"),
+        "d.json": ('{"camera": {"preset": "top", "zom": 2}}', "[camera] has unknown setting(s) zom"),
         "e.toml": ("mode = \n", "is not valid TOML"),
         "f.json": ('{"camera": 3}', "[camera] must be a table"),
     }

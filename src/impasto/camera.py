@@ -21,13 +21,23 @@ PERSPECTIVE_FILL = 0.92
 
 @dataclass(frozen=True)
 class View:
-    """A resolved camera: matrices, eye and the direction the camera looks along."""
+    """What a camera shows at one output size: matrices, eye, the direction it looks along, and the
+    scale of the image at the point it is centred on.
+
+    ``target`` is the point of the framed box's centre plane that the image is centred on (panned with
+    the view); ``units_per_px`` is how many object units one output pixel spans at ``target``'s depth,
+    so a drag of N pixels pans the view by ``N * units_per_px`` and moves what lies there by N pixels.
+    ``framed_distance`` is the eye distance the preset frames at (perspective; None for orthographic).
+    """
 
     view: np.ndarray
     proj: np.ndarray
     eye: np.ndarray  # (3,) eye position in object space (for an orthographic camera: far along -forward)
     forward: np.ndarray  # (3,) unit vector the camera looks along
     orthographic: bool
+    target: np.ndarray  # (3,)
+    units_per_px: float
+    framed_distance: float | None
 
     @property
     def view_proj(self) -> np.ndarray:
@@ -80,7 +90,7 @@ def _basis(azimuth: float, elevation: float):
 
 
 def frame_camera(camera: Camera, bounds_min, bounds_max, size: tuple[int, int], depth_margin: float = 0.0) -> View:
-    """Resolve ``camera`` to matrices that frame the box ``[bounds_min, bounds_max]``.
+    """Resolve ``camera`` to the :class:`View` that frames the box ``[bounds_min, bounds_max]``.
 
     Parameters
     ----------
@@ -96,7 +106,13 @@ def frame_camera(camera: Camera, bounds_min, bounds_max, size: tuple[int, int], 
     -----
     The orthographic ``top`` view of the plane frames x in [-a/2, a/2] and y in [-1/2, 1/2] exactly
     when the output has the painting's aspect, so output pixel (row, col) shows painting pixel
-    (row, col) at the painting's own size; otherwise the frame grows along one axis to keep pixels square.
+    (row, col) at the painting's own size; otherwise the frame grows along one axis to keep pixels
+    square. ``zoom`` divides the visible extent. A perspective preset puts the eye at the distance where
+    the box fills :data:`PERSPECTIVE_FILL` of the tighter axis, then centres the box's image with a 2-D
+    scale and shift in clip space (an off-axis frustum). A ``distance`` keeps that scale and shift and
+    moves the eye along its line of sight (nearer is larger; the point it looks at stays in place);
+    ``zoom`` multiplies the scale about the image's centre. So every view changes
+    continuously with ``distance`` and ``zoom``, from the framed one.
     """
     c = camera.resolved()
     lo, hi = np.asarray(bounds_min, float), np.asarray(bounds_max, float)
@@ -104,67 +120,61 @@ def frame_camera(camera: Camera, bounds_min, bounds_max, size: tuple[int, int], 
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     radius = max(float(np.linalg.norm(hi - lo)) / 2.0, 1e-6) + abs(depth_margin)
     aspect = size[0] / size[1]
-    to_eye, right, up = _basis(c["azimuth"], c["elevation"])
+    to_eye, right, up = _basis(c.azimuth, c.elevation)
     forward = -to_eye
-    pan = right * c["pan"][0] + up * c["pan"][1]
+    pan = right * c.pan[0] + up * c.pan[1]
+    target = center + pan
     rel = corners - center
-    if c["orthographic"]:
-        half_w = float(np.abs(rel @ right).max())
-        half_h = float(np.abs(rel @ up).max())
-        half_w, half_h = max(half_w, 1e-6), max(half_h, 1e-6)
+    if c.orthographic:
+        half_w = max(float(np.abs(rel @ right).max()), 1e-6)
+        half_h = max(float(np.abs(rel @ up).max()), 1e-6)
         if half_w / half_h < aspect:
             half_w = half_h * aspect
         else:
             half_h = half_w / aspect
-        if c["distance"] is not None:  # orthographic "distance" zooms: it is the visible half-height
-            half_h = c["distance"] / 2.0
-            half_w = half_h * aspect
+        half_w, half_h = half_w / c.zoom, half_h / c.zoom
         dist = 2.0 * radius + 1.0
-        eye = center + to_eye * dist + pan
-        view = look_at(eye, forward, up)
+        eye = target + to_eye * dist
         proj = orthographic(-half_w, half_w, -half_h, half_h, dist - radius * 1.05 - 1e-3, dist + radius * 1.05 + 1e-3)
-        return View(view, proj, eye, forward, True)
+        return View(look_at(eye, forward, up), proj, eye, forward, True, target, 2.0 * half_h / size[1], None)
 
-    tan_y = math.tan(math.radians(c["fov"]) / 2.0)
+    tan_y = math.tan(math.radians(c.fov) / 2.0)
     tan_x = tan_y * aspect
 
     def fits(d: float) -> bool:
-        eye = center + to_eye * d
-        p = corners - eye
+        p = corners - (center + to_eye * d)
         z = p @ forward
         if (z <= 1e-6).any():
             return False
         x, y = p @ right, p @ up
         return bool((np.abs(x) / z <= PERSPECTIVE_FILL * tan_x).all() and (np.abs(y) / z <= PERSPECTIVE_FILL * tan_y).all())
 
-    if c["distance"] is not None:
-        dist = c["distance"]
-    else:
-        lo_d, hi_d = 1e-3, 1e4 * radius
-        for _ in range(80):
-            mid = math.sqrt(lo_d * hi_d)
-            if fits(mid):
-                hi_d = mid
-            else:
-                lo_d = mid
-        dist = hi_d
-    eye = center + to_eye * dist
-    near = max(dist - radius * 1.05, dist * 1e-3, 1e-4)
-    far = dist + radius * 1.05
-    view = look_at(eye, forward, up)
-    proj = perspective(c["fov"], aspect, near, far)
-    if c["distance"] is None:
-        # Centre the framed box in the image and make it fill PERSPECTIVE_FILL of the tighter axis:
-        # a 2-D scale and shift in clip space (an off-axis frustum), the same for every height scale.
-        clip = (proj @ view @ np.c_[corners, np.ones(len(corners))].T).T
-        ndc = clip[:, :2] / clip[:, 3:4]
-        mid = (ndc.min(0) + ndc.max(0)) / 2.0
-        half = float(((ndc.max(0) - ndc.min(0)) / 2.0).max())
-        k = PERSPECTIVE_FILL / max(half, 1e-9)
-        fit = np.eye(4)
-        fit[0, 0] = fit[1, 1] = k
-        fit[0, 3], fit[1, 3] = -k * mid[0], -k * mid[1]
-        proj = fit @ proj
-    if c["pan"] != (0.0, 0.0):
-        view = look_at(eye + pan, forward, up)  # after framing, so the pan is not framed away
-    return View(view, proj, eye + pan, forward, False)
+    lo_d, hi_d = 1e-3, 1e4 * radius
+    for _ in range(80):
+        mid_d = math.sqrt(lo_d * hi_d)
+        if fits(mid_d):
+            hi_d = mid_d
+        else:
+            lo_d = mid_d
+    framed = hi_d
+
+    def projected(d: float):
+        """The box's image at eye distance ``d``: the projection, and the centre and half-extent in NDC."""
+        eye = center + to_eye * d
+        near = max(d - radius * 1.05, d * 1e-3, 1e-4)
+        proj = perspective(c.fov, aspect, near, d + radius * 1.05)
+        clip = (proj @ look_at(eye, forward, up) @ np.c_[corners, np.ones(len(corners))].T).T
+        w = np.maximum(clip[:, 3:4], 1e-9)  # corners behind the eye (very near cameras) do not flip
+        ndc = clip[:, :2] / w
+        return eye, proj, (ndc.min(0) + ndc.max(0)) / 2.0, float(((ndc.max(0) - ndc.min(0)) / 2.0).max())
+
+    _, _, mid, half = projected(framed)
+    k = PERSPECTIVE_FILL / max(half, 1e-9)  # the framing's scale and shift, kept at every distance: the point
+    dist = c.distance if c.distance is not None else framed  # looked at stays where framing put it
+    eye, proj, _, _ = projected(dist)
+    scale = k * c.zoom
+    fit = np.eye(4)
+    fit[0, 0] = fit[1, 1] = scale
+    fit[0, 3], fit[1, 3] = -scale * mid[0], -scale * mid[1]
+    units_per_px = 2.0 * dist * tan_y / scale / size[1]
+    return View(look_at(eye + pan, forward, up), fit @ proj, eye + pan, forward, False, target, units_per_px, framed)

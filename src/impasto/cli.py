@@ -24,12 +24,13 @@ from .scene import (
     MODES,
     SHADING,
     WIREFRAME,
+    Camera,
     Material,
     RenderSettings,
 )
 from .painter.folder import FOLDER_FILES
-from .painter.params import BRUSHES, PARAM_NAMES, STYLES, PaintParams
-from .validate import check_number, limits, parse_color255, parse_size, parse_vector
+from .painter.params import BRUSHES, PARAM_NAMES, PARAM_RANGES, STYLES, PaintParams
+from .validate import RANGES, check_number, check_range, parse_color255, parse_size, parse_vector
 
 __all__ = ["main", "build_parser"]
 
@@ -59,11 +60,28 @@ def _int(name, **kw):
     return _arg(lambda t: int(check_number(name, t, integer=True, text=True, **kw)))
 
 
+def _ranged(option: str, key: str | None = None):
+    """The converter of ``option``, within the setting's range (:data:`impasto.validate.RANGES`, under
+    ``key``, by default the option's name): the command line accepts exactly what the settings do."""
+    key = key or option.lstrip("-").replace("-", "_")
+    return _arg(lambda t: check_range(option, t, key, text=True))
+
+
+def _ranged_vector(option: str, key: str, length: int = 3):
+    return _arg(lambda t: parse_vector(option, t, length, **{k: v for k, v in RANGES[key].items() if k in ("minimum", "maximum")}))
+
+
 def _radii(text: str) -> tuple[float, ...]:
     parts = [t for t in str(text).replace(" ", "").split(",") if t]
     if not parts:
         raise InputError(f"--radii must be brush radii in pixels, e.g. 8,4,2; got {text!r}")
-    return tuple(check_number("--radii", t, minimum=0.5, maximum=256, text=True) for t in parts)
+    return tuple(check_number("--radii", t, text=True, **PARAM_RANGES["radius"]) for t in parts)
+
+
+def _param(option: str, key: str | None = None):
+    """The converter of a paint option, within the parameter's range (:data:`PARAM_RANGES`)."""
+    key = key or option.lstrip("-").replace("-", "_")
+    return _arg(lambda t: check_number(option, t, text=True, **PARAM_RANGES[key]))
 
 
 def _csv(values) -> str:
@@ -83,28 +101,29 @@ def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False, vie
     g = p.add_argument_group("surface")
     if not figures:
         g.add_argument("--mode", choices=MODES, help=f"{' | '.join(MODES)} (default {s.mode})")
-    g.add_argument("--height-scale", type=_num("--height-scale", **limits("height_scale")), metavar="S", help=f"object units per unit of height; the painting is 1 unit tall (default {s.height_scale:g})")
-    g.add_argument("--midlevel", type=_num("--midlevel", **limits("midlevel")), metavar="M", help=f"height that stays on the surface (default {s.midlevel:g})")
+    g.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"object units per unit of height; the painting is 1 unit tall (default {s.height_scale:g})")
+    g.add_argument("--midlevel", type=_ranged("--midlevel"), metavar="M", help=f"height that stays on the surface (default {s.midlevel:g})")
     g.add_argument("--normal-filter", choices=NORMAL_FILTERS, help=f"{' | '.join(NORMAL_FILTERS)} (default {s.normal_filter})")
     if not figures:
-        g.add_argument("--grid", type=_int("--grid", minimum=1, maximum=4096), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256)")
+        g.add_argument("--grid", type=_ranged("--grid"), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256)")
         g.add_argument("--mesh", metavar="|".join(BUILTIN_MESHES) + "|FILE", help=f"surface to paint on (default {s.mesh}); FILE: OBJ/PLY/glTF with UVs")
         g = p.add_argument_group("camera")
         g.add_argument("--camera", choices=CAMERA_PRESETS, help=f"top (orthographic, pixel-exact) | oblique | grazing (default {camera_default})")
-        g.add_argument("--azimuth", type=_num("--azimuth", **limits("angle")), metavar="DEG", help="camera azimuth, counter-clockwise from +x (presets: -90, in front of the bottom edge)")
-        g.add_argument("--elevation", type=_num("--elevation", minimum=-90, maximum=90), metavar="DEG", help="camera elevation above the painting's plane")
-        g.add_argument("--distance", type=_num("--distance", exclusive_minimum=True, **limits("distance", 0)), metavar="D", help="camera distance from the centre (object units)")
-        g.add_argument("--fov", type=_num("--fov", minimum=0, exclusive_minimum=True, maximum=178), metavar="DEG", help="vertical field of view (default 30)")
+        g.add_argument("--azimuth", type=_ranged("--azimuth"), metavar="DEG", help="camera azimuth, counter-clockwise from +x (presets: -90, in front of the bottom edge)")
+        g.add_argument("--elevation", type=_ranged("--elevation"), metavar="DEG", help="camera elevation above the painting's plane")
+        g.add_argument("--distance", type=_ranged("--distance"), metavar="D", help="perspective views: the eye's distance from the centre, object units (default: framed; nearer is larger)")
+        g.add_argument("--zoom", type=_ranged("--zoom"), metavar="Z", help="magnify the framed view Z times (default 1; the top view's zoom)")
+        g.add_argument("--fov", type=_ranged("--fov"), metavar="DEG", help=f"vertical field of view of the perspective views (default {Camera('oblique').resolved().fov:g})")
     g = p.add_argument_group("light and material")
     g.add_argument("--light-dir", type=_vec3("--light-dir"), metavar="X,Y,Z", help="directional light, towards the light, object space")
-    g.add_argument("--light-pos", type=_vec3("--light-pos", **limits("position")), metavar="X,Y,Z", help="point light position, object space (as the paper)")
-    g.add_argument("--light-azimuth", type=_num("--light-azimuth", **limits("angle")), metavar="DEG", help=f"raking light azimuth (default {DEFAULT_LIGHT_AZIMUTH:g}: upper left)")
-    g.add_argument("--light-elevation", type=_num("--light-elevation", minimum=-90, maximum=90), metavar="DEG", help=f"raking light elevation (default {DEFAULT_LIGHT_ELEVATION:g})")
-    g.add_argument("--ambient", type=_num("--ambient", **limits("light", 0)), metavar="A", help=f"ambient term (default {m.ambient:g})")
-    g.add_argument("--diffuse", type=_vec3("--diffuse", **limits("light", 0)), metavar="R,G,B", help=f"light x material diffuse, linear (default {_csv(m.diffuse)})")
-    g.add_argument("--specular", type=_vec3("--specular", **limits("light", 0)), metavar="R,G,B", help=f"light x material specular, linear (default {_csv(m.specular)})")
-    g.add_argument("--shininess", type=_num("--shininess", **limits("shininess", 0)), metavar="N", help=f"Blinn-Phong exponent (default {m.shininess:g})")
-    g.add_argument("--blend", type=_num("--blend", minimum=0, maximum=1), metavar="B", help=f"decal blend: 1 = painting, 0 = lighting only (default {m.blend:g})")
+    g.add_argument("--light-pos", type=_ranged_vector("--light-pos", "position"), metavar="X,Y,Z", help="point light position, object space (as the paper)")
+    g.add_argument("--light-azimuth", type=_ranged("--light-azimuth", "azimuth"), metavar="DEG", help=f"raking light azimuth (default {DEFAULT_LIGHT_AZIMUTH:g}: upper left)")
+    g.add_argument("--light-elevation", type=_ranged("--light-elevation", "elevation"), metavar="DEG", help=f"raking light elevation (default {DEFAULT_LIGHT_ELEVATION:g})")
+    g.add_argument("--ambient", type=_ranged("--ambient", "light"), metavar="A", help=f"ambient term (default {m.ambient:g})")
+    g.add_argument("--diffuse", type=_ranged_vector("--diffuse", "light"), metavar="R,G,B", help=f"light x material diffuse, linear (default {_csv(m.diffuse)})")
+    g.add_argument("--specular", type=_ranged_vector("--specular", "light"), metavar="R,G,B", help=f"light x material specular, linear (default {_csv(m.specular)})")
+    g.add_argument("--shininess", type=_ranged("--shininess"), metavar="N", help=f"Blinn-Phong exponent (default {m.shininess:g})")
+    g.add_argument("--blend", type=_ranged("--blend"), metavar="B", help=f"decal blend: 1 = painting, 0 = lighting only (default {m.blend:g})")
     g = p.add_argument_group("output")
     if not figures:
         g.add_argument("--wireframe", choices=WIREFRAME, help=f"{' | '.join(WIREFRAME)} (default {s.wireframe})")
@@ -112,7 +131,7 @@ def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False, vie
         if not view:  # the viewer draws at its window's size (--window)
             g.add_argument("--size", type=_arg(lambda t: parse_size("--size", t)), metavar="WxH", help="output size in pixels (default: the painting's)")
         g.add_argument("--background", type=_arg(lambda t: parse_color255("--background", t)), metavar="R,G,B", help="background, sRGB 0..255 (e.g. 255,255,255 for white) or #rrggbb")
-    g.add_argument("--samples", type=_int("--samples", minimum=1, maximum=16), metavar="N", help=f"multisampling samples per pixel (default {samples_default})")
+    g.add_argument("--samples", type=_ranged("--samples"), metavar="N", help=f"multisampling samples per pixel (default {samples_default})")
 
 
 def _render_options(args) -> dict:
@@ -136,25 +155,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("photo", metavar="PHOTO", help="any image Pillow reads (grey and RGBA are fine)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing; its other files are kept)")
     p.add_argument("--style", choices=tuple(STYLES), default="impressionist", help="Hertzmann's style presets (default impressionist)")
-    p.add_argument("--seed", type=_int("--seed", minimum=0), metavar="N", help="random seed; the same seed gives the same painting (default 0)")
+    p.add_argument("--seed", type=_param("--seed"), metavar="N", help="random seed; the same seed gives the same painting (default 0)")
     p.add_argument("--params", metavar="FILE", help="params.json of an earlier painting: repaint with exactly its parameters")
     p.add_argument("--no-preview", action="store_true", help="skip preview.png (the rendered painting under a raking light)")
-    p.add_argument("--max-side", type=_int("--max-side", minimum=4), metavar="PX", help="scale larger photos down to this longest side first (memory grows ~0.3 GB per megapixel)")
+    p.add_argument("--max-side", type=_param("--max-side"), metavar="PX", help="scale larger photos down to this longest side first (memory grows ~0.3 GB per megapixel)")
     g = p.add_argument_group("strokes (default: the style's)")
-    g.add_argument("--threshold", type=_num("--threshold", minimum=0), metavar="T", help="area error that starts a stroke (RGB distance 0..441)")
+    g.add_argument("--threshold", type=_param("--threshold"), metavar="T", help="area error that starts a stroke (RGB distance 0..441)")
     g.add_argument("--radii", type=_arg(_radii), metavar="R1,R2,...", help="brush radii in pixels, painted largest first")
-    g.add_argument("--curvature", type=_num("--curvature", minimum=0, maximum=1), metavar="FC", help="curvature filter f_c, 0..1")
-    g.add_argument("--blur", type=_num("--blur", minimum=0), metavar="FS", help="blur factor f_sigma: reference blurred by FS * R")
-    g.add_argument("--alpha", type=_num("--alpha", minimum=0, exclusive_minimum=True, maximum=1), metavar="A", help="stroke opacity")
-    g.add_argument("--grid", type=_num("--grid", minimum=0, exclusive_minimum=True), metavar="FG", help="grid step factor f_g (step FG * R)")
-    g.add_argument("--min-length", type=_int("--min-length", minimum=0), metavar="N", help="control points a stroke has at least (after the first)")
-    g.add_argument("--max-length", type=_int("--max-length", minimum=0), metavar="N", help="control points a stroke has at most (after the first)")
+    g.add_argument("--curvature", type=_param("--curvature"), metavar="FC", help="curvature filter f_c, 0..1")
+    g.add_argument("--blur", type=_param("--blur"), metavar="FS", help="blur factor f_sigma: reference blurred by FS * R")
+    g.add_argument("--alpha", type=_param("--alpha"), metavar="A", help="stroke opacity")
+    g.add_argument("--grid", type=_param("--grid"), metavar="FG", help="grid step factor f_g (step FG * R)")
+    g.add_argument("--min-length", type=_param("--min-length"), metavar="N", help="control points a stroke has at least (after the first)")
+    g.add_argument("--max-length", type=_param("--max-length"), metavar="N", help="control points a stroke has at most (after the first)")
     for c in ("hue", "saturation", "value", "red", "green", "blue"):
-        g.add_argument(f"--jitter-{c}", type=_num(f"--jitter-{c}", minimum=0), metavar="J", help=f"random {c} jitter")
+        g.add_argument(f"--jitter-{c}", type=_param(f"--jitter-{c}"), metavar="J", help=f"random {c} jitter")
     g = p.add_argument_group("relief (Hertzmann 2002)")
     g.add_argument("--brush", choices=BRUSHES, help=f"brush texture: {' | '.join(BRUSHES)} (default: bristle; pointillist: round)")
-    g.add_argument("--relief", type=_num("--relief", minimum=0), metavar="K", help=f"paint thickness, in brush radii (default {PaintParams().relief:g})")
-    g.add_argument("--buildup", type=_num("--buildup", minimum=0), metavar="B",
+    g.add_argument("--relief", type=_param("--relief"), metavar="K", help=f"paint thickness, in brush radii (default {PaintParams().relief:g})")
+    g.add_argument("--buildup", type=_param("--buildup"), metavar="B",
                    help=f"how far a layer's later strokes rise above its earlier ones (each layer lies on the one below), in units of their relief (default {PaintParams().buildup:g})")
 
     p = sub.add_parser("render", help="render a painting and its heightfield to an image",
@@ -193,7 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="The normal map the renderer shades with, as an RGB PNG.")
     p.add_argument("height", metavar="HEIGHT", help="the heightfield, or a folder written by 'impasto paint' (then its height scale is the default)")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output .png")
-    p.add_argument("--height-scale", type=_num("--height-scale", **limits("height_scale")), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
     p.add_argument("--normal-filter", choices=NORMAL_FILTERS, default="central", help=f"{' | '.join(NORMAL_FILTERS)} (default central)")
     p.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="green = +v (opengl, glTF) or flipped (directx)")
     p.add_argument("--bits", type=int, choices=(8, 16), default=8, help="bits per channel, 8 or 16 (default 8)")
@@ -206,14 +225,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("painting", metavar="PAINTING", help="the painting image, or a folder written by 'impasto paint'")
     p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="painting.glb (one file) or painting.gltf (+ .bin and PNGs beside it)")
-    p.add_argument("--grid", type=_int("--grid", minimum=1, maximum=8192), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256; --flat: 1)")
-    p.add_argument("--height-scale", type=_num("--height-scale", **limits("height_scale")), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
-    p.add_argument("--midlevel", type=_num("--midlevel", **limits("midlevel")), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
+    p.add_argument("--grid", type=_ranged("--grid", "export_grid"), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256; --flat: 1)")
+    p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--midlevel", type=_ranged("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
     p.add_argument("--size-cm", type=_arg(lambda t: parse_vector("--size-cm", t, 2, minimum=0)), metavar="W,H", help="real size of the painting in centimetres (glTF is in metres; default: 1 unit = 1 m)")
     p.add_argument("--flat", action="store_true", help="an undisplaced surface that the normal map alone lights (a plane: 4 vertices)")
     p.add_argument("--mesh", default="plane", metavar="|".join(BUILTIN_MESHES) + "|FILE", help="surface to paint on (default plane)")
     p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central", help="central | sobel | scharr (default central)")
-    p.add_argument("--shininess", type=_num("--shininess", **limits("shininess", 0)), default=Material().shininess, metavar="N", help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
+    p.add_argument("--shininess", type=_ranged("--shininess"), default=Material().shininess, metavar="N", help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
 
     p = sub.add_parser("maps", help="write the texture set engines expect: base colour, normal (OpenGL, DirectX), height, AO",
                        description="basecolor.png, normal_opengl.png, normal_directx.png, 16-bit height.png, ao.png, maps.json "
@@ -221,8 +240,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
     p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield (not needed with a folder)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing; its other files are kept)")
-    p.add_argument("--height-scale", type=_num("--height-scale", **limits("height_scale")), metavar="S", help=f"relief in object units (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
-    p.add_argument("--midlevel", type=_num("--midlevel", **limits("midlevel")), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
+    p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"relief in object units (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--midlevel", type=_ranged("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
     p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central", help="central | sobel | scharr (default central)")
 
     p = sub.add_parser("glsl", help="write impasto.glsl: the paper's displacement, normal-from-height and Blinn-Phong for your own shaders",

@@ -33,7 +33,7 @@ from .io import height_png_bytes, input_paths, png_bytes, resolve_inputs
 from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, surface_gradients
 from .outputs import Outputs
 from .scene import DEFAULT_HEIGHT_SCALE, Material
-from .validate import check_choice, check_limited, check_number, check_vector
+from .validate import check_choice, check_number, check_range, check_vector
 
 __all__ = ["export_gltf", "export_maps", "gltf_side_files", "MAPS_FILES", "roughness_from_shininess", "displaced_mesh", "ambient_occlusion",
            "GLTF_SUFFIXES"]
@@ -46,7 +46,7 @@ _LINEAR, _LINEAR_MIPMAP_LINEAR, _CLAMP = 9729, 9987, 33071
 
 def roughness_from_shininess(shininess: float) -> float:
     """glTF roughness for a Blinn-Phong exponent: ``(2 / (n + 2)) ** 0.25`` (n = 32: 0.49)."""
-    n = check_number("shininess", shininess, minimum=0)
+    n = check_range("shininess", shininess)
     return float((2.0 / (n + 2.0)) ** 0.25)
 
 
@@ -184,13 +184,13 @@ def _export_gltf(outputs: Outputs, out: Path, side: dict, painting, height, *, g
     inputs = resolve_inputs(painting, height)
     if height_scale is None:
         height_scale = inputs.height_scale if inputs.height_scale is not None else DEFAULT_HEIGHT_SCALE
-    s = check_limited("height_scale", height_scale, "height_scale")
-    mid = check_limited("midlevel", midlevel, "midlevel")
+    s = check_range("height_scale", height_scale)
+    mid = check_range("midlevel", midlevel)
     ph, pw = inputs.painting.shape[:2]
     aspect = pw / ph
     if grid is None:  # a flat plane needs no grid: two triangles carry the normal map
         grid = 1 if flat and mesh == "plane" else max(1, min(inputs.height.shape[0], 256))
-    rows = int(check_number("grid", grid, minimum=1, maximum=8192, integer=True))
+    rows = check_range("grid", grid, "export_grid")
     count = _grid_vertices(mesh, rows, aspect)
     if count > MAX_VERTICES:
         raise InputError(f"grid {rows} makes {count:,} vertices, over the export limit of {MAX_VERTICES:,}; choose a smaller --grid")
@@ -353,8 +353,8 @@ def export_maps(painting, height=None, out_dir="maps", *, height_scale: float | 
         inputs = resolve_inputs(painting, height)
         if height_scale is None:
             height_scale = inputs.height_scale if inputs.height_scale is not None else DEFAULT_HEIGHT_SCALE
-        s = check_limited("height_scale", height_scale, "height_scale")
-        mid = check_limited("midlevel", midlevel, "midlevel")
+        s = check_range("height_scale", height_scale)
+        mid = check_range("midlevel", midlevel)
         hmin, hmax = float(inputs.height.min()), float(inputs.height.max())
         if hmin < 0 or hmax > 1:
             raise InputError(f"heightfield {inputs.height_name} has values in [{hmin:g}, {hmax:g}]; the 16-bit map needs [0, 1]")

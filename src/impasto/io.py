@@ -24,7 +24,7 @@ from PIL import Image, UnidentifiedImageError
 
 from .errors import InputError
 from .outputs import Outputs, write_file
-from .validate import check_finite_array, check_limited
+from .validate import check_finite_array, check_range
 
 __all__ = [
     "read_painting",
@@ -396,7 +396,7 @@ def folder_height_scale(folder: PathLike) -> float | None:
     scale = params.get("height_scale") if params else None
     if scale is None:
         return None
-    return check_limited(f"height_scale in {str(Path(folder) / 'params.json')!r}", scale, "height_scale", minimum=0)
+    return check_range(f"height_scale in {str(Path(folder) / 'params.json')!r}", scale, "height_scale", minimum=0)
 
 
 def png_bytes(array: np.ndarray, name: str = "image", compress_level: int = 6) -> bytes:

@@ -10,16 +10,20 @@ the light: right turns its azimuth clockwise as seen from the front, down lowers
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Callable
 
+from .camera import View, frame_camera
 from .scene import MODES, SHADING, WIREFRAME, Camera, Light, RenderSettings
 
-__all__ = ["Navigator", "KEY_BINDINGS", "help_text", "ORBIT_DEG_PER_PX", "ZOOM_STEP"]
+__all__ = ["Navigator", "KEY_BINDINGS", "help_text", "plane_frame", "ORBIT_DEG_PER_PX", "ZOOM_STEP", "ZOOM_RANGE"]
 
 #: Degrees of orbit per pixel of drag.
 ORBIT_DEG_PER_PX = 0.4
-#: Distance factor per scroll step (up = in).
+#: What one scroll step up divides the view's extent by (what it shows grows by 1 / ZOOM_STEP).
 ZOOM_STEP = 0.9
+#: The sizes zoom reaches, relative to the framed view.
+ZOOM_RANGE = (0.1, 5.0)
 #: The elevation range of the orbiting camera: never under the painting, never exactly overhead.
 ELEVATION_RANGE = (2.0, 89.5)
 #: The elevation range of a dragged light (degrees above the painting).
@@ -56,61 +60,63 @@ def _angles(direction) -> tuple[float, float]:
     return math.degrees(math.atan2(y, x)), math.degrees(math.asin(max(-1.0, min(1.0, z))))
 
 
+def plane_frame(aspect: float = 1.0, size: tuple[int, int] = (1280, 720)):
+    """A ``frame`` for :class:`Navigator`: the views of the flat plane ``aspect`` wide and 1 tall at
+    ``size`` pixels (what the viewer's renderer gives for the plane, without one)."""
+    half = (aspect / 2.0, 0.5, 0.0)
+    return lambda settings: frame_camera(settings.camera, tuple(-v for v in half), half, size)
+
+
 @dataclass
 class Navigator:
     """Turns input events into new settings; ``settings`` is always the current view.
 
-    ``default_distance`` is the camera distance the presets frame the painting at (the viewer reads it
-    from :func:`impasto.camera.frame_camera`); zoom works relative to it, from 1/5 to 10 times.
+    ``frame(settings)`` says what a view of these settings shows (a :class:`~impasto.camera.View`: the
+    viewer passes its renderer's :meth:`~impasto.gl.Renderer.view` at the window's size); zoom and pan
+    read their scale from it, so a wheel step enlarges what the view shows by ``1 / ZOOM_STEP`` and a
+    drag of N pixels moves the painting N pixels, in every projection and for any aspect.
     """
 
     settings: RenderSettings
-    default_distance: float = 2.5
+    frame: Callable[[RenderSettings], View] = field(default_factory=plane_frame)
 
     def __post_init__(self):
         self.initial = self.settings
 
     # ------------------------------------------------------------------ camera
-    def _camera_angles(self) -> tuple[float, float, float]:
-        r = self.settings.camera.resolved()
-        distance = r["distance"] if r["distance"] is not None else self.default_distance
-        return r["azimuth"], r["elevation"], distance
-
-    def _set_camera(self, azimuth: float, elevation: float, distance: float | None) -> None:
-        cam = self.settings.camera
-        preset = "oblique" if cam.preset == "top" else cam.preset  # orbiting leaves the orthographic top view
-        lo, hi = ELEVATION_RANGE
-        self.settings = self.settings.replace(camera=Camera(
-            preset, azimuth=(azimuth + 180.0) % 360.0 - 180.0, elevation=min(hi, max(lo, elevation)),
-            distance=distance, fov=cam.fov, pan=cam.pan))
+    def _set_camera(self, **changes) -> None:
+        self.settings = self.settings.replace(camera=self.settings.camera.replace(**changes))
 
     def orbit(self, dx: float, dy: float) -> None:
-        az, el, _ = self._camera_angles()
-        self._set_camera(az - ORBIT_DEG_PER_PX * dx, el - ORBIT_DEG_PER_PX * dy, self.settings.camera.distance)
-
-    def zoom(self, steps: float) -> None:
-        """``steps`` > 0 zooms in (the wheel turned up)."""
-        az, el, distance = self._camera_angles()
-        d = distance * ZOOM_STEP ** steps
-        d = min(10.0 * self.default_distance, max(0.2 * self.default_distance, d))
-        cam = self.settings.camera
-        self.settings = self.settings.replace(camera=Camera(cam.preset, azimuth=cam.azimuth, elevation=cam.elevation,
-                                                            distance=d, fov=cam.fov, pan=cam.pan))
-
-    def pan(self, dx: float, dy: float, view_height_px: float) -> None:
-        """Move the view with the drag: the painting follows the mouse (``view_height_px``: the window's height)."""
         cam = self.settings.camera
         r = cam.resolved()
-        if r["orthographic"]:
-            visible = r["distance"] if r["distance"] is not None else 1.0  # the top view frames the 1-unit painting
-        else:
-            distance = r["distance"] if r["distance"] is not None else self.default_distance
-            visible = 2.0 * distance * math.tan(math.radians(r["fov"]) / 2.0)
-        k = visible / max(1.0, float(view_height_px))
-        px, py = r["pan"]
-        self.settings = self.settings.replace(camera=Camera(cam.preset, azimuth=cam.azimuth, elevation=cam.elevation,
-                                                            distance=cam.distance, fov=cam.fov,
-                                                            pan=(px - k * dx, py + k * dy)))
+        lo, hi = ELEVATION_RANGE
+        changes = dict(azimuth=(r.azimuth - ORBIT_DEG_PER_PX * dx + 180.0) % 360.0 - 180.0,
+                       elevation=min(hi, max(lo, r.elevation - ORBIT_DEG_PER_PX * dy)))
+        if cam.preset == "top":  # orbiting leaves the orthographic top view, at the same angles and zoom
+            changes["preset"] = "oblique"
+        self._set_camera(**changes)
+
+    def zoom(self, steps: float) -> None:
+        """``steps`` > 0 zooms in (the wheel turned up): what the view shows grows by ``1 / ZOOM_STEP``
+        a step, from :data:`ZOOM_RANGE` [0] to [1] times the framed size. An orthographic view is
+        magnified; a perspective eye moves along its line of sight (nearer is larger at the centre)."""
+        r = self.settings.camera.resolved()
+        lo, hi = ZOOM_RANGE
+        if r.orthographic:
+            self._set_camera(zoom=min(hi, max(lo, r.zoom / ZOOM_STEP ** steps)))
+            return
+        framed = self.frame(self.settings).framed_distance
+        distance = r.distance if r.distance is not None else framed
+        # apparent size = zoom * framed / distance: keep the distance within the same range of sizes
+        d = min(r.zoom * framed / lo, max(r.zoom * framed / hi, distance * ZOOM_STEP ** steps))
+        self._set_camera(distance=d)
+
+    def pan(self, dx: float, dy: float) -> None:
+        """Move the view with the drag (``dx`` right, ``dy`` down, pixels): the painting follows the mouse."""
+        k = self.frame(self.settings).units_per_px
+        px, py = self.settings.camera.resolved().pan
+        self._set_camera(pan=(px - k * dx, py + k * dy))
 
     def camera_preset(self, preset: str) -> None:
         self.settings = self.settings.replace(camera=Camera(preset))

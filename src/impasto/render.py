@@ -10,7 +10,7 @@ from .scene import DEFAULT_LIGHT_AZIMUTH, DEFAULT_LIGHT_ELEVATION, Camera, Light
 
 __all__ = ["build_settings", "render", "RENDER_OPTIONS"]
 
-_CAMERA = ("azimuth", "elevation", "distance", "fov")
+_CAMERA = ("azimuth", "elevation", "distance", "fov", "zoom")
 _MATERIAL = ("ambient", "diffuse", "specular", "shininess", "blend")
 _LIGHT = ("light_dir", "light_pos", "light_azimuth", "light_elevation")
 _DIRECT = ("mode", "height_scale", "midlevel", "normal_filter", "grid", "mesh", "size", "samples", "wireframe", "background", "shading")
@@ -23,7 +23,7 @@ def build_settings(settings: RenderSettings | None = None, **options) -> RenderS
     """Settings from keyword options, over ``settings`` (or the defaults). Options left None are ignored.
 
     ``camera`` is a preset name (``top``, ``oblique``, ``grazing``) or a :class:`Camera`; ``azimuth``,
-    ``elevation``, ``distance``, ``fov`` override it. The light is one of ``light_dir`` (towards the
+    ``elevation``, ``distance``, ``fov``, ``zoom`` override it. The light is one of ``light_dir`` (towards the
     light), ``light_pos`` (a point light) or ``light_azimuth``/``light_elevation`` (raking light).
     """
     unknown = sorted(set(options) - set(RENDER_OPTIONS))

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, replace
 from .errors import InputError
 from .heightfield import NORMAL_FILTERS
 from .mesh import BUILTIN_MESHES
-from .validate import check_choice, check_limited, check_number, check_vector, limits, parse_size
+from .validate import RANGES, check_choice, check_number, check_range, check_vector, parse_size
 
 __all__ = [
     "MODES",
@@ -24,6 +24,7 @@ __all__ = [
     "Material",
     "Light",
     "Camera",
+    "CameraPose",
     "RenderSettings",
     "direction_from_angles",
 ]
@@ -64,11 +65,11 @@ class Material:
     blend: float = 1.0
 
     def __post_init__(self):
-        object.__setattr__(self, "ambient", check_limited("ambient", self.ambient, "light", minimum=0))
-        object.__setattr__(self, "diffuse", check_vector("diffuse", self.diffuse, 3, **limits("light", 0)))
-        object.__setattr__(self, "specular", check_vector("specular", self.specular, 3, **limits("light", 0)))
-        object.__setattr__(self, "shininess", check_limited("shininess", self.shininess, "shininess", minimum=0))
-        object.__setattr__(self, "blend", check_number("blend", self.blend, minimum=0, maximum=1))
+        object.__setattr__(self, "ambient", check_range("ambient", self.ambient, "light"))
+        object.__setattr__(self, "diffuse", check_vector("diffuse", self.diffuse, 3, **RANGES["light"]))
+        object.__setattr__(self, "specular", check_vector("specular", self.specular, 3, **RANGES["light"]))
+        object.__setattr__(self, "shininess", check_range("shininess", self.shininess))
+        object.__setattr__(self, "blend", check_range("blend", self.blend))
 
 
 @dataclass(frozen=True)
@@ -91,7 +92,7 @@ class Light:
         if abs(length - 1.0) > 4e-16:  # a unit vector is kept bit for bit (settings files round-trip)
             d = tuple(c / length for c in d)
         object.__setattr__(self, "direction", d)
-        object.__setattr__(self, "position", check_vector("light position", self.position, 3, **limits("position")))
+        object.__setattr__(self, "position", check_vector("light position", self.position, 3, **RANGES["position"]))
 
     @classmethod
     def directional(cls, direction) -> "Light":
@@ -100,13 +101,33 @@ class Light:
     @classmethod
     def raking(cls, azimuth: float = DEFAULT_LIGHT_AZIMUTH, elevation: float = DEFAULT_LIGHT_ELEVATION) -> "Light":
         """A directional light from ``azimuth`` degrees, ``elevation`` degrees above the painting."""
-        az = check_limited("light azimuth", azimuth, "angle")
-        el = check_number("light elevation", elevation, minimum=-90, maximum=90)
+        az = check_range("light azimuth", azimuth, "azimuth")
+        el = check_range("light elevation", elevation, "elevation")
         return cls(kind="directional", direction=direction_from_angles(az, el))
 
     @classmethod
     def point(cls, position) -> "Light":
         return cls(kind="point", position=position)
+
+
+@dataclass(frozen=True)
+class CameraPose:
+    """A :class:`Camera` resolved: its preset's values with the overrides applied.
+
+    ``distance`` is the perspective eye's distance from the framed centre (object units), None where the
+    preset frames the painting; an orthographic camera has none. ``zoom`` magnifies the framed view
+    (2: everything twice as large), in either projection; ``pan`` moves the view along the image's
+    right and up axes (object units).
+    """
+
+    preset: str
+    azimuth: float
+    elevation: float
+    fov: float
+    orthographic: bool
+    distance: float | None
+    zoom: float
+    pan: tuple[float, float]
 
 
 @dataclass(frozen=True)
@@ -117,9 +138,13 @@ class Camera:
     exactly; ``oblique`` and ``grazing`` are perspective views from in front of the painting's bottom
     edge (azimuth -90), 45 and 20 degrees above its plane. Presets frame the *flat* painting (or the
     undisplaced mesh), whatever the height scale, so that views at different height scales line up
-    pixel for pixel. ``distance`` (object units from the painting's centre) overrides the framing;
-    ``fov`` is the vertical field of view in degrees; ``pan`` moves the camera along the image's right
-    and up axes (object units), as a viewer's pan does.
+    pixel for pixel.
+
+    Overrides: ``azimuth``, ``elevation`` (degrees); ``distance``, the perspective eye's distance from
+    the painting's centre (object units; the framing's scale is kept, so nearer is larger); ``fov``,
+    the vertical field of view of a perspective view (degrees); ``zoom``, a magnification of the framed
+    view (1: as framed), the top view's only zoom; ``pan``, the view moved along the image's right and
+    up axes (object units), as a viewer's pan does.
     """
 
     preset: str = "top"
@@ -127,7 +152,8 @@ class Camera:
     elevation: float | None = None
     distance: float | None = None
     fov: float | None = None
-    pan: tuple[float, float] | None = None  # the view moved along the image's right and up axes (object units)
+    pan: tuple[float, float] | None = None
+    zoom: float | None = None
 
     _DEFAULTS = {
         "top": dict(azimuth=-90.0, elevation=90.0, fov=30.0, orthographic=True),
@@ -138,29 +164,32 @@ class Camera:
     def __post_init__(self):
         check_choice("camera", self.preset, CAMERA_PRESETS)
         if self.azimuth is not None:
-            object.__setattr__(self, "azimuth", check_limited("azimuth", self.azimuth, "angle"))
+            object.__setattr__(self, "azimuth", check_range("azimuth", self.azimuth))
         if self.elevation is not None:
-            object.__setattr__(self, "elevation", check_number("elevation", self.elevation, minimum=-90, maximum=90))
+            object.__setattr__(self, "elevation", check_range("elevation", self.elevation))
         if self.distance is not None:
-            object.__setattr__(self, "distance", check_limited("distance", self.distance, "distance", minimum=0, exclusive_minimum=True))
+            if self._DEFAULTS[self.preset]["orthographic"]:
+                raise InputError(f"distance is a perspective camera's; the {self.preset} view is orthographic "
+                                 f"(zoom it with zoom); got distance {self.distance!r}")
+            object.__setattr__(self, "distance", check_range("distance", self.distance))
         if self.fov is not None:
-            fov = check_number("fov", self.fov, minimum=0, exclusive_minimum=True)
-            if fov >= 179:
-                raise InputError(f"fov must be below 179 degrees; got {fov:g}")
-            object.__setattr__(self, "fov", fov)
+            object.__setattr__(self, "fov", check_range("fov", self.fov))
         if self.pan is not None:
-            object.__setattr__(self, "pan", check_vector("pan", self.pan, 2, **limits("position")))
+            object.__setattr__(self, "pan", check_vector("pan", self.pan, 2, **RANGES["position"]))
+        if self.zoom is not None:
+            object.__setattr__(self, "zoom", check_range("zoom", self.zoom))
 
-    def resolved(self) -> dict:
-        """The preset's values with the overrides applied: azimuth, elevation, fov, orthographic, distance."""
-        d = dict(self._DEFAULTS[self.preset])
-        for key in ("azimuth", "elevation", "fov"):
-            value = getattr(self, key)
-            if value is not None:
-                d[key] = value
-        d["distance"] = self.distance
-        d["pan"] = self.pan if self.pan is not None else (0.0, 0.0)
-        return d
+    def resolved(self) -> CameraPose:
+        """The preset's values with the overrides applied."""
+        d = self._DEFAULTS[self.preset]
+        pick = lambda name: getattr(self, name) if getattr(self, name) is not None else d[name]  # noqa: E731
+        return CameraPose(self.preset, pick("azimuth"), pick("elevation"), pick("fov"), d["orthographic"],
+                          self.distance, self.zoom if self.zoom is not None else 1.0,
+                          self.pan if self.pan is not None else (0.0, 0.0))
+
+    def replace(self, **changes) -> "Camera":
+        """A copy with some overrides changed."""
+        return replace(self, **changes)
 
 
 @dataclass(frozen=True)
@@ -208,16 +237,16 @@ class RenderSettings:
 
     def __post_init__(self):
         check_choice("mode", self.mode, MODES)
-        object.__setattr__(self, "height_scale", check_limited("height_scale", self.height_scale, "height_scale"))
-        object.__setattr__(self, "midlevel", check_limited("midlevel", self.midlevel, "midlevel"))
+        object.__setattr__(self, "height_scale", check_range("height_scale", self.height_scale))
+        object.__setattr__(self, "midlevel", check_range("midlevel", self.midlevel))
         check_choice("normal_filter", self.normal_filter, NORMAL_FILTERS)
         if self.grid is not None:
-            object.__setattr__(self, "grid", int(check_number("grid", self.grid, minimum=1, maximum=4096, integer=True)))
+            object.__setattr__(self, "grid", check_range("grid", self.grid))
         if not isinstance(self.mesh, str) or not self.mesh:
             raise InputError(f"mesh must be one of {', '.join(BUILTIN_MESHES)} or a mesh file; got {self.mesh!r}")
         if self.size is not None:
             object.__setattr__(self, "size", parse_size("size", self.size))
-        samples = int(check_number("samples", self.samples, minimum=1, maximum=16, integer=True))
+        samples = check_range("samples", self.samples)
         object.__setattr__(self, "samples", samples)
         check_choice("wireframe", self.wireframe, WIREFRAME)
         bg = check_vector("background", self.background, 3, minimum=0)

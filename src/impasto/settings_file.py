@@ -8,7 +8,7 @@ render reproduces what the user saw. The layout mirrors the dataclasses::
     size = [1280, 720]       # omitted when None (TOML has no null)
     [material]  ambient, diffuse, specular, shininess, blend
     [light]     kind, direction, position
-    [camera]    preset, azimuth, elevation, distance, fov
+    [camera]    preset, azimuth, elevation, distance, fov, pan, zoom
 
 Colours: ``background`` is sRGB in [0, 1]; material colours are linear (as in :mod:`impasto.scene`).
 """

@@ -15,9 +15,8 @@ import numpy as np
 from .errors import InputError
 
 __all__ = [
-    "LIMITS",
-    "limits",
-    "check_limited",
+    "RANGES",
+    "check_range",
     "check_choice",
     "check_finite_array",
     "check_number",
@@ -28,28 +27,32 @@ __all__ = [
 ]
 
 
-#: Bounds on settings whose results would overflow, vanish or make no picture: each has its home here,
-#: and the settings classes, the command line and the exports all check against it.
-LIMITS = {
-    "height_scale": 100.0,  # |object units per unit of height|; the painting is 1 unit tall
-    "midlevel": 1000.0,  # |height that stays on the surface|
-    "distance": 1e4,  # camera distance, object units
-    "position": 1e4,  # |a point light's or a pan's coordinates|, object units
-    "angle": 1e6,  # |azimuth| in degrees
-    "shininess": 1e4,  # Blinn-Phong exponent
-    "light": 100.0,  # ambient, and each channel of diffuse and specular
+#: The range of every numeric setting, by parameter name: keyword bounds for :func:`check_number` (and
+#: :func:`check_vector`, for each coordinate). Written once: the settings classes, the exports and the
+#: command line's options all check against these, and the wide ones only keep results from
+#: overflowing, vanishing or making no picture.
+RANGES = {
+    "height_scale": dict(minimum=-100.0, maximum=100.0),  # object units per unit of height; the painting is 1 unit tall
+    "midlevel": dict(minimum=-1000.0, maximum=1000.0),  # height that stays on the surface
+    "azimuth": dict(minimum=-1e6, maximum=1e6),  # degrees, counter-clockwise from +x
+    "elevation": dict(minimum=-90.0, maximum=90.0),  # degrees above the painting's plane
+    "distance": dict(minimum=0.0, exclusive_minimum=True, maximum=1e4),  # a perspective eye's, object units
+    "fov": dict(minimum=0.0, exclusive_minimum=True, maximum=179.0),  # vertical field of view, degrees
+    "zoom": dict(minimum=1e-3, maximum=1e3),  # magnification of the framed view
+    "position": dict(minimum=-1e4, maximum=1e4),  # a point light's or a pan's coordinates, object units
+    "light": dict(minimum=0.0, maximum=100.0),  # ambient, and each channel of diffuse and specular
+    "shininess": dict(minimum=0.0, maximum=1e4),  # Blinn-Phong exponent
+    "blend": dict(minimum=0.0, maximum=1.0),  # decal blend: 1 = painting, 0 = lighting only
+    "grid": dict(minimum=1, maximum=4096, integer=True),  # mesh segments along the painting's height
+    "export_grid": dict(minimum=1, maximum=8192, integer=True),  # the same, of an exported mesh
+    "samples": dict(minimum=1, maximum=16, integer=True),  # multisampling samples per pixel
 }
 
 
-def limits(limit: str, minimum: float | None = None) -> dict:
-    """``LIMITS[limit]`` as keyword bounds for the checks here: ``-limit..limit``, or ``minimum..limit``."""
-    bound = LIMITS[limit]
-    return {"minimum": -bound if minimum is None else minimum, "maximum": bound}
-
-
-def check_limited(name: str, value, limit: str, *, minimum: float | None = None, **kw) -> float:
-    """:func:`check_number` within :func:`limits` ``(limit, minimum)``."""
-    return check_number(name, value, **limits(limit, minimum), **kw)
+def check_range(name: str, value, key: str | None = None, **kw) -> float:
+    """:func:`check_number` within ``RANGES[key]`` (``key`` defaults to ``name``); ``kw`` narrows or adds
+    to those bounds (``text=True`` for what was typed)."""
+    return check_number(name, value, **{**RANGES[key or name], **kw})
 
 
 def check_choice(name: str, value: str, choices: Iterable[str]) -> str:

@@ -28,7 +28,7 @@ from .errors import ImpastoError
 from .gl.context import GL_FRAMEBUFFER_SRGB
 from .mesh import BUILTIN_MESHES
 from .navigation import KEY_BINDINGS, Navigator, help_text
-from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Camera, Material, RenderSettings
+from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Material, RenderSettings
 from .heightfield import NORMAL_FILTERS
 
 __all__ = ["Viewer", "ViewerUnavailableError", "virtual_display"]
@@ -132,10 +132,11 @@ class Viewer:
         self._pixel_ratio = max(1.0, self.wnd.buffer_size[0] / max(1, self.wnd.size[0]))
         self._panel_px = int(round((_PANEL_WIDTH + 16) * self._pixel_ratio))  # updated from the panel as drawn
         start = settings.replace(size=None)
-        lo, hi = self.renderer.mesh(start).mesh.bounds
-        framed = self.renderer.view(start.replace(camera=Camera("oblique")), self._render_size())
-        distance = float(np.linalg.norm(np.asarray(framed.eye) - (np.asarray(lo) + np.asarray(hi)) / 2))
-        self.nav = Navigator(start, default_distance=distance)  # zoom is relative to the framed distance
+        self.renderer.mesh(start)  # the first frame's mesh, built here rather than on the worker thread
+        # zoom and pan take their scale from what the renderer's view shows in the window as it is now
+        # (on the mesh on screen: one being built on the worker thread is not waited for)
+        self.nav = Navigator(start, frame=lambda s: self.renderer.view(
+            s.replace(mesh=self.drawn.mesh, grid=self.drawn.grid), self._render_size()))
         self.drawn = self.shown = start  # the settings of the frame on screen (its mesh is ready)
         self.pending: concurrent.futures.Future | None = None
         self.pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
@@ -206,7 +207,7 @@ class Viewer:
             return
         mods = self.wnd.modifiers
         if self._drag_button == self.wnd.mouse.middle or mods.ctrl:
-            self.nav.pan(dx, dy, self._render_size()[1])
+            self.nav.pan(dx, dy)
         elif self._drag_button == self.wnd.mouse.right or mods.shift:
             self.nav.move_light(dx, dy)
         else:

@@ -58,7 +58,7 @@ v.wnd.mouse_press_event_func(160, 100, mouse.middle)
 v.wnd.mouse_drag_event_func(170, 100, 10, 0)
 v.wnd.mouse_release_event_func(170, 100, mouse.middle)
 out["pan_after_middle_drag"] = list(v.nav.settings.camera.pan)
-out["distance_before_scroll"] = v.nav.settings.camera.distance or v.nav.default_distance
+out["distance_before_scroll"] = v.nav.settings.camera.distance or v.nav.frame(v.nav.settings).framed_distance
 v.wnd.mouse_scroll_event_func(0, 2)
 out["distance_after_scroll"] = v.nav.settings.camera.distance
 v.wnd.key_event_func(keys.M, keys.ACTION_PRESS, v.wnd.modifiers)

@@ -239,11 +239,11 @@ class Renderer:
 
     def _magnified(self, settings: RenderSettings, size: tuple[int, int]) -> bool:
         """Whether the view shows every texture at its own size or larger: the straight-down orthographic
-        preset on the plane, not zoomed out, panned or turned, at least as many pixels as the painting and
+        preset on the plane, not zoomed out or turned (a pan moves it whole), at least as many pixels as the painting and
         the heightfield have."""
         c = settings.camera.resolved()
-        if not (c["orthographic"] and c["elevation"] == 90.0 and c["azimuth"] == -90.0 and c["distance"] is None
-                and tuple(c["pan"]) == (0.0, 0.0) and settings.mesh == "plane"):
+        if not (c.orthographic and c.elevation == 90.0 and c.azimuth == -90.0 and c.zoom >= 1.0
+                and settings.mesh == "plane"):
             return False
         (ph, pw), (hh, hw) = self.painting.shape[:2], self.height.shape
         return min(size[0] / pw, size[1] / ph) >= 1.0 and min(size[0] / hw, size[1] / hh) >= 1.0
@@ -259,7 +259,7 @@ class Renderer:
         mesh's own vertex normals (``displacement``), point lights, wireframes and other meshes keep it.
         """
         c = settings.camera.resolved()
-        if not (c["orthographic"] and c["elevation"] == 90.0 and settings.mesh == "plane" and settings.wireframe == "off"
+        if not (c.orthographic and c.elevation == 90.0 and settings.mesh == "plane" and settings.wireframe == "off"
                 and settings.light.kind == "directional" and settings.mode != "displacement"):
             return settings
         return settings.replace(mode="normal" if settings.pixel_normals else "texture", grid=1)

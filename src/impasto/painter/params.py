@@ -29,6 +29,27 @@ BRUSHES = ("bristle", "round", "knife")
 MAX_PAINT_PIXELS = 36_000_000
 
 
+#: The range of every numeric paint parameter (keyword bounds for :func:`impasto.validate.check_number`),
+#: written once: :class:`PaintParams` and the ``impasto paint`` options both check against it.
+PARAM_RANGES = {
+    "threshold": dict(minimum=0, maximum=1000),
+    "curvature": dict(minimum=0, maximum=1),
+    "blur": dict(minimum=0, maximum=16),
+    "alpha": dict(minimum=0, exclusive_minimum=True, maximum=1),
+    "grid": dict(minimum=0, exclusive_minimum=True, maximum=16),
+    "relief": dict(minimum=0, maximum=100),
+    "buildup": dict(minimum=0, maximum=100),
+    **{f"jitter_{c}": dict(minimum=0, maximum=4) for c in ("hue", "saturation", "value", "red", "green", "blue")},
+    "radius": dict(minimum=0.5, maximum=256),
+    "min_length": dict(minimum=0, maximum=1000, integer=True),
+    "max_length": dict(minimum=0, maximum=1000, integer=True),
+    "seed": dict(minimum=0, maximum=2**63 - 1, integer=True),
+    "max_side": dict(minimum=4, maximum=65536, integer=True),
+}
+_FLOAT_PARAMS = ("threshold", "curvature", "blur", "alpha", "grid", "relief", "buildup",
+                 *(f"jitter_{c}" for c in ("hue", "saturation", "value", "red", "green", "blue")))
+
+
 @dataclass(frozen=True)
 class PaintParams:
     """Everything that decides a painting; written to ``params.json`` and read back from it.
@@ -64,7 +85,7 @@ class PaintParams:
         try:
             if isinstance(radii, (str, bytes, dict)):
                 raise TypeError
-            radii = tuple(float(check_number("radius", r, minimum=0.5, maximum=256)) for r in radii)
+            radii = tuple(float(check_number("radius", r, **PARAM_RANGES["radius"])) for r in radii)
             if len(radii) > 16:
                 raise InputError(f"radii must name at most 16 brush radii; got {len(radii)}")
         except TypeError:
@@ -72,25 +93,19 @@ class PaintParams:
         if not radii:
             raise InputError("radii must name at least one brush radius; got none")
         object.__setattr__(self, "radii", tuple(sorted(set(radii), reverse=True)))
-        numbers = dict(threshold=dict(minimum=0, maximum=1000), curvature=dict(minimum=0, maximum=1),
-                       blur=dict(minimum=0, maximum=16), alpha=dict(minimum=0, exclusive_minimum=True, maximum=1),
-                       grid=dict(minimum=0, exclusive_minimum=True, maximum=16), relief=dict(minimum=0, maximum=100),
-                       buildup=dict(minimum=0, maximum=100),
-                       **{name: dict(minimum=0, maximum=4) for name in ("jitter_hue", "jitter_saturation", "jitter_value",
-                                                                     "jitter_red", "jitter_green", "jitter_blue")})
-        for name, bounds in numbers.items():  # stored as checked floats: "0.5" from a params.json is refused
-            object.__setattr__(self, name, check_number(name, getattr(self, name), **bounds))
-        lo = check_number("min_length", self.min_length, minimum=0, maximum=1000, integer=True)
-        hi = check_number("max_length", self.max_length, minimum=0, maximum=1000, integer=True)
+        for name in _FLOAT_PARAMS:  # stored as checked floats: "0.5" from a params.json is refused
+            object.__setattr__(self, name, check_number(name, getattr(self, name), **PARAM_RANGES[name]))
+        lo = check_number("min_length", self.min_length, **PARAM_RANGES["min_length"])
+        hi = check_number("max_length", self.max_length, **PARAM_RANGES["max_length"])
         if lo > hi:
             raise InputError(f"min_length must not exceed max_length; got min_length {lo} > max_length {hi}")
         object.__setattr__(self, "min_length", lo)
         object.__setattr__(self, "max_length", hi)
         check_choice("brush", self.brush, BRUSHES)
         check_choice("style", self.style, STYLES)
-        object.__setattr__(self, "seed", check_number("seed", self.seed, minimum=0, maximum=2**63 - 1, integer=True))
+        object.__setattr__(self, "seed", check_number("seed", self.seed, **PARAM_RANGES["seed"]))
         if self.max_side is not None:
-            object.__setattr__(self, "max_side", check_number("max_side", self.max_side, minimum=4, maximum=65536, integer=True))
+            object.__setattr__(self, "max_side", check_number("max_side", self.max_side, **PARAM_RANGES["max_side"]))
 
     def replace(self, **changes) -> "PaintParams":
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
