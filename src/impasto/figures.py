@@ -39,7 +39,7 @@ class Panel:
 
 def _panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
     oblique, grazing = Camera("oblique"), Camera("grazing")
-    close = Camera("grazing", elevation=14.0, distance=1.3)  # near the bottom edge, where relief meets the sky
+    close = Camera("grazing", elevation=14.0, distance=1.15)  # near the bottom edge, where relief meets the sky
     s = base.height_scale
     lit_only = replace(base.material, blend=0.0)
     return {
