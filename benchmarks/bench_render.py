@@ -82,7 +82,7 @@ def main():
     print()
     print("| triangles | pass | ms / frame | frames / s | x floor |")
     print("|---:|:---|---:|---:|---:|")
-    for grid, tris, med in rows:
+    for _grid, tris, med in rows:
         for k in ("floor", "floor, 4 % of pixels") + modes:
             print(f"| {tris:,} | {k} | {med[k]:.1f} | {1000 / med[k]:.1f} | {med[k] / med['floor']:.2f} |")
     r.release()

@@ -111,25 +111,24 @@ def main() -> None:
             rows.append((label, statistics.median(times), statistics.median(f), max(mems)))
 
         if "view" in only:
-            env = dict(os.environ)
-            xvfb = None
-            if not env.get("DISPLAY") and shutil.which("Xvfb"):
-                xvfb = subprocess.Popen(["Xvfb", ":97", "-screen", "0", "1920x1080x24"], stdout=subprocess.DEVNULL,
-                                        stderr=subprocess.DEVNULL)
-                env["DISPLAY"] = ":97"
-                time.sleep(1.0)
-            if env.get("DISPLAY"):
-                wfloor = [sys.executable, "-c", WINDOW_FLOOR]
-                argv = impasto("view", work / "folder", "--frames", "1")
-                times, f, mems = [], [], []
-                for _ in range(args.runs):
-                    f.append(run(wfloor, env)[0])
-                    s, m = run(argv, env)
-                    times.append(s)
-                    mems.append(m)
-                rows.append(("impasto view FOLDER --frames 1 (window floor)", statistics.median(times), statistics.median(f), max(mems)))
-            if xvfb is not None:
-                xvfb.terminate()
+            sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "helpers"))
+            from virtual_display import NoDisplayError, virtual_display
+
+            try:
+                with virtual_display() as display:
+                    env = dict(os.environ, DISPLAY=display)
+                    wfloor = [sys.executable, "-c", WINDOW_FLOOR]
+                    argv = impasto("view", work / "folder", "--frames", "1")
+                    times, f, mems = [], [], []
+                    for _ in range(args.runs):
+                        f.append(run(wfloor, env)[0])
+                        s, m = run(argv, env)
+                        times.append(s)
+                        mems.append(m)
+                    rows.append(("impasto view FOLDER --frames 1 (window floor)", statistics.median(times),
+                                 statistics.median(f), max(mems)))
+            except NoDisplayError as exc:
+                print(f"view: skipped ({exc})")
 
         print(f"machine: {os.cpu_count()} cores; OpenGL: llvmpipe unless a GPU driver is installed; "
               f"{args.runs} alternated runs each, medians")

@@ -18,13 +18,15 @@ import os
 import statistics
 import subprocess
 import sys
+from pathlib import Path
 
 
 def _with_display(argv) -> int | None:
     """Re-run this script under a private Xvfb when there is no DISPLAY; None when one is there."""
     if os.environ.get("DISPLAY"):
         return None
-    from impasto.viewer import virtual_display
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "helpers"))
+    from virtual_display import virtual_display
 
     with virtual_display() as display:
         return subprocess.call([sys.executable, __file__, *argv], env=dict(os.environ, DISPLAY=display))

@@ -8,7 +8,6 @@ handedness of a mirrored UV mapping.
 
 import numpy as np
 import pytest
-from PIL import Image
 
 from conftest import angle_deg, sine_height, srgb_decode, srgb_encode
 from impasto import Camera, Light, Material, RenderSettings

@@ -22,12 +22,12 @@ def display():
     """A DISPLAY for the windows: the one given, or an Xvfb started here (failing in CI if there is none)."""
     if not os.environ.get("CI"):
         pytest.importorskip("moderngl_window", reason="the viewer's optional dependencies are not installed")
-    from impasto.viewer import ViewerUnavailableError, virtual_display
+    from helpers.virtual_display import NoDisplayError, virtual_display
 
     try:
         with virtual_display("1280x1024x24") as number:
             yield number
-    except ViewerUnavailableError as exc:
+    except NoDisplayError as exc:
         if os.environ.get("CI"):
             pytest.fail(f"{exc} (.ci/run installs xvfb)")
         pytest.skip(str(exc))

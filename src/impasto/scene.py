@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, replace
 from .errors import InputError
 from .heightfield import NORMAL_FILTERS
 from .mesh import BUILTIN_MESHES
-from .validate import RANGES, check_choice, check_number, check_range, check_vector, parse_size
+from .validate import RANGES, check_choice, check_range, check_vector, parse_size
 
 __all__ = [
     "MODES",

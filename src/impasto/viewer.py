@@ -13,10 +13,6 @@ are imported only here.
 from __future__ import annotations
 
 import concurrent.futures
-import contextlib
-import os
-import shutil
-import subprocess
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -31,7 +27,7 @@ from .navigation import KEY_BINDINGS, Navigator, help_text
 from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Material, RenderSettings
 from .heightfield import NORMAL_FILTERS
 
-__all__ = ["Viewer", "ViewerUnavailableError", "virtual_display"]
+__all__ = ["Viewer", "ViewerUnavailableError"]
 
 _INSTALL = "the viewer needs its optional dependencies: pip install 'impasto[viewer]' (moderngl-window, glfw, imgui-bundle)"
 _DOUBLE_CLICK_S = 0.35
@@ -61,31 +57,6 @@ class FrameClock:
     @property
     def fps(self) -> float:
         return 1000.0 / self.frame_ms if self.times and self.frame_ms > 0 else 0.0
-
-
-@contextlib.contextmanager
-def virtual_display(screen: str = "1920x1080x24"):
-    """Yield an X display for windows: ``$DISPLAY`` if set, else a private Xvfb started here and stopped
-    after. Raises :class:`ViewerUnavailableError` when there is neither (install xvfb)."""
-    if os.environ.get("DISPLAY"):
-        yield os.environ["DISPLAY"]
-        return
-    xvfb = shutil.which("Xvfb")
-    if xvfb is None:
-        raise ViewerUnavailableError("no DISPLAY and no Xvfb to open a window on: apt-get install xvfb, or run with a screen")
-    number = next(n for n in range(90, 200)
-                  if not Path(f"/tmp/.X11-unix/X{n}").exists() and not Path(f"/tmp/.X{n}-lock").exists())
-    proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", screen, "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        for _ in range(200):
-            if Path(f"/tmp/.X11-unix/X{number}").exists():
-                break
-            time.sleep(0.05)
-        yield f":{number}"
-    finally:
-        proc.terminate()
-        proc.wait(timeout=10)
 
 
 def _import_window():

@@ -186,7 +186,7 @@ def test_cli_fuzz(tmp_path, tally):
         p = commands[name]
         argv = [name]
         positionals = [a for a in p._actions if not a.option_strings]
-        for a in positionals[: len(positionals) if rng.random() < 0.85 else rng.randint(0, len(positionals))]:
+        for _ in positionals[: len(positionals) if rng.random() < 0.85 else rng.randint(0, len(positionals))]:
             argv.append(str(rng.choice(inputs)))
         if rng.random() < 0.95 and name in outs:
             argv += ["-o", str(tmp_path / rng.choice(outs[name]))]
