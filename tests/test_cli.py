@@ -3,7 +3,7 @@ import pytest
 from PIL import Image
 
 from impasto.cli import main
-from impasto.painter.folder import FOLDER_FILES
+from impasto.folder import FOLDER_FILES
 from impasto.heightfield import decode_normal_map, normals
 from impasto.io import read_height
 

@@ -12,7 +12,7 @@ from impasto.errors import InputError
 from impasto.io import read_height
 from impasto.painter import STYLES, PaintParams, paint, style_params
 from impasto.painter.brush import brush_textures
-from impasto.painter.folder import FOLDER_FILES
+from impasto.folder import FOLDER_FILES
 from impasto.painter.layers import CANVAS_COLOR
 from impasto.painter.strokes import StrokeLayer, bspline_beziers, bspline_samples, jitter_colors, place_strokes, trace_strokes
 
@@ -335,13 +335,21 @@ def test_styles_differ_as_the_paper_says(gl):
     assert np.quantile(wash.coverage, 0.05) < 0.95 and imp.coverage.min() > 0.999
 
 
-def test_heights_range_16_bit_and_relief_strength(gl, tmp_path):
+def test_heights_range_16_bit_and_relief_strength(gl, tmp_path, monkeypatch):
     r = paint(shapes(), seed=2)
     assert r.height.dtype == np.float32 and r.height.min() >= 0 and r.height.max() == 1.0
     assert 0 < r.height_scale < 0.2
-    from impasto.painter.folder import write_painting_folder
+    import impasto.gl
+    import impasto.gl.context
+    from impasto.folder import write_painting_folder
 
-    written = write_painting_folder(r, tmp_path / "out", preview=False)
+    def no_gl(*a, **k):
+        raise AssertionError("the folder writer asked for an OpenGL context")
+
+    monkeypatch.setattr(impasto.gl.context, "get_context", no_gl)
+    monkeypatch.setattr(impasto.gl, "get_context", no_gl)
+    written = write_painting_folder(r, tmp_path / "out", preview=None)  # no GL: the preview is the caller's
+    monkeypatch.undo()
     assert [p.name for p in written] == [f for f in FOLDER_FILES if f != "preview.png"]
     with Image.open(tmp_path / "out" / "height.png") as img:
         assert img.mode.startswith("I;16") or img.mode == "I"
@@ -591,10 +599,10 @@ def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
     """What the folder's encoders write (on worker threads) decodes to exactly the painting's arrays and
     values: the sRGB painting, 16-bit heights, the normal map, every stroke's points and colour."""
     from impasto.heightfield import encode_normal_map, normals
-    from impasto.painter.folder import preview_image, write_painting_folder
+    from impasto.folder import preview_image, write_painting_folder
 
     p = paint(shapes(), style="impressionist", seed=2)
-    write_painting_folder(p, tmp_path / "f")
+    write_painting_folder(p, tmp_path / "f", preview=lambda: preview_image(p))
     assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "painting.png")), p.painting)
     assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "height.png")).astype(np.uint16),
                           np.rint(p.height.astype(np.float64) * 65535).astype(np.uint16))
@@ -616,7 +624,7 @@ def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
 def test_strokes_json_is_written_as_json_dumps_writes_it(gl):
     """The fast writer of strokes.json gives json.dumps's text character for character (same numbers,
     shortest form), for long strokes and for dots, and its number formatting is repr's on hard cases."""
-    from impasto.painter.folder import _decimal_strings, _strokes_json_header, _strokes_json_text
+    from impasto.folder import _decimal_strings, _strokes_json_header, _strokes_json_text
 
     def reference(p):  # the straightforward way: a dict of lists of rounded floats, through json.dumps
         strokes, order = [], 0

@@ -40,7 +40,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from impasto.painter import paint
-    from impasto.painter.folder import preview_image as _preview
+    from impasto.folder import preview_image as _preview
     from impasto.samples import demo_photo
 
     args.out.mkdir(parents=True, exist_ok=True)

@@ -28,7 +28,7 @@ from .scene import (
     Material,
     RenderSettings,
 )
-from .painter.folder import FOLDER_FILES
+from .folder import FOLDER_FILES
 from .painter.params import BRUSHES, PARAM_NAMES, PARAM_RANGES, STYLES, PaintParams
 from .validate import RANGES, check_number, check_range, parse_color255, parse_size, parse_vector
 
@@ -290,10 +290,12 @@ def _settings(args, inputs):
     from .render import build_settings
     from .settings_file import load_settings
 
+    from .folder import choose_height_scale
+
     base = load_settings(args.settings) if getattr(args, "settings", None) else None
     options = _render_options(args)
-    if base is None and options.get("height_scale") is None and inputs.height_scale is not None:
-        options["height_scale"] = inputs.height_scale
+    if base is None:  # (a settings file brings its own height scale)
+        options["height_scale"] = choose_height_scale(options.get("height_scale"), inputs.height_scale)
     return build_settings(base, **options)
 
 
@@ -395,7 +397,8 @@ def cmd_glsl(args) -> int:
 
 def cmd_normals(args) -> int:
     from .heightfield import encode_normal_map, normals
-    from .io import png_bytes, read_height, recorded_height_scale
+    from .folder import choose_height_scale, recorded_height_scale
+    from .io import png_bytes, read_height
     from .outputs import Outputs
 
     source = Path(args.height)
@@ -405,7 +408,7 @@ def cmd_normals(args) -> int:
         if source.is_dir() and not height_file.exists():
             raise InputError(f"folder {str(source)!r} is not an impasto painting folder: it lacks height.png")
         recorded, where = recorded_height_scale(height_file)
-        scale = args.height_scale if args.height_scale is not None else recorded if recorded is not None else DEFAULT_HEIGHT_SCALE
+        scale = choose_height_scale(args.height_scale, recorded)
         n = normals(read_height(height_file), scale, args.normal_filter, aspect=args.aspect)
         out.write(target, png_bytes(encode_normal_map(n, args.convention, args.bits)))
     note = f"height scale {scale:g}" + (f" from {where}" if args.height_scale is None and where else "")
@@ -452,25 +455,19 @@ class _Progress:
 
 
 def _paint_params(args) -> PaintParams:
-    from .io import read_data_file
+    from .folder import paint_params_file
     from .painter.params import style_params
 
     given = {k: getattr(args, k) for k in PARAM_NAMES if k not in ("style",) and getattr(args, k, None) is not None}
     if args.params:
-        path = Path(args.params)
-        if path.is_dir():
-            path = path / "params.json"
-        data = read_data_file(path, "--params file")
-        if not isinstance(data.get("params"), dict):
-            raise InputError(f"--params {args.params!r} is not the params.json of an 'impasto paint' folder")
-        return PaintParams.from_dict(data["params"]).replace(**given)
+        return paint_params_file(args.params).replace(**given)
     return style_params(args.style, **given)
 
 
 def cmd_paint(args) -> int:
     from .outputs import Outputs
+    from .folder import FOLDER_FILES, folder_contents, preview_image
     from .painter import paint
-    from .painter.folder import FOLDER_FILES, folder_contents
 
     params = _paint_params(args)
     t = time.perf_counter()
@@ -478,7 +475,8 @@ def cmd_paint(args) -> int:
         folder = out.folder(args.output, owned=FOLDER_FILES)  # checked before the painting, not after
         result = paint(args.photo, params=params, progress=_Progress(len(params.radii)))
         painted = time.perf_counter() - t
-        contents = folder_contents(result, source=str(args.photo), preview=not args.no_preview)
+        contents = folder_contents(result, source=str(args.photo),
+                                   preview=None if args.no_preview else lambda: preview_image(result))
         files = [out.write(folder / name, data) for name, data in contents.items()]
     h, w = result.painting.shape[:2]
     _say(f"painted {w}x{h} with {result.stroke_count} strokes ({params.style}, seed {params.seed}) in {painted:.2f} s; "
@@ -492,8 +490,8 @@ def cmd_demo(args) -> int:
     from .figures import FIGURE_FILES, figure_images
     from .io import png_bytes
     from .outputs import Outputs
+    from .folder import FOLDER_FILES, folder_contents, preview_image
     from .painter import paint
-    from .painter.folder import FOLDER_FILES, folder_contents
     from .render import build_settings, render
     from .samples import demo_photo_path
 
@@ -502,7 +500,7 @@ def cmd_demo(args) -> int:
         folder = out.folder(args.output, owned=FOLDER_FILES + ("render_oblique.png",) + FIGURE_FILES)
         _say(f"painting {photo.name} (bundled, CC0) ...")
         result = paint(photo, style="impressionist", seed=0, progress=_Progress(3))
-        contents = folder_contents(result, source=f"impasto/data/{photo.name}")
+        contents = folder_contents(result, source=f"impasto/data/{photo.name}", preview=lambda: preview_image(result))
         _say("rendering ...")
         # from the arrays in memory: the folder's files hold the same painting and heights
         contents["render_oblique.png"] = png_bytes(render(result.painting, result.height, camera="oblique", size=(960, 640),

@@ -32,7 +32,8 @@ from .heightfield import _bilinear_clamped, encode_normal_map, normals
 from .io import height_png_bytes, input_paths, png_bytes, resolve_inputs
 from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, surface_gradients
 from .outputs import Outputs
-from .scene import DEFAULT_HEIGHT_SCALE, Material
+from .folder import choose_height_scale
+from .scene import Material
 from .validate import check_choice, check_number, check_range, check_vector
 
 __all__ = ["export_gltf", "export_maps", "gltf_side_files", "MAPS_FILES", "roughness_from_shininess", "displaced_mesh", "ambient_occlusion",
@@ -182,9 +183,7 @@ def _export_gltf(outputs: Outputs, out: Path, side: dict, painting, height, *, g
                  mesh, normal_filter, material, progress) -> list[Path]:
     suffix = out.suffix.lower()
     inputs = resolve_inputs(painting, height)
-    if height_scale is None:
-        height_scale = inputs.height_scale if inputs.height_scale is not None else DEFAULT_HEIGHT_SCALE
-    s = check_range("height_scale", height_scale)
+    s = check_range("height_scale", choose_height_scale(height_scale, inputs.height_scale))
     mid = check_range("midlevel", midlevel)
     ph, pw = inputs.painting.shape[:2]
     aspect = pw / ph
@@ -351,9 +350,7 @@ def export_maps(painting, height=None, out_dir="maps", *, height_scale: float | 
     with Outputs(inputs=input_paths(painting, height)) as outputs:
         out = outputs.folder(out_dir, owned=MAPS_FILES)
         inputs = resolve_inputs(painting, height)
-        if height_scale is None:
-            height_scale = inputs.height_scale if inputs.height_scale is not None else DEFAULT_HEIGHT_SCALE
-        s = check_range("height_scale", height_scale)
+        s = check_range("height_scale", choose_height_scale(height_scale, inputs.height_scale))
         mid = check_range("midlevel", midlevel)
         hmin, hmax = float(inputs.height.min()), float(inputs.height.max())
         if hmin < 0 or hmax > 1:

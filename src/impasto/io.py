@@ -24,7 +24,7 @@ from PIL import Image, UnidentifiedImageError
 
 from .errors import InputError
 from .outputs import Outputs, write_file
-from .validate import check_finite_array, check_range
+from .validate import check_finite_array
 
 __all__ = [
     "read_painting",
@@ -32,10 +32,8 @@ __all__ = [
     "as_painting",
     "as_height",
     "resolve_inputs",
-    "read_folder_params",
     "read_data_file",
     "input_paths",
-    "folder_height_scale",
     "write_png",
     "write_height_png",
     "write_image",
@@ -263,17 +261,12 @@ def resolve_inputs(painting, height=None) -> Inputs:
     height scale a painting folder's ``params.json`` records is returned with them, also when its
     ``height.png`` is given as a file.
     """
+    from .folder import folder_inputs, recorded_height_scale
+
     is_path = isinstance(painting, (str, os.PathLike))
     if height is None:
         if is_path and Path(painting).is_dir():
-            folder = Path(painting)
-            p, h = folder / "painting.png", folder / "height.png"
-            missing = [str(x.name) for x in (p, h) if not x.exists()]
-            if missing:
-                raise InputError(
-                    f"folder {str(folder)!r} is not an impasto painting folder: it lacks {', '.join(missing)}"
-                )
-            painting, height = p, h
+            painting, height = folder_inputs(painting)
         elif is_path and not Path(painting).exists():
             raise InputError(f"painting file or folder {str(painting)!r} does not exist")
         else:
@@ -321,16 +314,6 @@ def _likely_mistakes(painting, mode: str | None, p_arr: np.ndarray, h_arr: np.nd
     return tuple(notes)
 
 
-def recorded_height_scale(height) -> tuple[float | None, str | None]:
-    """The height scale that the ``params.json`` beside a painting folder's ``height.png`` records (the
-    relief it was painted with) and that file's path; (None, None) for other heightfields."""
-    if not isinstance(height, (str, os.PathLike)) or Path(height).name != "height.png":
-        return None, None
-    folder = Path(height).parent
-    scale = folder_height_scale(folder)
-    return (scale, str(folder / "params.json")) if scale is not None else (None, None)
-
-
 #: The largest settings or params file impasto reads, in bytes.
 MAX_DATA_FILE = 16_000_000
 
@@ -372,31 +355,16 @@ def input_paths(painting, height=None) -> dict[str, list[Path]]:
     if isinstance(painting, (str, os.PathLike)):
         p = Path(painting)
         if height is None and p.is_dir():
+            from .folder import PARAMS_FILE
+
             roles["painting"] = [p / "painting.png"]
             roles["heightfield"] = [p / "height.png"]
-            roles["painting's params"] = [p / "params.json"]
+            roles["painting's params"] = [p / PARAMS_FILE]
         else:
             roles["painting"] = [p]
     if isinstance(height, (str, os.PathLike)):
         roles["heightfield"] = [Path(height)]
     return roles
-
-
-def read_folder_params(folder: PathLike) -> dict | None:
-    """The ``params.json`` of a painting folder written by ``impasto paint``, or None if it has none."""
-    path = Path(folder) / "params.json"
-    if not path.exists():
-        return None
-    return read_data_file(path, "painting folder file")
-
-
-def folder_height_scale(folder: PathLike) -> float | None:
-    """The height scale a painting folder's ``params.json`` records (what it was painted with), or None."""
-    params = read_folder_params(folder)
-    scale = params.get("height_scale") if params else None
-    if scale is None:
-        return None
-    return check_range(f"height_scale in {str(Path(folder) / 'params.json')!r}", scale, "height_scale", minimum=0)
 
 
 def png_bytes(array: np.ndarray, name: str = "image", compress_level: int = 6) -> bytes:

@@ -88,9 +88,11 @@ def render(painting, height=None, settings: RenderSettings | None = None, **opti
     """
     from .gl import Renderer
 
+    from .folder import choose_height_scale
+
     inputs = resolve_inputs(painting, height)
-    if inputs.height_scale is not None and options.get("height_scale") is None and settings is None:
-        options["height_scale"] = inputs.height_scale  # the relief a painting folder was made with
+    if settings is None:  # (settings given bring their own height scale)
+        options["height_scale"] = choose_height_scale(options.get("height_scale"), inputs.height_scale)
     s = build_settings(settings, **options)
     renderer = Renderer(inputs.painting, inputs.height)
     try:

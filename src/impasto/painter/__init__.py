@@ -1,7 +1,7 @@
 """Acquire: paint a photo with brush strokes (Hertzmann 1998) and record the relief they leave
 (Hertzmann 2002), so that any photo becomes a painting with a heightfield.
 
-``paint(photo, style=..., seed=...)`` returns a :class:`Painting`; :func:`write_painting_folder`
+``paint(photo, style=..., seed=...)`` returns a :class:`Painting`; :func:`impasto.folder.write_painting_folder`
 writes what ``impasto paint`` writes.
 """
 

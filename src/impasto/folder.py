@@ -1,29 +1,103 @@
-"""The folder ``impasto paint`` writes, and reading its ``params.json`` back.
+"""The painting folder: what ``impasto paint`` writes, and everything that reads one back.
 
 Files: ``painting.png`` (sRGB), ``height.png`` (16-bit grey, h in [0, 1]), ``normal.png`` (OpenGL
 convention, at the painting's own height scale), ``strokes.json``, ``strokes.svg``, ``params.json``
 and ``preview.png`` (the painting rendered by impasto's renderer under a raking light).
 
+Its one rule for readers: a folder gives its height scale. The ``params.json`` beside a
+``height.png`` records the relief it was painted with, and every command that takes the folder (or
+its ``height.png``) uses that scale unless one is given (:func:`choose_height_scale`); a heightfield from
+elsewhere gets :data:`~impasto.scene.DEFAULT_HEIGHT_SCALE`.
+
 The folder is written through :class:`impasto.outputs.Outputs`: it switches from the old painting to
-the new one as a whole, and a failure leaves no half-written painting behind.
+the new one as a whole, and a failure leaves no half-written painting behind. Writing needs no OpenGL:
+the preview is made by the caller (:func:`preview_image`) and handed in.
 """
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from ..outputs import Outputs
-from .layers import CANVAS_COLOR, Painting
-from .strokes import bspline_beziers
+from .errors import InputError
+from .outputs import Outputs
 
-__all__ = ["write_painting_folder", "folder_contents", "preview_image", "FOLDER_FILES", "PREVIEW_LIGHT"]
+if TYPE_CHECKING:
+    from .painter import PaintParams, Painting
+
+__all__ = ["FOLDER_FILES", "PARAMS_FILE", "PREVIEW_LIGHT", "folder_inputs", "read_params", "recorded_height_scale",
+           "choose_height_scale", "paint_params_file", "write_painting_folder", "folder_contents", "preview_image"]
 
 FOLDER_FILES = ("painting.png", "height.png", "normal.png", "strokes.json", "strokes.svg", "params.json", "preview.png")
+PARAMS_FILE = "params.json"
 #: Raking light of the preview: azimuth and elevation in degrees.
 PREVIEW_LIGHT = (135.0, 25.0)
+
+
+# ---------------------------------------------------------------------- reading
+
+
+def folder_inputs(folder) -> tuple[Path, Path]:
+    """The painting and heightfield files of the painting folder ``folder``, or an error naming what it lacks."""
+    folder = Path(folder)
+    painting, height = folder / "painting.png", folder / "height.png"
+    missing = [x.name for x in (painting, height) if not x.exists()]
+    if missing:
+        raise InputError(f"folder {str(folder)!r} is not an impasto painting folder: it lacks {', '.join(missing)}")
+    return painting, height
+
+
+def read_params(folder) -> dict | None:
+    """The ``params.json`` of a painting folder, or None if it has none."""
+    from .io import read_data_file
+
+    path = Path(folder) / PARAMS_FILE
+    if not path.exists():
+        return None
+    return read_data_file(path, "painting folder file")
+
+
+def recorded_height_scale(height) -> tuple[float | None, str | None]:
+    """The height scale that the ``params.json`` beside a painting folder's ``height.png`` records (the
+    relief it was painted with) and that file's path; (None, None) for other heightfields (and arrays)."""
+    from .validate import check_range
+
+    if not isinstance(height, (str, os.PathLike)) or Path(height).name != "height.png":
+        return None, None
+    folder = Path(height).parent
+    params = read_params(folder)
+    scale = params.get("height_scale") if params else None
+    if scale is None:
+        return None, None
+    where = str(folder / PARAMS_FILE)
+    return check_range(f"height_scale in {where!r}", scale, "height_scale", minimum=0), where
+
+
+def choose_height_scale(given: float | None, recorded: float | None) -> float:
+    """The folder rule: the height scale ``given``, else the one the folder ``recorded``, else the default."""
+    from .scene import DEFAULT_HEIGHT_SCALE
+
+    return given if given is not None else recorded if recorded is not None else DEFAULT_HEIGHT_SCALE
+
+
+def paint_params_file(path) -> "PaintParams":
+    """The paint parameters of an earlier painting, from its ``params.json`` or its folder (``--params``)."""
+    from .io import read_data_file
+    from .painter import PaintParams
+
+    given = Path(path)
+    path = given / PARAMS_FILE if given.is_dir() else given
+    data = read_data_file(path, "--params file")
+    if not isinstance(data.get("params"), dict):
+        raise InputError(f"--params {str(given)!r} is not the params.json of an 'impasto paint' folder")
+    return PaintParams.from_dict(data["params"])
+
+
+# ---------------------------------------------------------------------- writing
 
 COMPOSITING = (
     "Strokes are composited in paint order with the 'over' operator by their opacity a = alpha * coverage * "
@@ -36,7 +110,7 @@ COMPOSITING = (
 )
 
 
-def _strokes_json_header(p: Painting) -> dict:
+def _strokes_json_header(p: "Painting") -> dict:
     h, w = p.painting.shape[:2]
     return {
         "width": w,
@@ -70,7 +144,7 @@ def _decimal_strings(values: np.ndarray, decimals: int) -> np.ndarray:
     return out
 
 
-def _strokes_json_text(p: Painting) -> str:
+def _strokes_json_text(p: "Painting") -> str:
     """strokes.json's text: the header of :func:`_strokes_json_header` and every stroke (order, layer,
     radius, colour to 0.1, opacity, brush variant, points to 0.01 px) in paint order. It is the text
     ``json.dumps(..., separators=(",", ":"))`` gives for that dict, character for character (a test
@@ -96,9 +170,12 @@ def _strokes_json_text(p: Painting) -> str:
     return json.dumps(head, separators=(",", ":"))[:-1] + ',"strokes":[' + ",".join(parts) + "]}"
 
 
-def _strokes_svg(p: Painting) -> str:
+def _strokes_svg(p: "Painting") -> str:
     """The strokes as SVG paths, in paint order. Coordinates are integers in tenths of a pixel (the
     viewBox is ten times the image), which keeps the file small and quick to write."""
+    from .painter.layers import CANVAS_COLOR
+    from .painter.strokes import bspline_beziers
+
     h, w = p.painting.shape[:2]
     bg = "rgb({},{},{})".format(*CANVAS_COLOR)
     alpha = p.params.alpha
@@ -134,8 +211,10 @@ def _strokes_svg(p: Painting) -> str:
     return "\n".join(out) + "\n"
 
 
-def _params_json(p: Painting, source: str) -> dict:
-    from .. import __version__
+def _params_json(p: "Painting", source: str) -> dict:
+    from . import __version__
+
+    from .painter.layers import CANVAS_COLOR
 
     h, w = p.painting.shape[:2]
     return {
@@ -153,47 +232,53 @@ def _params_json(p: Painting, source: str) -> dict:
     }
 
 
-def preview_image(p: Painting):
+def preview_image(p: "Painting"):
     """``preview.png``'s picture: ``p`` rendered by impasto's renderer from the top, ``both`` mode, under the
     raking light :data:`PREVIEW_LIGHT`; (H, W, 3) uint8 sRGB."""
-    from ..render import render
+    from .render import render
 
     az, el = PREVIEW_LIGHT
     return render(p.painting, p.height, height_scale=p.height_scale, camera="top", mode="both",
                   light_azimuth=az, light_elevation=el)
 
 
-def folder_contents(p: Painting, *, source: str = "array", preview: bool = True) -> dict[str, bytes | str]:
+def folder_contents(p: "Painting", *, source: str = "array",
+                    preview: "np.ndarray | Callable[[], np.ndarray] | None" = None) -> dict[str, bytes | str]:
     """The files of the folder for painting ``p``, by name (:data:`FOLDER_FILES`, in that order;
-    without ``preview.png`` if not ``preview``), encoded and ready to write."""
+    without ``preview.png`` if ``preview`` is None), encoded and ready to write.
+
+    ``preview`` is ``preview.png``'s picture, (H, W, 3) uint8, or a function that makes it (such as
+    ``lambda: preview_image(p)``): called on this thread (the one with the OpenGL context) while
+    worker threads encode the other files. Nothing here touches OpenGL itself.
+    """
     import concurrent.futures
 
-    from ..heightfield import encode_normal_map, normals
-    from ..io import height_png_bytes, png_bytes
+    from .heightfield import encode_normal_map, normals
+    from .io import height_png_bytes, png_bytes
 
     def normal_png():
         return png_bytes(encode_normal_map(normals(p.height, max(p.height_scale, 0.0), "central"), "opengl", 8))
 
-    # the files are made on worker threads while this thread (the one with the OpenGL context) renders
-    # the preview: zlib releases the GIL, and llvmpipe's draw leaves time for the strokes' formatting
+    # zlib releases the GIL, and llvmpipe's draw of a preview leaves time for the strokes' formatting
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
         jobs = {"painting.png": pool.submit(png_bytes, p.painting), "height.png": pool.submit(height_png_bytes, p.height),
                 "normal.png": pool.submit(normal_png),
                 "strokes.json": pool.submit(_strokes_json_text, p),
                 "strokes.svg": pool.submit(_strokes_svg, p),
                 "params.json": pool.submit(lambda: json.dumps(_params_json(p, source), indent=2))}
-        if preview:
-            jobs["preview.png"] = pool.submit(png_bytes, preview_image(p))
+        if preview is not None:
+            jobs["preview.png"] = pool.submit(png_bytes, preview() if callable(preview) else preview)
         files = {name: job.result() for name, job in jobs.items()}
     return files
 
 
-def write_painting_folder(p: Painting, out_dir, *, source: str = "array", preview: bool = True) -> list[Path]:
+def write_painting_folder(p: "Painting", out_dir, *, source: str = "array",
+                          preview: "np.ndarray | Callable[[], np.ndarray] | None" = None) -> list[Path]:
     """Write the folder of :data:`FOLDER_FILES` for painting ``p``; returns the files, in that order.
 
-    The folder switches to the new painting as a whole (:class:`impasto.outputs.Outputs`): files of
-    other names in it are kept, files of those names that are not written (``preview.png`` when not
-    ``preview``) are gone.
+    ``preview``: as for :func:`folder_contents` (None: no ``preview.png``). The folder switches to the
+    new painting as a whole (:class:`impasto.outputs.Outputs`): files of other names in it are kept,
+    files of those names that are not written (``preview.png`` without a preview) are gone.
     """
     with Outputs() as out:
         folder = out.folder(out_dir, owned=FOLDER_FILES)
