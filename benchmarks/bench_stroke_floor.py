@@ -39,6 +39,7 @@ def measure(size: tuple[int, int]) -> dict:
     from PIL import Image
 
     import impasto.gl.canvas as canvas_mod
+    import impasto.painter.ribbons as ribbons_mod
     from impasto.gl.programs import compose
     from impasto.painter import paint
     from impasto.samples import demo_photo_path
@@ -50,7 +51,7 @@ def measure(size: tuple[int, int]) -> dict:
     times = {"shader": 0.0, "constant": 0.0, "tessellate": 0.0}
     shadow: dict = {}
     real_draw = canvas_mod.StrokeCanvas.draw
-    real_tess = canvas_mod.tessellate
+    real_tess = ribbons_mod.tessellate
 
     def timed_tessellate(*a, **k):
         t = time.perf_counter()
@@ -80,14 +81,14 @@ def measure(size: tuple[int, int]) -> dict:
         self.fbo.use()
 
     canvas_mod.StrokeCanvas.draw = draw
-    canvas_mod.tessellate = timed_tessellate
+    ribbons_mod.tessellate = timed_tessellate
     try:
         t = time.perf_counter()
         p = paint(photo, seed=1)
         whole = time.perf_counter() - t
     finally:
         canvas_mod.StrokeCanvas.draw = real_draw
-        canvas_mod.tessellate = real_tess
+        ribbons_mod.tessellate = real_tess
         if "canvas" in shadow:
             shadow["canvas"].release()
     # the painting's own time is the whole less the replays onto the second canvas (and their tessellation)

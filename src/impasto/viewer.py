@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ImpastoError
-from .gl.context import GL_FRAMEBUFFER_SRGB
+from .gl.screen import Presenter, raw_bytes, read_rgb
 from .mesh import BUILTIN_MESHES
 from .navigation import KEY_BINDINGS, Navigator, help_text
 from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Material, RenderSettings
@@ -98,7 +98,7 @@ class Viewer:
         self.frames, self.screenshot_path, self.save_settings_path = frames, screenshot, save_settings
         self.outputs = outputs  # an impasto.outputs.Outputs the closing files are written into (registered there)
         self.drag_grid = drag_grid
-        self._present_program = self._present_vao = None
+        self.presenter = Presenter(self.ctx)
         self.show_panel, self.show_help = panel, False
         self._pixel_ratio = max(1.0, self.wnd.buffer_size[0] / max(1, self.wnd.size[0]))
         self._panel_px = int(round((_PANEL_WIDTH + 16) * self._pixel_ratio))  # updated from the panel as drawn
@@ -230,15 +230,7 @@ class Viewer:
         self.shown = self._while_dragging(settings)  # what this frame draws
         target = self.renderer.render_target(self.shown)
         screen = self.wnd.fbo
-        self.ctx.disable_direct(GL_FRAMEBUFFER_SRGB)  # the window shows bytes as they are
-        x0 = self._scene_x()
-        if target.size == screen.size and x0 == 0:
-            self.ctx.copy_framebuffer(screen, target)  # a raw copy: the target's bytes are sRGB already
-        else:
-            screen.use()
-            screen.clear(*settings.background, 1.0)  # behind the panel: the background (sRGB bytes as they are)
-            self._present(target, screen, x0, settings.size)
-        self.ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
+        self.presenter.show(target, screen, self._scene_x(), settings.size, settings.background)
         screen.use()
         if self.show_panel or self.show_help:
             self._gui()
@@ -256,48 +248,16 @@ class Viewer:
             quick = quick.replace(grid=self.drag_grid)
         return quick
 
-    def _present(self, target, screen, x0: int, size: tuple[int, int]) -> None:
-        """Draw ``target``'s colour scaled (bilinear) into the scene's part of ``screen``: ``size`` pixels
-        from ``x0`` on."""
-        if self._present_program is None:
-            from .gl.programs import build_program
-
-            self._present_program = build_program(self.ctx, "fullscreen.vert", "present.frag")
-            self._present_vao = self.ctx.vertex_array(self._present_program, [])
-        screen.use()
-        image = target.color_attachments[0]
-        image.filter = (self.ctx.LINEAR, self.ctx.LINEAR)
-        image.use(0)
-        self._present_program["u_image"].value = 0
-        self._present_program["u_origin"].value = (float(x0), 0.0)
-        self._present_program["u_window"].value = tuple(float(x) for x in size)
-        self.ctx.disable(self.ctx.DEPTH_TEST)
-        full = screen.viewport
-        screen.viewport = (x0, 0, size[0], size[1])
-        self._present_vao.render(vertices=3)
-        screen.viewport = full
-
     def read_screen(self) -> np.ndarray:
         """The window's back buffer as drawn by the last :meth:`frame` (before the swap): uint8 (H, W, 3), top row first."""
-        screen = self.wnd.fbo
-        w, h = screen.size
-        # copied out first: moderngl reads a default framebuffer through GL_COLOR_ATTACHMENT0, which it lacks
-        rb = self.ctx.renderbuffer((w, h), 4)
-        copy = self.ctx.framebuffer([rb])
-        try:
-            self.ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
-            self.ctx.copy_framebuffer(copy, screen)
-            self.ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
-            data = copy.read(components=3, alignment=1)
-        finally:
-            screen.use()
-            copy.release()
-            rb.release()
-        return np.frombuffer(data, np.uint8).reshape(h, w, 3)[::-1].copy()
+        return read_rgb(self.ctx, self.wnd.fbo)
 
     def _gui(self):
+        with raw_bytes(self.ctx):  # imgui's colours are bytes as they are
+            self._draw_gui()
+
+    def _draw_gui(self):
         imgui = self.imgui
-        self.ctx.disable_direct(GL_FRAMEBUFFER_SRGB)
         imgui.new_frame()
         if self.show_panel:
             imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
@@ -317,7 +277,6 @@ class Viewer:
             imgui.end()
         imgui.render()
         self.gui.render(imgui.get_draw_data())
-        self.ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
 
     def _panel(self):
         imgui, nav = self.imgui, self.nav

@@ -12,10 +12,13 @@ import re
 from functools import lru_cache
 from importlib import resources
 
+import numpy as np
+
 from ..errors import ShaderError
 
-__all__ = ["shader_source", "compose", "build_program", "glsl_library"]
+__all__ = ["shader_source", "compose", "build_program", "set_uniform", "declared_uniforms", "FullscreenPass", "glsl_library"]
 
+_UNIFORM = re.compile(r"^\s*uniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+(\w+)", re.MULTILINE)
 _INCLUDE = re.compile(r'^\s*#include\s+"([A-Za-z0-9_./-]+)"\s*$')
 _DEFINE_NAME = re.compile(r"^[A-Z][A-Z0-9_]*$")
 
@@ -104,7 +107,57 @@ def build_program(ctx, vertex: str, fragment: str, defines: tuple[str, ...] = ()
     vs = compose(vertex, defines)
     fs = compose(fragment, defines)
     try:
-        return ctx.program(vertex_shader=vs[0], fragment_shader=fs[0])
+        program = ctx.program(vertex_shader=vs[0], fragment_shader=fs[0])
     except Exception as exc:  # moderngl raises plain Error with the driver's log
         detail = _readable(str(exc), {"vertex_shader": vs[1], "fragment_shader": fs[1]})
         raise ShaderError(f"shader program {vertex} + {fragment} {list(defines)} failed to build:\n{detail}") from None
+    program.extra = {"name": f"{vertex} + {fragment}", "uniforms": declared_uniforms(vs[0]) | declared_uniforms(fs[0])}
+    return program
+
+
+def declared_uniforms(source: str) -> frozenset[str]:
+    """The names of the uniforms a GLSL source declares (whether or not the linker keeps them)."""
+    return frozenset(_UNIFORM.findall(source))
+
+
+def set_uniform(program, name: str, value) -> None:
+    """Set uniform ``name`` of a program made by :func:`build_program`: a (4, 4) array as a matrix (NumPy's
+    rows become GLSL's columns), anything else as its value. A uniform the shaders declare but the linker
+    dropped (unused in this permutation) is skipped; one they do not declare at all is a
+    :class:`~impasto.errors.ShaderError`, so a misspelt name fails instead of being ignored."""
+    declared = program.extra["uniforms"]
+    if name not in declared:
+        raise ShaderError(f"{program.extra['name']} declares no uniform {name!r}; it declares {', '.join(sorted(declared))}")
+    if name not in program:
+        return
+    if isinstance(value, np.ndarray) and value.shape == (4, 4):
+        program[name].write(value.T.astype("f4").tobytes())
+    else:
+        program[name].value = value
+
+
+class FullscreenPass:
+    """One triangle over the viewport with ``shaders/<fragment>`` (``fullscreen.vert``, no vertex buffer):
+    the renderer's slope pass and the viewer's present pass."""
+
+    def __init__(self, ctx, fragment: str, defines: tuple[str, ...] = ()):
+        self.ctx = ctx
+        self.program = build_program(ctx, "fullscreen.vert", fragment, defines)
+        self.vao = ctx.vertex_array(self.program, [])
+
+    def draw(self, textures: dict | None = None, **uniforms) -> None:
+        """Draw into the framebuffer and viewport in use, without depth test or blending; ``textures`` maps
+        sampler names to textures (bound to units 0, 1, ... in order), ``uniforms`` are set by name."""
+        import moderngl
+
+        for unit, (name, tex) in enumerate((textures or {}).items()):
+            tex.use(unit)
+            set_uniform(self.program, name, unit)
+        for name, value in uniforms.items():
+            set_uniform(self.program, name, value)
+        self.ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND)
+        self.vao.render(moderngl.TRIANGLES, vertices=3)
+
+    def release(self) -> None:
+        self.vao.release()
+        self.program.release()

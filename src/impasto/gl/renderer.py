@@ -27,7 +27,7 @@ from ..mesh import BUILTIN_MESHES, Mesh, build_mesh
 from ..scene import RenderSettings, default_grid
 from .context import (GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, bind_default_framebuffer, check_target_size,
                       check_texture_size, clear_errors, get_context)
-from .programs import build_program
+from .programs import FullscreenPass, build_program, set_uniform
 
 __all__ = ["Renderer", "srgb_to_linear"]
 
@@ -42,13 +42,14 @@ def srgb_to_linear(c):
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
-def _set(program, name, value):
-    """Set a uniform if the linker kept it (unused uniforms are optimised away)."""
-    if name in program:
-        if isinstance(value, np.ndarray) and value.shape == (4, 4):
-            program[name].write(value.T.astype("f4").tobytes())
-        else:
-            program[name].value = value
+#: The material's fields and the surface shader's uniforms for them: written once, each checked against
+#: the linked program (:func:`~impasto.gl.programs.set_uniform`), so a misspelt name fails.
+_MATERIAL_UNIFORMS = {"ambient": "u_ambient", "diffuse": "u_diffuse", "specular": "u_specular",
+                      "shininess": "u_shininess", "blend": "u_blend"}
+
+
+def _material_value(value):
+    return tuple(float(v) for v in value) if isinstance(value, tuple) else float(value)
 
 
 class _GpuMesh:
@@ -204,14 +205,10 @@ class Renderer:
             tex = self.ctx.texture((hw, hh), 2, dtype="f4")
             fbo = self.ctx.framebuffer([tex])
             previous = self.ctx.fbo
-            prog = self.program("fullscreen.vert", "gradient.frag", (f"FILTER_{normal_filter.upper()}",))
-            self.height_texture.use(0)
-            _set(prog, "u_height", 0)
-            vao = self.ctx.vertex_array(prog, [])
+            slope_pass = FullscreenPass(self.ctx, "gradient.frag", (f"FILTER_{normal_filter.upper()}",))
             fbo.use()
-            self.ctx.disable(self._mgl.DEPTH_TEST)
-            vao.render(self._mgl.TRIANGLES, vertices=3)
-            vao.release()
+            slope_pass.draw({"u_height": self.height_texture})
+            slope_pass.release()
             # Re-bind what was bound; never leave a framebuffer that is released bound (moderngl
             # re-binds the last framebuffer it knows whenever it makes a new one).
             if previous is not None:
@@ -323,11 +320,11 @@ class Renderer:
         return tuple(d)
 
     def _common_uniforms(self, prog, settings: RenderSettings, view: View, gm: _GpuMesh):
-        _set(prog, "u_view_proj", view.view_proj)
-        _set(prog, "u_height", 0)
-        _set(prog, "u_height_scale", float(settings.height_scale))
-        _set(prog, "u_midlevel", float(settings.midlevel))
-        _set(prog, "u_vertex_step", tuple(float(x) for x in gm.mesh.vertex_step))
+        set_uniform(prog, "u_view_proj", view.view_proj)
+        set_uniform(prog, "u_height", 0)
+        set_uniform(prog, "u_height_scale", float(settings.height_scale))
+        set_uniform(prog, "u_midlevel", float(settings.midlevel))
+        set_uniform(prog, "u_vertex_step", tuple(float(x) for x in gm.mesh.vertex_step))
 
     def draw(self, settings: RenderSettings, size: tuple[int, int]) -> View:
         """Draw into the framebuffer in use (cleared here); returns the resolved view."""
@@ -355,19 +352,15 @@ class Renderer:
             surface = self.program("surface.vert", "surface.frag", defines)
             self._common_uniforms(surface, settings, view, gm)
             self.decal.use(1)
-            _set(surface, "u_decal", 1)
+            set_uniform(surface, "u_decal", 1)
             if settings.pixel_normals:
                 slope.use(2)
-                _set(surface, "u_gradient", 2)
-            m = settings.material
-            _set(surface, "u_ambient", float(m.ambient))
-            _set(surface, "u_diffuse", tuple(m.diffuse))
-            _set(surface, "u_specular", tuple(m.specular))
-            _set(surface, "u_shininess", float(m.shininess))
-            _set(surface, "u_blend", float(m.blend))
+                set_uniform(surface, "u_gradient", 2)
+            for field, uniform in _MATERIAL_UNIFORMS.items():
+                set_uniform(surface, uniform, _material_value(getattr(settings.material, field)))
             light = settings.light
-            _set(surface, "u_light", tuple(light.position if light.kind == "point" else light.direction))
-            _set(surface, "u_eye", tuple(float(x) for x in (-view.forward if view.orthographic else view.eye)))
+            set_uniform(surface, "u_light", tuple(light.position if light.kind == "point" else light.direction))
+            set_uniform(surface, "u_eye", tuple(float(x) for x in (-view.forward if view.orthographic else view.eye)))
 
         wire_defines = ("DISPLACED",) if settings.displaced else ()
         if settings.wireframe == "off":
@@ -388,7 +381,7 @@ class Renderer:
             ctx.polygon_offset = (0.0, 0.0)
             luminance = float(np.dot(settings.background, (0.2126, 0.7152, 0.0722)))
             color = (0.9, 0.9, 0.9) if (settings.wireframe == "only" and luminance < 0.5) else (0.005, 0.005, 0.005)
-            _set(wire, "u_wire_color", color)
+            set_uniform(wire, "u_wire_color", color)
             gm.vao(wire, lines=True).render(mgl.LINES)
         return view
 
