@@ -119,3 +119,19 @@ void main() {
     from impasto.gl.context import bind_default_framebuffer
 
     bind_default_framebuffer(gl)
+
+
+def test_a_misspelt_uniform_fails_and_a_dropped_one_is_skipped(gl):
+    from impasto.errors import ShaderError
+    from impasto.gl.programs import build_program, set_uniform
+
+    prog = build_program(gl, "surface.vert", "surface.frag", ())  # no PIXEL_NORMALS: u_gradient is unused
+    try:
+        assert "u_gradient" in prog.extra["uniforms"] and "u_gradient" not in prog
+        set_uniform(prog, "u_gradient", 2)  # declared, dropped by the linker: nothing to set, no error
+        set_uniform(prog, "u_shininess", 12.0)
+        assert prog["u_shininess"].value == 12.0
+        with pytest.raises(ShaderError, match="declares no uniform 'u_shininness'"):
+            set_uniform(prog, "u_shininness", 12.0)
+    finally:
+        prog.release()
