@@ -16,6 +16,7 @@ import io
 import json
 import os
 import struct
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -98,7 +99,9 @@ def _open_image(path: Path, role: str) -> Image.Image:
     _check_readable(path, f"{role} file")
     img = None
     try:
-        img = Image.open(path)
+        with warnings.catch_warnings():  # Pillow warns of sizes past its own limit, above impasto's: refused just below
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            img = Image.open(path)
         if img.width * img.height > MAX_PIXELS:
             raise InputError(f"{role} file {str(path)!r} is {img.width}x{img.height}, larger than impasto's limit "
                              f"of {MAX_PIXELS:,} pixels")

@@ -97,6 +97,9 @@ def test_hostile_image_and_array_files(files, capsys):
         "PNG cut in half": (files / "cut.png", lambda p: p.write_bytes((files / "h.png").read_bytes()[:200]), "could not be read"),
         "PNG claiming 100000x100000": (files / "wide.png", lambda p: _png_claiming(p, files / "h.png", 100000, 100000),
                                        "larger than impasto's limit"),
+        # over impasto's limit but under twice Pillow's: Pillow would warn (an error here) before impasto refused it
+        "PNG claiming 10000x10300": (files / "warned.png", lambda p: _png_claiming(p, files / "h.png", 10000, 10300),
+                                     "larger than impasto's limit"),
     }
     for label, (path, make, words) in cases.items():
         make(path)
@@ -197,7 +200,7 @@ def test_export_never_writes_infinity_into_gltf(files):
     lambda: impasto.Light.directional([[1, 2], 3]),
     lambda: impasto.Light.directional("up"),
     lambda: impasto.Light.point(None),
-    lambda: impasto.Light(kind=["point"]),
+    lambda: impasto.PointLight(position=["point"]),
     lambda: impasto.Camera(np.array(["top", "top"])),
     lambda: impasto.Material(diffuse={"r": 1}),
     lambda: impasto.RenderSettings(size=(float("inf"), 3)),
