@@ -12,7 +12,7 @@ from .heightfield import NORMAL_FILTERS, decode_normal_map, encode_normal_map, g
 from .io import read_height, read_painting, write_png
 from .painter import STYLES, PaintParams, Painting, paint
 from .render import build_settings, render
-from .scene import CAMERA_PRESETS, MODES, Camera, Light, Material, RenderSettings
+from .scene import CAMERA_PRESETS, MODES, Camera, DirectionalLight, Light, Material, PointLight, RenderSettings
 
 __version__ = "0.1.0"
 
@@ -26,6 +26,8 @@ __all__ = [
     "RenderSettings",
     "Material",
     "Light",
+    "DirectionalLight",
+    "PointLight",
     "Camera",
     "MODES",
     "CAMERA_PRESETS",

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from .camera import View, frame_camera
-from .scene import MODES, SHADING, WIREFRAME, Camera, Light, RenderSettings
+from .scene import MODES, SHADING, WIREFRAME, Camera, Light, PointLight, RenderSettings
 
 __all__ = ["Navigator", "KEY_BINDINGS", "help_text", "plane_frame", "ORBIT_DEG_PER_PX", "ZOOM_STEP", "ZOOM_RANGE"]
 
@@ -125,7 +125,7 @@ class Navigator:
     def light_angles(self) -> tuple[float, float]:
         """The light's azimuth and elevation in degrees (a point light: seen from the painting's centre)."""
         light = self.settings.light
-        if light.kind == "point":
+        if isinstance(light, PointLight):
             px, py, pz = light.position
             n = math.sqrt(px * px + py * py + pz * pz) or 1.0
             return _angles((px / n, py / n, pz / n))

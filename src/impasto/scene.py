@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import ClassVar
 
 from .errors import InputError
 from .heightfield import NORMAL_FILTERS
@@ -23,6 +24,9 @@ __all__ = [
     "SHADING",
     "Material",
     "Light",
+    "DirectionalLight",
+    "PointLight",
+    "LIGHTS",
     "Camera",
     "CameraPose",
     "RenderSettings",
@@ -73,18 +77,13 @@ class Material:
 
 
 @dataclass(frozen=True)
-class Light:
-    """A directional light (``direction`` points *towards* the light) or a point light at ``position``.
+class DirectionalLight:
+    """A light infinitely far away: ``direction`` points *towards* it (object space; normalised here)."""
 
-    Build one with :meth:`directional`, :meth:`raking` or :meth:`point`.
-    """
-
-    kind: str = "directional"
     direction: tuple[float, float, float] = direction_from_angles(DEFAULT_LIGHT_AZIMUTH, DEFAULT_LIGHT_ELEVATION)
-    position: tuple[float, float, float] = (0.0, 0.0, 2.0)
+    kind: ClassVar[str] = "directional"
 
     def __post_init__(self):
-        check_choice("light kind", self.kind, ("directional", "point"))
         d = check_vector("light direction", self.direction, 3)
         length = math.hypot(*d)  # no overflow: 1e200,0,0 is +x, not the zero vector
         if length == 0:
@@ -92,22 +91,45 @@ class Light:
         if abs(length - 1.0) > 4e-16:  # a unit vector is kept bit for bit (settings files round-trip)
             d = tuple(c / length for c in d)
         object.__setattr__(self, "direction", d)
+
+
+@dataclass(frozen=True)
+class PointLight:
+    """A light at ``position`` (object space), as the paper's listings place theirs."""
+
+    position: tuple[float, float, float] = (0.0, 0.0, 2.0)
+    kind: ClassVar[str] = "point"
+
+    def __post_init__(self):
         object.__setattr__(self, "position", check_vector("light position", self.position, 3, **RANGES["position"]))
 
-    @classmethod
-    def directional(cls, direction) -> "Light":
-        return cls(kind="directional", direction=direction)
 
-    @classmethod
-    def raking(cls, azimuth: float = DEFAULT_LIGHT_AZIMUTH, elevation: float = DEFAULT_LIGHT_ELEVATION) -> "Light":
+#: The kinds of light, by the name settings files give them.
+LIGHTS = {cls.kind: cls for cls in (DirectionalLight, PointLight)}
+
+
+class Light:
+    """Ways to make a light: :meth:`directional`, :meth:`raking` (a directional light given by its angles)
+    and :meth:`point`; they return a :class:`DirectionalLight` or a :class:`PointLight`."""
+
+    def __new__(cls, *args, **kwargs):
+        raise TypeError("impasto.Light is not a light: use Light.directional, Light.raking or Light.point "
+                        "(or DirectionalLight / PointLight)")
+
+    @staticmethod
+    def directional(direction) -> DirectionalLight:
+        return DirectionalLight(direction)
+
+    @staticmethod
+    def raking(azimuth: float = DEFAULT_LIGHT_AZIMUTH, elevation: float = DEFAULT_LIGHT_ELEVATION) -> DirectionalLight:
         """A directional light from ``azimuth`` degrees, ``elevation`` degrees above the painting."""
         az = check_range("light azimuth", azimuth, "azimuth")
         el = check_range("light elevation", elevation, "elevation")
-        return cls(kind="directional", direction=direction_from_angles(az, el))
+        return DirectionalLight(direction_from_angles(az, el))
 
-    @classmethod
-    def point(cls, position) -> "Light":
-        return cls(kind="point", position=position)
+    @staticmethod
+    def point(position) -> PointLight:
+        return PointLight(position)
 
 
 @dataclass(frozen=True)
@@ -232,7 +254,7 @@ class RenderSettings:
     background: tuple[float, float, float] = (0.08, 0.08, 0.09)
     shading: str = "lit"
     material: Material = field(default_factory=Material)
-    light: Light = field(default_factory=Light)
+    light: DirectionalLight | PointLight = field(default_factory=DirectionalLight)
     camera: Camera = field(default_factory=Camera)
 
     def __post_init__(self):
@@ -254,9 +276,10 @@ class RenderSettings:
             raise InputError(f"background must be sRGB in [0, 1] here; got {self.background!r}")
         object.__setattr__(self, "background", bg)
         check_choice("shading", self.shading, SHADING)
-        for name, kind in (("material", Material), ("light", Light), ("camera", Camera)):
-            if not isinstance(getattr(self, name), kind):
-                raise InputError(f"{name} must be an impasto.{kind.__name__}; got {type(getattr(self, name)).__name__}")
+        for name, kinds in (("material", (Material,)), ("light", tuple(LIGHTS.values())), ("camera", (Camera,))):
+            if not isinstance(getattr(self, name), kinds):
+                expected = " or ".join(f"impasto.{k.__name__}" for k in kinds)
+                raise InputError(f"{name} must be an {expected}; got {type(getattr(self, name)).__name__}")
 
     def replace(self, **changes) -> "RenderSettings":
         """A copy with some fields changed (``material``/``light``/``camera`` replaced whole)."""

@@ -7,7 +7,7 @@ render reproduces what the user saw. The layout mirrors the dataclasses::
     height_scale = 0.05
     size = [1280, 720]       # omitted when None (TOML has no null)
     [material]  ambient, diffuse, specular, shininess, blend
-    [light]     kind, direction, position
+    [light]     kind (directional or point), then direction or position
     [camera]    preset, azimuth, elevation, distance, fov, pan, zoom
 
 Colours: ``background`` is sRGB in [0, 1]; material colours are linear (as in :mod:`impasto.scene`).
@@ -21,18 +21,20 @@ from pathlib import Path
 
 from .errors import InputError
 from .outputs import write_file
-from .scene import Camera, Light, Material, RenderSettings
+from .scene import LIGHTS, Camera, Material, RenderSettings
 
 __all__ = ["settings_to_dict", "settings_from_dict", "save_settings", "load_settings", "check_settings_path", "settings_text",
            "SETTINGS_SUFFIXES"]
 
 SETTINGS_SUFFIXES = (".json", ".toml")
-_PARTS = {"material": Material, "light": Light, "camera": Camera}
+_PARTS = {"material": Material, "light": None, "camera": Camera}  # the light: the class its kind names
 
 
 def _plain(value):
     if isinstance(value, tuple):
         return [_plain(v) for v in value]
+    if isinstance(value, Path):
+        return str(value)
     return value
 
 
@@ -43,6 +45,8 @@ def settings_to_dict(settings: RenderSettings) -> dict:
         value = getattr(settings, f.name)
         if f.name in _PARTS:
             part = {g.name: _plain(getattr(value, g.name)) for g in dataclasses.fields(value)}
+            if f.name == "light":
+                part = {"kind": value.kind, **part}
             out[f.name] = {k: v for k, v in part.items() if v is not None}
         elif value is not None:
             out[f.name] = _plain(value)
@@ -60,13 +64,27 @@ def _build(kind, data, where: str):
     return kind, values
 
 
+def _light_kind(table, where: str):
+    """The light class a ``[light]`` table's ``kind`` names (default directional), and the rest of the table."""
+    if not isinstance(table, dict):
+        raise InputError(f"{where} must be a table of settings; got {type(table).__name__}")
+    rest = dict(table)
+    kind = rest.pop("kind", "directional")
+    if kind not in LIGHTS:
+        raise InputError(f"{where} kind must be one of {', '.join(LIGHTS)}; got {kind!r}")
+    return LIGHTS[kind], rest
+
+
 def settings_from_dict(data: dict, where: str = "settings") -> RenderSettings:
     """The :class:`RenderSettings` a dict describes (from :func:`settings_to_dict` or a file)."""
     kind, values = _build(RenderSettings, data, where)
     try:
         for name, part in _PARTS.items():
             if name in values:
-                sub, sub_values = _build(part, data[name], f"{where} [{name}]")
+                table = data[name]
+                if name == "light":
+                    part, table = _light_kind(table, f"{where} [light]")
+                sub, sub_values = _build(part, table, f"{where} [{name}]")
                 values[name] = sub(**sub_values)
         return kind(**values)
     except InputError as exc:

@@ -24,7 +24,7 @@ from ..camera import View, frame_camera
 from ..errors import ImpastoError, InputError
 from ..io import as_height, as_painting
 from ..mesh import BUILTIN_MESHES, Mesh, build_mesh
-from ..scene import RenderSettings, default_grid
+from ..scene import DirectionalLight, PointLight, RenderSettings, default_grid
 from .context import (GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, bind_default_framebuffer, check_target_size,
                       check_texture_size, clear_errors, get_context)
 from .programs import FullscreenPass, build_program, set_uniform
@@ -257,7 +257,7 @@ class Renderer:
         """
         c = settings.camera.resolved()
         if not (c.orthographic and c.elevation == 90.0 and settings.mesh == "plane" and settings.wireframe == "off"
-                and settings.light.kind == "directional" and settings.mode != "displacement"):
+                and isinstance(settings.light, DirectionalLight) and settings.mode != "displacement"):
             return settings
         return settings.replace(mode="normal" if settings.pixel_normals else "texture", grid=1)
 
@@ -311,7 +311,7 @@ class Renderer:
             d.append("PIXEL_NORMALS")
             if settings.normal_filter == "paper":
                 d.append("FILTER_PAPER")
-        if settings.light.kind == "point":
+        if isinstance(settings.light, PointLight):
             d.append("POINT_LIGHT")
         if view.orthographic:
             d.append("ORTHOGRAPHIC")
@@ -359,7 +359,7 @@ class Renderer:
             for field, uniform in _MATERIAL_UNIFORMS.items():
                 set_uniform(surface, uniform, _material_value(getattr(settings.material, field)))
             light = settings.light
-            set_uniform(surface, "u_light", tuple(light.position if light.kind == "point" else light.direction))
+            set_uniform(surface, "u_light", tuple(light.position if isinstance(light, PointLight) else light.direction))
             set_uniform(surface, "u_eye", tuple(float(x) for x in (-view.forward if view.orthographic else view.eye)))
 
         wire_defines = ("DISPLACED",) if settings.displaced else ()
