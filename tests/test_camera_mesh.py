@@ -93,3 +93,19 @@ def test_mesh_file_with_uvs_is_normalised(tmp_path):
     np.testing.assert_allclose((lo + hi) / 2, 0, atol=1e-5)
     # smooth normals point outwards on a sphere
     assert ((m.normals * m.positions).sum(1) > 0).mean() > 0.99
+
+
+def test_mesh_names_and_mesh_files_are_told_apart(tmp_path):
+    """A built-in is its exact name (a str); anything else, and any path object, is a file (a Path), so a
+    file called "plane" is reached as ./plane, and a settings file round-trips which one it was."""
+    from pathlib import Path
+
+    from impasto import RenderSettings
+    from impasto.settings_file import load_settings, save_settings
+
+    assert RenderSettings(mesh="plane").mesh == "plane"
+    assert RenderSettings(mesh="./plane").mesh == Path("plane")
+    assert RenderSettings(mesh=Path("sphere")).mesh == Path("sphere")
+    for mesh in ("torus", Path("meshes/bunny.obj")):
+        save_settings(tmp_path / "s.json", RenderSettings(mesh=mesh))
+        assert load_settings(tmp_path / "s.json").mesh == mesh

@@ -20,7 +20,6 @@ from __future__ import annotations
 import concurrent.futures
 import json
 import math
-import os
 import struct
 import time
 from pathlib import Path
@@ -30,7 +29,7 @@ import numpy as np
 from .errors import InputError
 from .heightfield import _bilinear_clamped, encode_normal_map, normals
 from .io import height_png_bytes, input_paths, png_bytes, resolve_inputs
-from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, surface_gradients
+from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, mesh_source, surface_gradients
 from .outputs import Outputs
 from .folder import choose_height_scale
 from .scene import Material
@@ -159,9 +158,7 @@ def export_gltf(painting, height=None, out="painting.glb", *, grid: int | None =
     if suffix not in GLTF_SUFFIXES:
         raise InputError(f"output {str(out)!r} must end in .glb or .gltf; got {out.suffix or 'no suffix'!r}")
     check_choice("normal_filter", normal_filter, ("central", "sobel", "scharr"))
-    if not isinstance(mesh, (str, os.PathLike)) or not str(mesh):
-        raise InputError(f"mesh must be one of {', '.join(BUILTIN_MESHES)} or a mesh file; got {mesh!r}")
-    mesh = str(mesh)
+    mesh = mesh_source(mesh)
     outputs = Outputs(inputs=input_paths(painting, height))
     outputs.file(out)
     side = {} if suffix == ".glb" else {name: out.parent / name for name in gltf_side_files(out)}

@@ -13,6 +13,7 @@ Triangles are counter-clockwise seen from outside (from +z on the plane).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,7 +21,7 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["Mesh", "BUILTIN_MESHES", "plane", "sphere", "cylinder", "torus", "load_mesh", "build_mesh", "surface_gradients"]
+__all__ = ["Mesh", "BUILTIN_MESHES", "plane", "sphere", "cylinder", "torus", "load_mesh", "mesh_source", "build_mesh", "surface_gradients"]
 
 BUILTIN_MESHES = ("plane", "sphere", "cylinder", "torus")
 
@@ -220,8 +221,21 @@ def load_mesh(path) -> Mesh:
     return Mesh(f32(p), f32(n), f32(uv), f32(gu), f32(gv), t.astype(np.uint32), (step, step), path.name)
 
 
-def build_mesh(mesh: str, grid: int, aspect: float) -> Mesh:
-    """The mesh a render names: a built-in at ``grid`` segments, or a file (``grid`` ignored)."""
+def mesh_source(value, name: str = "mesh") -> "str | Path":
+    """What a ``mesh`` setting names: a built-in (its name, a str of :data:`BUILTIN_MESHES`) or a mesh file
+    (a :class:`~pathlib.Path`). A path object is always a file; a string is a built-in only when it is
+    one's exact name, so a file called ``plane`` is given as ``./plane``."""
+    if isinstance(value, os.PathLike):
+        return Path(value)
+    if not isinstance(value, str) or not value:
+        raise InputError(f"{name} must be one of {', '.join(BUILTIN_MESHES)} or a mesh file; got {value!r}")
+    return value if value in BUILTIN_MESHES else Path(value)
+
+
+def build_mesh(mesh: "str | Path", grid: int, aspect: float) -> Mesh:
+    """The mesh :func:`mesh_source` names: a built-in at ``grid`` segments, or a file (``grid`` ignored)."""
+    if isinstance(mesh, Path):
+        return load_mesh(mesh)
     if mesh == "plane":
         return plane(aspect, grid)
     if mesh == "sphere":
@@ -230,4 +244,4 @@ def build_mesh(mesh: str, grid: int, aspect: float) -> Mesh:
         return cylinder(grid, aspect)
     if mesh == "torus":
         return torus(grid)
-    return load_mesh(mesh)
+    raise InputError(f"mesh must be one of {', '.join(BUILTIN_MESHES)} or a mesh file; got {mesh!r}")

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import ClassVar
 
 from .errors import InputError
 from .heightfield import NORMAL_FILTERS
-from .mesh import BUILTIN_MESHES
+from .mesh import mesh_source
 from .validate import RANGES, check_choice, check_range, check_vector, parse_size
 
 __all__ = [
@@ -229,8 +230,9 @@ class RenderSettings:
     normal_filter : {"central", "sobel", "scharr", "paper"}
     grid : int or None
         Segments of the built-in mesh along the painting's height (None: ``default_grid``).
-    mesh : str
-        ``plane``, ``sphere``, ``cylinder``, ``torus`` or a path to a mesh file with UVs.
+    mesh : str or Path
+        A built-in's name, ``plane``, ``sphere``, ``cylinder`` or ``torus`` (a str), or a mesh file with UVs
+        (a Path; any other string is taken as a file's path).
     size : (int, int) or None
         Output (width, height) in pixels; None: the painting's own size.
     samples : int
@@ -247,7 +249,7 @@ class RenderSettings:
     midlevel: float = 0.0
     normal_filter: str = "central"
     grid: int | None = None
-    mesh: str = "plane"
+    mesh: str | Path = "plane"
     size: tuple[int, int] | None = None
     samples: int = 4
     wireframe: str = "off"
@@ -264,8 +266,7 @@ class RenderSettings:
         check_choice("normal_filter", self.normal_filter, NORMAL_FILTERS)
         if self.grid is not None:
             object.__setattr__(self, "grid", check_range("grid", self.grid))
-        if not isinstance(self.mesh, str) or not self.mesh:
-            raise InputError(f"mesh must be one of {', '.join(BUILTIN_MESHES)} or a mesh file; got {self.mesh!r}")
+        object.__setattr__(self, "mesh", mesh_source(self.mesh))
         if self.size is not None:
             object.__setattr__(self, "size", parse_size("size", self.size))
         samples = check_range("samples", self.samples)

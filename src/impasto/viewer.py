@@ -311,7 +311,7 @@ class Viewer:
         _, self.mesh_file = imgui.input_text("mesh file", self.mesh_file)
         if imgui.button("load mesh file") and self.mesh_file:
             if Path(self.mesh_file).is_file():
-                changes["mesh"] = self.mesh_file
+                changes["mesh"] = Path(self.mesh_file)
             else:
                 self.message = f"mesh file {self.mesh_file!r} does not exist"
         imgui.separator()
