@@ -232,3 +232,32 @@ def test_vertex_count_known_before_building():
     for mesh in ("plane", "sphere", "cylinder", "torus"):
         for grid in (3, 17):
             assert _grid_vertices(mesh, grid, 1.5) == len(build_mesh(mesh, grid, 1.5).positions), (mesh, grid)
+
+
+def test_build_then_serialise_without_files(tmp_path, monkeypatch):
+    """build_gltf makes the document and buffers in memory; glb_bytes and gltf_files give the same
+    document (the .gltf names its side files); ExportSettings refuses bad values once, by name."""
+    import struct
+
+    from impasto.export import ExportSettings, build_gltf, glb_bytes, gltf_files
+
+    monkeypatch.chdir(tmp_path)
+    rng = np.random.default_rng(2)
+    painting, height = rng.integers(0, 255, (12, 18, 3), dtype=np.uint8), rng.random((12, 18))
+    asset = build_gltf(painting, height, ExportSettings(height_scale=0.1, grid=6))
+    glb = glb_bytes(asset)
+    n = struct.unpack("<I", glb[12:16])[0]
+    doc = json.loads(glb[20:20 + n])
+    files = gltf_files(asset, "p.gltf")
+    assert set(files) == {"p.gltf", "p.bin", "p_basecolor.png", "p_normal.png"} and list(tmp_path.iterdir()) == []
+    text = json.loads(files["p.gltf"])
+    assert text["accessors"] == doc["accessors"] and text["meshes"] == doc["meshes"]
+    assert [i["uri"] for i in text["images"]] == ["p_basecolor.png", "p_normal.png"]
+    assert [i["mimeType"] for i in doc["images"]] == ["image/png"] * 2
+    assert doc["extras"]["impasto"]["height_scale"] == 0.1 and doc["extras"]["impasto"]["grid"] == 6
+    for bad, words in ((dict(grid=0), "grid must be at least 1"), (dict(normal_filter="paper"), "normal_filter must be one of"),
+                       (dict(size_cm=(10, 0)), "size_cm must be greater than 0")):
+        with pytest.raises(InputError, match=words):
+            ExportSettings(**bad)
+    with pytest.raises(InputError, match="needs settings with a height_scale"):
+        build_gltf(painting, height, ExportSettings())

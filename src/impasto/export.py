@@ -19,15 +19,15 @@ from __future__ import annotations
 
 import concurrent.futures
 import json
-import math
 import struct
 import time
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError
-from .heightfield import _bilinear_clamped, encode_normal_map, normals
+from .heightfield import _bilinear_clamped, ambient_occlusion, encode_normal_map, normals
 from .io import height_png_bytes, input_paths, png_bytes, resolve_inputs
 from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, mesh_source, surface_gradients
 from .outputs import Outputs
@@ -35,8 +35,8 @@ from .folder import choose_height_scale
 from .scene import Material
 from .validate import check_choice, check_number, check_range, check_vector
 
-__all__ = ["export_gltf", "export_maps", "gltf_side_files", "MAPS_FILES", "roughness_from_shininess", "displaced_mesh", "ambient_occlusion",
-           "GLTF_SUFFIXES"]
+__all__ = ["export_gltf", "ExportSettings", "GltfAsset", "build_gltf", "glb_bytes", "gltf_files", "export_maps",
+           "gltf_side_files", "MAPS_FILES", "roughness_from_shininess", "displaced_mesh", "ambient_occlusion", "GLTF_SUFFIXES"]
 
 GLTF_SUFFIXES = (".glb", ".gltf")
 _FLOAT, _UINT = 5126, 5125
@@ -129,6 +129,12 @@ class _Buffer:
         data = b"".join(self.parts)
         return data + b"\0" * ((-len(data)) % 4)
 
+    def copy(self) -> "_Buffer":
+        other = _Buffer()
+        other.parts, other.size = list(self.parts), self.size
+        other.views, other.accessors = [dict(v) for v in self.views], [dict(a) for a in self.accessors]
+        return other
+
 
 def normal_aspect_for(size_cm, aspect: float, mesh: str) -> float:
     """The width / height the normal map's slopes are measured in: the real one for a plane of ``size_cm``."""
@@ -137,80 +143,88 @@ def normal_aspect_for(size_cm, aspect: float, mesh: str) -> float:
     return aspect
 
 
-def export_gltf(painting, height=None, out="painting.glb", *, grid: int | None = None, height_scale: float | None = None,
-                midlevel: float = 0.0, size_cm=None, flat: bool = False, mesh: str = "plane",
-                normal_filter: str = "central", material: Material | None = None, progress=None) -> list[Path]:
-    """Write ``painting`` + ``height`` as a glTF 2.0 asset; returns the files written (the .glb, or the
-    .gltf with its .bin and textures).
+@dataclass(frozen=True)
+class ExportSettings:
+    """What decides a glTF export besides the painting and heightfield, validated once.
 
-    Parameters
-    ----------
-    painting, height : paths, arrays, or a painting folder (then its height scale is the default)
-    out : path ending in .glb or .gltf
-    grid : mesh segments along the painting's height (default: heightfield rows, at most 256)
-    height_scale : object units per unit of height (the painting is 1 unit tall; default 0.05 or the folder's)
-    size_cm : (width, height) of the painting in centimetres (glTF is in metres); default 1 unit = 1 m
-    flat : export the undisplaced plane with the normal map
-    mesh : ``plane``, ``sphere``, ``cylinder``, ``torus`` or a mesh file with UVs
+    ``grid``: mesh segments along the painting's height (None: the heightfield's rows, at most 256; a
+    flat plane: 1). ``height_scale``: object units per unit of height (None: the painting folder's, else
+    the default; :func:`impasto.folder.choose_height_scale`). ``size_cm``: (width, height) of the
+    painting in centimetres (glTF is in metres; None: 1 unit = 1 m). ``flat``: the undisplaced surface,
+    lit by the normal map alone. ``mesh``: a built-in's name or a mesh file (:func:`~impasto.mesh.mesh_source`).
     """
-    out = Path(out)
-    suffix = out.suffix.lower()
-    if suffix not in GLTF_SUFFIXES:
-        raise InputError(f"output {str(out)!r} must end in .glb or .gltf; got {out.suffix or 'no suffix'!r}")
-    check_choice("normal_filter", normal_filter, ("central", "sobel", "scharr"))
-    mesh = mesh_source(mesh)
-    outputs = Outputs(inputs=input_paths(painting, height))
-    outputs.file(out)
-    side = {} if suffix == ".glb" else {name: out.parent / name for name in gltf_side_files(out)}
-    for path in side.values():
-        outputs.file(path, what="glTF side file")
-    with outputs:
-        return _export_gltf(outputs, out, side, painting, height, grid=grid, height_scale=height_scale, midlevel=midlevel,
-                            size_cm=size_cm, flat=flat, mesh=mesh, normal_filter=normal_filter, material=material,
-                            progress=progress)
+
+    grid: int | None = None
+    height_scale: float | None = None
+    midlevel: float = 0.0
+    size_cm: tuple[float, float] | None = None
+    flat: bool = False
+    mesh: str | Path = "plane"
+    normal_filter: str = "central"
+    shininess: float = Material().shininess
+
+    def __post_init__(self):
+        if self.grid is not None:
+            object.__setattr__(self, "grid", check_range("grid", self.grid, "export_grid"))
+        if self.height_scale is not None:
+            object.__setattr__(self, "height_scale", check_range("height_scale", self.height_scale))
+        object.__setattr__(self, "midlevel", check_range("midlevel", self.midlevel))
+        if self.size_cm is not None:
+            object.__setattr__(self, "size_cm", tuple(
+                check_number("size_cm", v, minimum=0, exclusive_minimum=True, maximum=1e7)
+                for v in check_vector("size_cm", self.size_cm, 2)))
+        object.__setattr__(self, "flat", bool(self.flat))
+        object.__setattr__(self, "mesh", mesh_source(self.mesh))
+        check_choice("normal_filter", self.normal_filter, ("central", "sobel", "scharr"))
+        object.__setattr__(self, "shininess", check_range("shininess", self.shininess))
+
+    def replace(self, **changes) -> "ExportSettings":
+        return replace(self, **changes)
 
 
-def gltf_side_files(out) -> tuple[str, ...]:
-    """The files a ``.gltf`` export writes beside ``out``: its buffer and its two textures."""
-    stem = Path(out).stem
-    return (f"{stem}.bin", f"{stem}_basecolor.png", f"{stem}_normal.png")
+@dataclass
+class GltfAsset:
+    """A glTF document and its data, before it is serialised: ``document`` lacks ``buffers`` and its
+    images' locations; ``buffer`` holds the geometry's views and accessors; ``images`` the PNGs by role
+    (``basecolor``, ``normal``), in the document's image order."""
+
+    document: dict
+    buffer: "_Buffer"
+    images: dict[str, bytes]
 
 
-def _export_gltf(outputs: Outputs, out: Path, side: dict, painting, height, *, grid, height_scale, midlevel, size_cm, flat,
-                 mesh, normal_filter, material, progress) -> list[Path]:
-    suffix = out.suffix.lower()
-    inputs = resolve_inputs(painting, height)
-    s = check_range("height_scale", choose_height_scale(height_scale, inputs.height_scale))
-    mid = check_range("midlevel", midlevel)
-    ph, pw = inputs.painting.shape[:2]
+def build_gltf(painting: np.ndarray, height: np.ndarray, settings: ExportSettings, progress=None) -> GltfAsset:
+    """The glTF asset of ``painting`` (H, W, 3) uint8 sRGB and ``height`` (h, w) in [0, 1] under
+    ``settings`` (its ``height_scale`` resolved, not None). Pure: reads and writes no file."""
+    if settings.height_scale is None:
+        raise InputError("build_gltf needs settings with a height_scale; export_gltf fills in the folder's or the default")
+    s, mid, mesh, flat, size_cm = settings.height_scale, settings.midlevel, settings.mesh, settings.flat, settings.size_cm
+    ph, pw = painting.shape[:2]
     aspect = pw / ph
-    if grid is None:  # a flat plane needs no grid: two triangles carry the normal map
-        grid = 1 if flat and mesh == "plane" else max(1, min(inputs.height.shape[0], 256))
-    rows = check_range("grid", grid, "export_grid")
+    rows = settings.grid
+    if rows is None:  # a flat plane needs no grid: two triangles carry the normal map
+        rows = 1 if flat and mesh == "plane" else max(1, min(height.shape[0], 256))
     count = _grid_vertices(mesh, rows, aspect)
     if count > MAX_VERTICES:
-        raise InputError(f"grid {rows} makes {count:,} vertices, over the export limit of {MAX_VERTICES:,}; choose a smaller --grid")
-    if size_cm is not None:
-        wcm, hcm = (check_number("size_cm", v, minimum=0, exclusive_minimum=True, maximum=1e7) for v in check_vector("size_cm", size_cm, 2))
-    material = material if material is not None else Material()
+        raise InputError(f"grid {rows} makes {count:,} vertices, over the export limit of {MAX_VERTICES:,}; choose a smaller grid")
 
     t0 = time.perf_counter()
-    nmap = encode_normal_map(normals(inputs.height, s, normal_filter, aspect=normal_aspect_for(size_cm, aspect, mesh)), "opengl", 8)
+    nmap = encode_normal_map(normals(height, s, settings.normal_filter, aspect=normal_aspect_for(size_cm, aspect, mesh)), "opengl", 8)
     # the two PNGs encode on worker threads (Pillow releases the GIL) while the mesh is built
     pool = concurrent.futures.ThreadPoolExecutor(max_workers=2)
-    pngs = {"basecolor.png": pool.submit(png_bytes, inputs.painting, compress_level=4),
-            "normal.png": pool.submit(png_bytes, nmap, compress_level=4)}
+    pngs = {"basecolor": pool.submit(png_bytes, painting, compress_level=4),
+            "normal": pool.submit(png_bytes, nmap, compress_level=4)}
     pool.shutdown(wait=False)
     m = build_mesh(mesh, rows, aspect)
-    positions = m.positions if flat else displaced_mesh(m, inputs.height, s, mid)
+    positions = m.positions if flat else displaced_mesh(m, height, s, mid)
     scale = np.ones(3, np.float32)
     if size_cm is not None:
+        wcm, hcm = size_cm
         if mesh == "plane":
             scale[:] = (wcm / 100.0 / aspect, hcm / 100.0, hcm / 100.0)
         else:
             scale[:] = hcm / 100.0
     positions = positions * scale
-    world_normals = m.normals
     tangents = _tangents(m)
     uv = np.stack([m.uvs[:, 0], 1.0 - m.uvs[:, 1]], axis=1).astype(np.float32)  # glTF: v down from the top
     if progress:
@@ -219,23 +233,12 @@ def _export_gltf(outputs: Outputs, out: Path, side: dict, painting, height, *, g
     buf = _Buffer()
     attributes = {
         "POSITION": buf.accessor(positions.astype(np.float32), "VEC3", _ARRAY_BUFFER, minmax=True),
-        "NORMAL": buf.accessor(world_normals.astype(np.float32), "VEC3", _ARRAY_BUFFER),
+        "NORMAL": buf.accessor(m.normals.astype(np.float32), "VEC3", _ARRAY_BUFFER),
         "TANGENT": buf.accessor(tangents, "VEC4", _ARRAY_BUFFER),
         "TEXCOORD_0": buf.accessor(uv, "VEC2", _ARRAY_BUFFER),
     }
     indices = buf.accessor(np.ascontiguousarray(m.triangles, np.uint32).reshape(-1, 1)[:, 0], "SCALAR", _ELEMENT_ARRAY_BUFFER)
-    images_png = {name: job.result() for name, job in pngs.items()}
-    side_names = gltf_side_files(out)
-    files: dict[str, bytes] = {}
-    images = []
-    for name, data in images_png.items():
-        if suffix == ".glb":
-            images.append({"bufferView": buf.view(data), "mimeType": "image/png", "name": name[:-4]})
-        else:
-            uri = side_names[1] if name == "basecolor.png" else side_names[2]
-            files[uri] = data
-            images.append({"uri": uri, "name": name[:-4]})
-    doc = {
+    document = {
         "asset": {"version": "2.0", "generator": "impasto"},
         "scene": 0,
         "scenes": [{"nodes": [0]}],
@@ -244,63 +247,90 @@ def _export_gltf(outputs: Outputs, out: Path, side: dict, painting, height, *, g
         "materials": [{
             "name": "painting",
             "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0.0,
-                                     "roughnessFactor": roughness_from_shininess(material.shininess)},
+                                     "roughnessFactor": roughness_from_shininess(settings.shininess)},
             "normalTexture": {"index": 1, "scale": 1.0},
         }],
         "samplers": [{"magFilter": _LINEAR, "minFilter": _LINEAR_MIPMAP_LINEAR, "wrapS": _CLAMP, "wrapT": _CLAMP}],
-        "images": images,
         "textures": [{"sampler": 0, "source": 0}, {"sampler": 0, "source": 1}],
-        "accessors": buf.accessors,
-        "bufferViews": buf.views,
-        "extras": {"impasto": {"height_scale": s, "midlevel": mid, "grid": rows, "flat": bool(flat), "mesh": str(mesh),
+        "extras": {"impasto": {"height_scale": s, "midlevel": mid, "grid": rows, "flat": flat, "mesh": str(mesh),
                                "size_cm": list(size_cm) if size_cm is not None else None}},
     }
+    return GltfAsset(document, buf, {name: job.result() for name, job in pngs.items()})
+
+
+def _finished(asset: GltfAsset, images: list[dict], buffer: dict) -> dict:
+    doc = dict(asset.document)
+    doc["images"] = images
+    doc["accessors"] = asset.buffer.accessors
+    doc["bufferViews"] = asset.buffer.views
+    doc["buffers"] = [buffer]
+    return doc
+
+
+def glb_bytes(asset: GltfAsset) -> bytes:
+    """``asset`` as one binary glTF: the PNGs become buffer views after the geometry."""
+    buf = asset.buffer.copy()
+    images = [{"bufferView": buf.view(data), "mimeType": "image/png", "name": name} for name, data in asset.images.items()]
     blob = buf.blob()
-    if suffix == ".glb":
-        doc["buffers"] = [{"byteLength": len(blob)}]
-        js = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode("utf-8")
-        js += b" " * ((-len(js)) % 4)
-        total = 12 + 8 + len(js) + 8 + len(blob)
-        glb = b"".join([struct.pack("<4sII", b"glTF", 2, total), struct.pack("<I4s", len(js), b"JSON"), js,
-                        struct.pack("<I4s", len(blob), b"BIN\0"), blob])
-        return [outputs.write(out, glb)]
-    bin_name = side_names[0]
-    doc["buffers"] = [{"byteLength": len(blob), "uri": bin_name}]
+    doc = _finished(GltfAsset(asset.document, buf, asset.images), images, {"byteLength": len(blob)})
+    js = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode("utf-8")
+    js += b" " * ((-len(js)) % 4)
+    total = 12 + 8 + len(js) + 8 + len(blob)
+    return b"".join([struct.pack("<4sII", b"glTF", 2, total), struct.pack("<I4s", len(js), b"JSON"), js,
+                     struct.pack("<I4s", len(blob), b"BIN\0"), blob])
+
+
+def gltf_files(asset: GltfAsset, out) -> dict[str, bytes | str]:
+    """``asset`` as a ``.gltf`` named ``out`` and the files beside it (:func:`gltf_side_files`), by name."""
+    bin_name, basecolor, normal = gltf_side_files(out)
+    uris = {"basecolor": basecolor, "normal": normal}
+    blob = asset.buffer.blob()
+    doc = _finished(asset, [{"uri": uris[name], "name": name} for name in asset.images], {"byteLength": len(blob), "uri": bin_name})
+    files: dict[str, bytes | str] = {Path(out).name: json.dumps(doc, indent=1, allow_nan=False)}
+    files.update((uris[name], data) for name, data in asset.images.items())
     files[bin_name] = blob
-    written = [outputs.write(out, json.dumps(doc, indent=1, allow_nan=False))]
-    written += [outputs.write(side[name], data) for name, data in files.items()]
-    return written
+    return files
 
 
-def ambient_occlusion(height, height_scale: float, aspect: float | None = None, directions: int = 16,
-                      radius: float = 0.05) -> np.ndarray:
-    """Ambient occlusion of the displaced plane from its heightfield (horizon-based), (H, W) float32 in [0, 1].
+def export_gltf(painting, height=None, out="painting.glb", *, grid: int | None = None, height_scale: float | None = None,
+                midlevel: float = 0.0, size_cm=None, flat: bool = False, mesh: str = "plane",
+                normal_filter: str = "central", material: Material | None = None, progress=None) -> list[Path]:
+    """Write ``painting`` + ``height`` as a glTF 2.0 asset; returns the files written (the .glb, or the
+    .gltf with its .bin and textures): :class:`ExportSettings` checked, :func:`build_gltf` built,
+    :func:`glb_bytes` or :func:`gltf_files` serialised, then written all at once (:class:`~impasto.outputs.Outputs`).
 
-    For each of ``directions`` azimuths the horizon angle is the steepest rise of the surface within
-    ``radius`` (object units; the painting is 1 tall) seen from each pixel, and AO is the mean of
-    ``1 - sin(horizon)``: 1 where nothing rises around a point, lower in grooves and at the foot of ridges.
+    Parameters
+    ----------
+    painting, height : paths, arrays, or a painting folder (then its height scale is the default)
+    out : path ending in .glb or .gltf
+    grid, height_scale, midlevel, size_cm, flat, mesh, normal_filter : as :class:`ExportSettings`
+    material : its shininess becomes the roughness (:func:`roughness_from_shininess`)
     """
-    h = np.asarray(height, np.float64)
-    rows, cols = h.shape
-    a = cols / rows if aspect is None else aspect
-    z = check_number("height_scale", height_scale) * h
-    px = 1.0 / rows  # object units per texel vertically (and a / cols = 1 / rows horizontally for square texels)
-    steps = max(1, int(math.ceil(radius / px)))
-    ao = np.zeros_like(z)
-    pad = np.pad(z, steps, mode="edge")
-    for k in range(directions):
-        ang = 2 * math.pi * k / directions
-        dx, dy = math.cos(ang), math.sin(ang)
-        best = np.zeros_like(z)
-        for step in range(1, steps + 1):
-            ox, oy = int(round(dx * step)), int(round(dy * step))
-            if ox == 0 and oy == 0:
-                continue
-            shifted = pad[steps - oy: steps - oy + rows, steps + ox: steps + ox + cols]
-            dist = math.hypot(ox * a / cols, oy / rows)
-            best = np.maximum(best, (shifted - z) / dist)
-        ao += 1.0 - np.sin(np.arctan(best))
-    return (ao / directions).astype(np.float32)
+    out = Path(out)
+    suffix = out.suffix.lower()
+    if suffix not in GLTF_SUFFIXES:
+        raise InputError(f"output {str(out)!r} must end in .glb or .gltf; got {out.suffix or 'no suffix'!r}")
+    settings = ExportSettings(grid=grid, height_scale=height_scale, midlevel=midlevel, size_cm=size_cm, flat=flat,
+                              mesh=mesh, normal_filter=normal_filter,
+                              shininess=(material if material is not None else Material()).shininess)
+    outputs = Outputs(inputs=input_paths(painting, height))
+    outputs.file(out)
+    side = {} if suffix == ".glb" else {name: out.parent / name for name in gltf_side_files(out)}
+    for path in side.values():
+        outputs.file(path, what="glTF side file")
+    with outputs:
+        inputs = resolve_inputs(painting, height)
+        settings = settings.replace(height_scale=choose_height_scale(settings.height_scale, inputs.height_scale))
+        asset = build_gltf(inputs.painting, inputs.height, settings, progress=progress)
+        if suffix == ".glb":
+            return [outputs.write(out, glb_bytes(asset))]
+        return [outputs.write(out.parent / name, data) for name, data in gltf_files(asset, out).items()]
+
+
+def gltf_side_files(out) -> tuple[str, ...]:
+    """The files a ``.gltf`` export writes beside ``out``: its buffer and its two textures."""
+    stem = Path(out).stem
+    return (f"{stem}.bin", f"{stem}_basecolor.png", f"{stem}_normal.png")
 
 
 _MAPS_README = """impasto texture set for {name}

@@ -15,6 +15,8 @@ These are exactly the computations of ``shaders/gradient.frag``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .errors import InputError
@@ -195,3 +197,34 @@ def decode_normal_map(image: np.ndarray, convention: str = "opengl") -> np.ndarr
     if convention == "directx":
         n[:, :, 1] *= -1.0
     return n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+
+
+def ambient_occlusion(height, height_scale: float, aspect: float | None = None, directions: int = 16,
+                      radius: float = 0.05) -> np.ndarray:
+    """Ambient occlusion of the displaced plane from its heightfield (horizon-based), (H, W) float32 in [0, 1].
+
+    For each of ``directions`` azimuths the horizon angle is the steepest rise of the surface within
+    ``radius`` (object units; the painting is 1 tall) seen from each pixel, and AO is the mean of
+    ``1 - sin(horizon)``: 1 where nothing rises around a point, lower in grooves and at the foot of ridges.
+    """
+    h = np.asarray(height, np.float64)
+    rows, cols = h.shape
+    a = cols / rows if aspect is None else aspect
+    z = check_number("height_scale", height_scale) * h
+    px = 1.0 / rows  # object units per texel vertically (and a / cols = 1 / rows horizontally for square texels)
+    steps = max(1, int(math.ceil(radius / px)))
+    ao = np.zeros_like(z)
+    pad = np.pad(z, steps, mode="edge")
+    for k in range(directions):
+        ang = 2 * math.pi * k / directions
+        dx, dy = math.cos(ang), math.sin(ang)
+        best = np.zeros_like(z)
+        for step in range(1, steps + 1):
+            ox, oy = int(round(dx * step)), int(round(dy * step))
+            if ox == 0 and oy == 0:
+                continue
+            shifted = pad[steps - oy: steps - oy + rows, steps + ox: steps + ox + cols]
+            dist = math.hypot(ox * a / cols, oy / rows)
+            best = np.maximum(best, (shifted - z) / dist)
+        ao += 1.0 - np.sin(np.arctan(best))
+    return (ao / directions).astype(np.float32)
