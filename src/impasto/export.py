@@ -173,6 +173,8 @@ class ExportSettings:
             object.__setattr__(self, "size_cm", tuple(
                 check_number("size_cm", v, minimum=0, exclusive_minimum=True, maximum=1e7)
                 for v in check_vector("size_cm", self.size_cm, 2)))
+        if not isinstance(self.flat, (bool, np.bool_)):
+            raise InputError(f"flat must be True or False; got {self.flat!r}")
         object.__setattr__(self, "flat", bool(self.flat))
         object.__setattr__(self, "mesh", mesh_source(self.mesh))
         check_choice("normal_filter", self.normal_filter, ("central", "sobel", "scharr"))
