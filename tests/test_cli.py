@@ -196,3 +196,16 @@ def test_distance_is_for_perspective_views_and_zoom_for_any(gl, inputs, tmp_path
     assert np.abs(zoomed - ref).mean() > 20  # and it is not the unzoomed picture
     assert main(["render", str(painting), str(height), "-o", str(out), "--distance", "2"]) == 1
     assert "orthographic" in capsys.readouterr().err
+
+
+def test_library_errors_name_the_options(gl, inputs, tmp_path, capsys):
+    """What the library says of parameters, the command line says of its options."""
+    p, h, out = str(inputs / "p.png"), str(inputs / "h.png"), str(tmp_path / "o.png")
+    assert main(["render", p, h, "-o", out, "--light-dir", "0,0,1", "--light-pos", "0,0,2"]) == 1
+    err = capsys.readouterr().err
+    assert "give one light: --light-dir, --light-pos, or --light-azimuth/--light-elevation" in err
+    assert main(["paint", p, "-o", str(tmp_path / "f"), "--min-length", "9", "--max-length", "3"]) == 1
+    assert "--min-length must not exceed --max-length" in capsys.readouterr().err
+    assert main(["render", p, h, "-o", out, "--distance", "2"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("impasto render: error: --distance is") and "the top view" in err

@@ -255,6 +255,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _as_options(message: str, parser: argparse.ArgumentParser, command: str) -> str:
+    """A library error as the command line says it: the parameters it names become the options that set
+    them (``distance`` -> ``--distance``, ``light_dir`` -> ``--light-dir``), where the command has one."""
+    sub = next((a.choices[command] for a in parser._actions if isinstance(a, argparse._SubParsersAction)), None)
+    if sub is None:
+        return message
+    options = {o[2:].replace("-", "_"): o for a in sub._actions for o in a.option_strings if o.startswith("--")}
+
+    def swap(m: re.Match) -> str:
+        word = m.group(0)
+        # a name with an underscore is a parameter wherever it stands; a plain word only heading the message
+        return options[word] if word in options and ("_" in word or m.start() == 0) else word
+
+    return re.sub(r"(?<![\w'\".-])[a-z][a-z0-9_]*(?![\w'\".-])", swap, message)
+
+
 def _say(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
@@ -594,7 +610,7 @@ def main(argv=None) -> int:
         with _signals_interrupt():
             return handler(args)
     except ImpastoError as exc:
-        print(f"impasto {args.command}: error: {exc}", file=sys.stderr)
+        print(f"impasto {args.command}: error: {_as_options(str(exc), parser, args.command)}", file=sys.stderr)
         return 1
     except _Terminated as exc:
         print(f"impasto {args.command}: stopped by {signal.Signals(exc.signum).name}; nothing was written", file=sys.stderr)

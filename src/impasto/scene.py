@@ -192,8 +192,8 @@ class Camera:
             object.__setattr__(self, "elevation", check_range("elevation", self.elevation))
         if self.distance is not None:
             if self._DEFAULTS[self.preset]["orthographic"]:
-                raise InputError(f"distance is a perspective camera's; the {self.preset} view is orthographic "
-                                 f"(zoom it with zoom); got distance {self.distance!r}")
+                raise InputError(f"distance is a perspective camera's; the {self.preset} view is orthographic: "
+                                 f"zoom it instead; got distance {self.distance!r}")
             object.__setattr__(self, "distance", check_range("distance", self.distance))
         if self.fov is not None:
             object.__setattr__(self, "fov", check_range("fov", self.fov))
