@@ -48,6 +48,11 @@ _KERNELS = {
 }
 
 
+#: Relief of a heightfield that brings none of its own, object units per unit of height (the painting is
+#: 1 unit tall); a painting folder's params.json gives its own (:func:`impasto.folder.choose_height_scale`).
+DEFAULT_HEIGHT_SCALE = 0.05
+
+
 def _correlate3(h: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     """3x3 correlation with edge clamping; ``kernel[r, c]`` weighs ``h[row + r - 1, col + c - 1]``."""
     p = np.pad(h, 1, mode="edge")
@@ -121,7 +126,7 @@ def paper_normals(height) -> np.ndarray:
     return n / np.linalg.norm(n, axis=-1, keepdims=True)
 
 
-def normals(height, height_scale: float = 0.05, normal_filter: str = "central", aspect: float | None = None) -> np.ndarray:
+def normals(height, height_scale: float = DEFAULT_HEIGHT_SCALE, normal_filter: str = "central", aspect: float | None = None) -> np.ndarray:
     """Unit normals of the displaced plane ``z = height_scale * h``, in tangent (= object) space.
 
     Parameters

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import ClassVar
 
 from .errors import InputError
-from .heightfield import NORMAL_FILTERS
+from .heightfield import DEFAULT_HEIGHT_SCALE, NORMAL_FILTERS
 from .mesh import mesh_source
 from .validate import RANGES, check_choice, check_range, check_vector, parse_size
 
@@ -41,8 +41,6 @@ CAMERA_PRESETS = ("top", "oblique", "grazing")
 #: The default raking light: from the upper left, 50 degrees above the painting.
 DEFAULT_LIGHT_AZIMUTH = 135.0
 DEFAULT_LIGHT_ELEVATION = 50.0
-#: Relief of a heightfield that brings none of its own (a painting folder's params.json gives its own).
-DEFAULT_HEIGHT_SCALE = 0.05
 #: What the fragment shader outputs: lit colour, or the shading normal as a colour (inspection view).
 SHADING = ("lit", "normals")
 
