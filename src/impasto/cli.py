@@ -255,13 +255,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _as_options(message: str, parser: argparse.ArgumentParser, command: str) -> str:
+def _as_options(message: str, parser: argparse.ArgumentParser, command: str, argv: list[str]) -> str:
     """A library error as the command line says it: the parameters it names become the options that set
-    them (``distance`` -> ``--distance``, ``light_dir`` -> ``--light-dir``), where the command has one."""
+    them (``distance`` -> ``--distance``, ``light_dir`` -> ``--light-dir``) when it names an option the
+    user typed (a value from a settings or params file keeps its name there)."""
     sub = next((a.choices[command] for a in parser._actions if isinstance(a, argparse._SubParsersAction)), None)
     if sub is None:
         return message
+    typed = {t.split("=", 1)[0][2:].replace("-", "_") for t in argv if t.startswith("--")}
     options = {o[2:].replace("-", "_"): o for a in sub._actions for o in a.option_strings if o.startswith("--")}
+    if not typed & set(re.findall(r"[a-z][a-z0-9_]*", message)):
+        return message  # about no option the user typed: a settings or params file's value, named as there
 
     def swap(m: re.Match) -> str:
         word = m.group(0)
@@ -610,7 +614,7 @@ def main(argv=None) -> int:
         with _signals_interrupt():
             return handler(args)
     except ImpastoError as exc:
-        print(f"impasto {args.command}: error: {_as_options(str(exc), parser, args.command)}", file=sys.stderr)
+        print(f"impasto {args.command}: error: {_as_options(str(exc), parser, args.command, argv)}", file=sys.stderr)
         return 1
     except _Terminated as exc:
         print(f"impasto {args.command}: stopped by {signal.Signals(exc.signum).name}; nothing was written", file=sys.stderr)
