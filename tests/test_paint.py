@@ -437,7 +437,7 @@ def test_paint_command_writes_the_folder_and_reproduces(gl, tmp_path, capsys):
 @pytest.mark.parametrize(
     "args, message",
     [
-        (["--min-length", "12", "--max-length", "4"], "min_length must not exceed max_length"),
+        (["--min-length", "12", "--max-length", "4"], "--min-length must not exceed --max-length"),
         (["--radii", "8,-4"], "--radii must be at least 0.5"),
         (["--alpha", "1.5"], "--alpha must be at most 1"),
         (["--style", "cubist"], "invalid choice"),
