@@ -102,7 +102,7 @@ def test_figures_and_demo(gl, inputs, tmp_path, capsys):
     out = tmp_path / "figs"
     assert main(["figures", str(inputs / "p.png"), str(inputs / "h.png"), "-o", str(out), "--panel-width", "96", "--samples", "1"]) == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["contact_sheet.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig8.png", "fig9.png"]
+    assert names == ["contact_sheet.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png", "fig8.png", "fig9.png", "shadow.png"]
     sheet = np.asarray(Image.open(out / "contact_sheet.png"))
     assert sheet.shape[0] > 6 * 64 and sheet.std() > 10
     demo = tmp_path / "demo"
@@ -209,3 +209,33 @@ def test_library_errors_name_the_options(gl, inputs, tmp_path, capsys):
     assert main(["render", p, h, "-o", out, "--distance", "2"]) == 1
     err = capsys.readouterr().err
     assert err.startswith("impasto render: error: --distance is") and "the top view" in err
+
+
+def test_shadow_options(gl, tmp_path, capsys):
+    """--shadows and --occlusion take on/off (default on for render, off for the paper's figures), and
+    --light-size softens the shadows; a wrong word is a usage error naming the option."""
+    h = np.zeros((40, 60), np.uint16)
+    h[:, 30:] = 65535  # a wall: its shadow falls before it under a light from the right
+    Image.fromarray(np.full((40, 60, 3), 200, np.uint8)).save(tmp_path / "p.png")
+    Image.fromarray(h).save(tmp_path / "h.png")
+    base = ["render", str(tmp_path / "p.png"), str(tmp_path / "h.png"), "--mode", "normal", "--samples", "1",
+            "--light-azimuth", "0", "--light-elevation", "20", "--height-scale", "0.1"]
+
+    def run(*extra):
+        out = tmp_path / "o.png"
+        assert main(base + ["-o", str(out), *extra]) == 0
+        return np.asarray(Image.open(out).convert("L"), float)
+
+    default, on, off = run(), run("--shadows", "on"), run("--shadows", "off", "--occlusion", "off")
+    assert np.array_equal(default, on)
+    assert (off[20, 20:28] - on[20, 20:28]).min() > 40  # the wall's shadow: 40 px x 0.1 / tan 20 = 11 px before it
+    assert np.abs(off[20, :15] - on[20, :15]).max() <= 1  # and the ground beyond it lit
+    hard, soft = run("--light-size", "0"), run("--light-size", "12")
+    edge = lambda img: int(((img[20, :30] > img[20, :30].min() + 5) & (img[20, :30] < img[20, :30].max() - 5)).sum())  # noqa: E731
+    assert edge(soft) > edge(hard)
+    with pytest.raises(SystemExit) as exc:
+        main(base + ["-o", str(tmp_path / "x.png"), "--shadows", "maybe"])
+    assert exc.value.code == 2 and "--shadows must be on or off" in capsys.readouterr().err
+    from impasto.cli import build_parser
+
+    assert "(default off)" in build_parser()._subparsers._group_actions[0].choices["figures"].format_help()

@@ -145,7 +145,7 @@ def test_flat_export_renders_like_the_heightfield(gl, inputs, tmp_path):
     g = load(out)
     nmap = np.asarray(g.visual.material.normalTexture.convert("RGB"))
     du, dv = slopes_from_normals(decode_normal_map(nmap), s, aspect=72 / 48)
-    settings = RenderSettings(mode="normal", height_scale=s, samples=1)
+    settings = RenderSettings(mode="normal", height_scale=s, samples=1, shadows=False, occlusion=False)  # the normals alone
     direct = Renderer(painting, height)
     shipped = Renderer(painting, np.zeros_like(height))
     shipped.use_slopes(du, dv)

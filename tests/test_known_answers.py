@@ -70,7 +70,7 @@ def test_specular_uses_the_half_vector(renderer):
     r = renderer(np.full((16, 16, 3), 255, np.uint8), np.zeros((16, 16), np.float32))
     el = np.radians(60.0)
     light = Light.directional((np.cos(el), 0.0, np.sin(el)))
-    mat = Material(ambient=0.0, diffuse=(0.2, 0.2, 0.2), specular=(0.6, 0.6, 0.6), shininess=32, blend=0.0)
+    mat = Material(ambient=0.0, diffuse=(0.2, 0.2, 0.2), specular=(0.6, 0.6, 0.6), shininess=32, blend=0.0, unpainted=1.0)
     img = r.render(RenderSettings(mode="normal", material=mat, light=light, samples=1))
     n_dot_l = np.sin(el)
     n_dot_h = np.cos(np.radians(15.0))

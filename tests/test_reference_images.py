@@ -31,12 +31,12 @@ TOLERANCE = (0.005, 2, 48)
 
 def panels() -> dict[str, object]:
     """``{file name: RenderSettings}`` of every rendered panel of the paper's figures, at PANEL_WIDTH."""
-    from impasto.figures import _panels
+    from impasto.figures import FIGURE_DEFAULTS, _panels
     from impasto.io import read_painting
     from impasto.scene import RenderSettings
 
     h, w = read_painting(REFERENCE / "painting.png").shape[:2]
-    base = RenderSettings(height_scale=HEIGHT_SCALE, size=(PANEL_WIDTH, round(PANEL_WIDTH * h / w)))
+    base = RenderSettings(height_scale=HEIGHT_SCALE, size=(PANEL_WIDTH, round(PANEL_WIDTH * h / w)), **FIGURE_DEFAULTS)
     out = {}
     for name, (_, row) in _panels(base).items():
         for k, panel in enumerate(row):

@@ -44,9 +44,9 @@ def test_flat_heightfield_gives_exactly_the_lambert_value(renderer):
 def test_specular_and_blend_follow_the_paper(renderer):
     r = renderer(np.full((16, 16, 3), 60, np.uint8), np.zeros((16, 16), np.float32))
     # light and eye straight above: N.H = 1, spec = 1
-    mat = Material(ambient=0.0, diffuse=(0.5, 0.5, 0.5), specular=(0.2, 0.2, 0.2), shininess=50, blend=0.0)
+    mat = Material(ambient=0.0, diffuse=(0.5, 0.5, 0.5), specular=(0.2, 0.2, 0.2), shininess=50, blend=0.0, unpainted=1.0)
     img = r.render(RenderSettings(mode="normal", material=mat, light=Light.directional((0, 0, 1)), samples=1))
-    expected = srgb_encode(0.5 * 1.0 * 1.0 + 0.2) * 255  # blend 0: decal replaced by white
+    expected = srgb_encode(0.5 * 1.0 * 1.0 + 0.2) * 255  # blend 0: decal replaced by the unpainted white
     assert np.abs(img.astype(float) - expected).max() <= 1.0
 
 

@@ -60,6 +60,17 @@ def _int(name, **kw):
     return _arg(lambda t: int(check_number(name, t, integer=True, text=True, **kw)))
 
 
+def _on_off(option: str):
+    def convert(text: str) -> bool:
+        value = str(text).lower()
+        if value not in ("on", "off"):
+            raise argparse.ArgumentTypeError(f"{option} must be on or off; got {text!r}")
+        return value == "on"
+
+    convert.__name__ = option.lstrip("-")
+    return convert
+
+
 def _ranged(option: str, key: str | None = None):
     """The converter of ``option``, within the setting's range (:data:`impasto.validate.RANGES`, under
     ``key``, by default the option's name): the command line accepts exactly what the settings do."""
@@ -115,6 +126,13 @@ def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False, vie
         g.add_argument("--zoom", type=_ranged("--zoom"), metavar="Z", help="magnify the framed view Z times (default 1; the top view's zoom)")
         g.add_argument("--fov", type=_ranged("--fov"), metavar="DEG", help=f"vertical field of view of the perspective views (default {Camera('oblique').resolved().fov:g})")
     g = p.add_argument_group("light and material")
+    shadow_default = "off" if figures else "on"
+    g.add_argument("--shadows", type=_on_off("--shadows"), metavar="on|off",
+                   help=f"the relief casts shadows on itself from the light (default {shadow_default})")
+    g.add_argument("--light-size", type=_ranged("--light-size"), metavar="DEG",
+                   help=f"the light's angular diameter, for soft shadows; 0: hard (default {s.light_size:g})")
+    g.add_argument("--occlusion", type=_on_off("--occlusion"), metavar="on|off",
+                   help=f"ambient light reaches crevices less than ridges (default {shadow_default})")
     g.add_argument("--light-dir", type=_vec3("--light-dir"), metavar="X,Y,Z", help="directional light, towards the light, object space")
     g.add_argument("--light-pos", type=_ranged_vector("--light-pos", "position"), metavar="X,Y,Z", help="point light position, object space (as the paper)")
     g.add_argument("--light-azimuth", type=_ranged("--light-azimuth", "azimuth"), metavar="DEG", help=f"raking light azimuth (default {DEFAULT_LIGHT_AZIMUTH:g}: upper left)")
@@ -124,6 +142,8 @@ def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False, vie
     g.add_argument("--specular", type=_ranged_vector("--specular", "light"), metavar="R,G,B", help=f"light x material specular, linear (default {_csv(m.specular)})")
     g.add_argument("--shininess", type=_ranged("--shininess"), metavar="N", help=f"Blinn-Phong exponent (default {m.shininess:g})")
     g.add_argument("--blend", type=_ranged("--blend"), metavar="B", help=f"decal blend: 1 = painting, 0 = lighting only (default {m.blend:g})")
+    g.add_argument("--unpainted", type=_ranged("--unpainted", "blend"), metavar="G",
+                   help=f"albedo of the paint without its colour (--blend 0): grey G; the paper's is 1 (default {m.unpainted:g})")
     g = p.add_argument_group("output")
     if not figures:
         g.add_argument("--wireframe", choices=WIREFRAME, help=f"{' | '.join(WIREFRAME)} (default {s.wireframe})")
@@ -437,7 +457,7 @@ def cmd_normals(args) -> int:
 
 
 def cmd_figures(args) -> int:
-    from .figures import FIGURE_FILES, figure_images
+    from .figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
     from .io import png_bytes, resolve_inputs
     from .outputs import Outputs
 
@@ -445,6 +465,10 @@ def cmd_figures(args) -> int:
         folder = out.folder(args.output, owned=FIGURE_FILES)
         inputs = resolve_inputs(args.painting, args.height)
         _warn("figures", inputs)
+        if not getattr(args, "settings", None):
+            for name, value in FIGURE_DEFAULTS.items():
+                if getattr(args, name) is None:
+                    setattr(args, name, value)  # the paper's figures as the paper drew them
         settings = _settings(args, inputs)
         images = figure_images(inputs.painting, inputs.height, settings=settings, panel_width=args.panel_width,
                                progress=lambda name: _say(f"rendering {name} ..."))
@@ -507,7 +531,7 @@ def cmd_paint(args) -> int:
 
 
 def cmd_demo(args) -> int:
-    from .figures import FIGURE_FILES, figure_images
+    from .figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
     from .io import png_bytes
     from .outputs import Outputs
     from .folder import FOLDER_FILES, folder_contents, preview_image
@@ -525,7 +549,8 @@ def cmd_demo(args) -> int:
         # from the arrays in memory: the folder's files hold the same painting and heights
         contents["render_oblique.png"] = png_bytes(render(result.painting, result.height, camera="oblique", size=(960, 640),
                                                           height_scale=result.height_scale))
-        images = figure_images(result.painting, result.height, settings=build_settings(height_scale=result.height_scale),
+        images = figure_images(result.painting, result.height,
+                               settings=build_settings(height_scale=result.height_scale, **FIGURE_DEFAULTS),
                                progress=lambda name: _say(f"rendering {name} ..."))
         contents.update((name, png_bytes(img)) for name, img in images.items())
         files = [out.write(folder / name, data) for name, data in contents.items()]

@@ -9,7 +9,11 @@ fig4   displacement / both / lighting only / wireframe         Fig. 4 (a-d)
 fig5   height scale 0.3 vs 0.7 (of the figures' base scale)    Fig. 5
 fig8   vertex normals vs pixel normals on a coarse grid        Fig. 8
 fig9   decal / heightfield / normal mapping / displacement     Fig. 9
+shadow Blinn-Phong vs shadows + occlusion, raking light        (beyond the paper)
 =====  ======================================================  ==========================
+
+The paper's figures are drawn as the paper drew them, without shadows or occlusion
+(:data:`FIGURE_DEFAULTS`), unless the settings given ask for them; ``shadow`` shows the difference.
 """
 
 from __future__ import annotations
@@ -22,12 +26,16 @@ from PIL import Image, ImageDraw, ImageFont
 
 from .io import input_paths, png_bytes, resolve_inputs
 from .outputs import Outputs
-from .scene import Camera, RenderSettings
+from .scene import Camera, Light, RenderSettings
 
-__all__ = ["FIGURES", "FIGURE_FILES", "make_figures", "figure_images", "contact_sheet"]
+__all__ = ["FIGURES", "FIGURE_FILES", "FIGURE_DEFAULTS", "make_figures", "figure_images", "contact_sheet"]
 
 #: The height scale the paper's "0.3" and "0.7" multiply: relief as a fraction of the painting's height.
 PAPER_SCALE_UNIT = 0.1
+#: What the figures' settings default to where the renderer's differ: the paper's light, which casts no shadows.
+FIGURE_DEFAULTS = {"shadows": False, "occlusion": False}
+#: The raking light of the ``shadow`` figure (azimuth, elevation in degrees).
+SHADOW_FIGURE_LIGHT = (135.0, 15.0)
 
 
 @dataclass(frozen=True)
@@ -42,6 +50,7 @@ def _panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
     close = Camera("grazing", elevation=14.0, distance=1.15)  # near the bottom edge, where relief meets the sky
     s = base.height_scale
     lit_only = replace(base.material, blend=0.0)
+    low = base.replace(mode="both", camera=Camera("top"), light=Light.raking(*SHADOW_FIGURE_LIGHT))
     return {
         "fig2": ("Fig. 2  texture mapping vs normal mapping", [
             Panel("(a) texture mapping", base.replace(mode="texture", camera=oblique)),
@@ -66,6 +75,12 @@ def _panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
             Panel("vertex normals (displacement)", base.replace(mode="displacement", camera=oblique, grid=48)),
             Panel("pixel normals (both)", base.replace(mode="both", camera=oblique, grid=48)),
         ]),
+        "shadow": ("Shadows and occlusion (beyond the paper): a raking light 15 degrees high", [
+            Panel("Blinn-Phong (the paper)", low.replace(shadows=False, occlusion=False)),
+            Panel("+ shadows and occlusion", low.replace(shadows=True, occlusion=True)),
+            Panel("lighting only, the paper", low.replace(shadows=False, occlusion=False, material=lit_only)),
+            Panel("lighting only, shadowed", low.replace(shadows=True, occlusion=True, material=lit_only)),
+        ]),
         "fig9": ("Fig. 9  decal, heightfield, normal mapping, displacement", [
             Panel("decal map", None, "painting"),
             Panel("heightfield map", None, "height"),
@@ -75,7 +90,7 @@ def _panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
     }
 
 
-FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig8", "fig9")
+FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig8", "fig9", "shadow")
 #: The files :func:`make_figures` writes.
 FIGURE_FILES = tuple(f"{name}.png" for name in FIGURES) + ("contact_sheet.png",)
 
@@ -134,7 +149,8 @@ def figure_images(painting, height=None, *, settings: RenderSettings | None = No
     ----------
     painting, height : paths or arrays (or a painting folder and None), as for :func:`impasto.render`
     settings : RenderSettings, optional
-        Base settings (height scale, light, material, samples) the figures vary.
+        Base settings (height scale, light, material, samples) the figures vary; default: the renderer's
+        with :data:`FIGURE_DEFAULTS` (no shadows or occlusion, as the paper drew them).
     panel_width : int
         Width of each panel in pixels; the height follows the painting's aspect.
     progress : callable(str), optional
@@ -143,14 +159,16 @@ def figure_images(painting, height=None, *, settings: RenderSettings | None = No
     from .gl import Renderer
 
     inputs = resolve_inputs(painting, height)
-    base = settings if settings is not None else RenderSettings()
+    base = settings if settings is not None else RenderSettings(**FIGURE_DEFAULTS)
     ph, pw = inputs.painting.shape[:2]
     size = (int(panel_width), max(2, int(round(panel_width * ph / pw))))
     base = base.replace(size=size)
     images_out: dict[str, np.ndarray] = {}
     renderer = Renderer(inputs.painting, inputs.height)
     try:
-        for name, (title, panels) in _panels(base).items():
+        table = _panels(base)
+        for name in FIGURES:
+            title, panels = table[name]
             if progress:
                 progress(name)
             images = [

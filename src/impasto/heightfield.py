@@ -204,6 +204,25 @@ def decode_normal_map(image: np.ndarray, convention: str = "opengl") -> np.ndarr
     return n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
 
 
+def occlusion_offsets(rows: int, cols: int, aspect: float | None = None, directions: int = 16,
+                      radius: float = 0.05) -> np.ndarray:
+    """The texel offsets :func:`ambient_occlusion` looks at: (directions, steps, 3) float64 of (column
+    offset, row offset down the image, distance in object units); an offset that rounds to the texel
+    itself has distance 0 and is skipped. The renderer's occlusion pass reads the same table."""
+    a = cols / rows if aspect is None else aspect
+    px = 1.0 / rows  # object units per texel vertically (and a / cols = 1 / rows horizontally for square texels)
+    steps = max(1, int(math.ceil(radius / px)))
+    out = np.zeros((directions, steps, 3), np.float64)
+    for k in range(directions):
+        ang = 2 * math.pi * k / directions
+        dx, dy = math.cos(ang), math.sin(ang)
+        for step in range(1, steps + 1):
+            ox, oy = int(round(dx * step)), int(round(dy * step))
+            if ox or oy:
+                out[k, step - 1] = (ox, -oy, math.hypot(ox * a / cols, oy / rows))
+    return out
+
+
 def ambient_occlusion(height, height_scale: float, aspect: float | None = None, directions: int = 16,
                       radius: float = 0.05) -> np.ndarray:
     """Ambient occlusion of the displaced plane from its heightfield (horizon-based), (H, W) float32 in [0, 1].
@@ -211,25 +230,97 @@ def ambient_occlusion(height, height_scale: float, aspect: float | None = None, 
     For each of ``directions`` azimuths the horizon angle is the steepest rise of the surface within
     ``radius`` (object units; the painting is 1 tall) seen from each pixel, and AO is the mean of
     ``1 - sin(horizon)``: 1 where nothing rises around a point, lower in grooves and at the foot of ridges.
+    The texels looked at are :func:`occlusion_offsets`' (edges clamp); the renderer's pass does the same.
     """
     h = np.asarray(height, np.float64)
     rows, cols = h.shape
-    a = cols / rows if aspect is None else aspect
     z = check_number("height_scale", height_scale) * h
-    px = 1.0 / rows  # object units per texel vertically (and a / cols = 1 / rows horizontally for square texels)
-    steps = max(1, int(math.ceil(radius / px)))
+    table = occlusion_offsets(rows, cols, aspect, directions, radius)
+    steps = table.shape[1]
     ao = np.zeros_like(z)
     pad = np.pad(z, steps, mode="edge")
-    for k in range(directions):
-        ang = 2 * math.pi * k / directions
-        dx, dy = math.cos(ang), math.sin(ang)
+    for direction in table:
         best = np.zeros_like(z)
-        for step in range(1, steps + 1):
-            ox, oy = int(round(dx * step)), int(round(dy * step))
-            if ox == 0 and oy == 0:
+        for ox, oy, dist in direction:
+            if dist == 0:
                 continue
-            shifted = pad[steps - oy: steps - oy + rows, steps + ox: steps + ox + cols]
-            dist = math.hypot(ox * a / cols, oy / rows)
-            best = np.maximum(best, (shifted - z) / dist)
+            ox, oy = int(ox), int(oy)
+            shifted = pad[steps + oy: steps + oy + rows, steps + ox: steps + ox + cols]
+            best = np.maximum(best, (shifted - z) / float(dist))
         ao += 1.0 - np.sin(np.arctan(best))
-    return (ao / directions).astype(np.float32)
+    return (ao / len(table)).astype(np.float32)
+
+
+#: The most steps a shadow ray takes over the heightfield (one texel each), in the renderer and here.
+SHADOW_MAX_STEPS = 512
+
+
+def _visible_fraction(elevation, horizon, radius):
+    """How much of a light disk of angular ``radius`` centred ``elevation`` above the horizontal shows over
+    a ``horizon`` (all radians): the area of the disk above a horizontal line, ``(pi - acos x + x sqrt(1 - x^2)) / pi``
+    with ``x = (elevation - horizon) / radius``; a point light (radius 0) is seen or not."""
+    if radius <= 0:
+        return (elevation > horizon).astype(np.float32)
+    x = np.clip((elevation - horizon) / radius, -1.0, 1.0)
+    return ((np.pi - np.arccos(x) + x * np.sqrt(1.0 - x * x)) / np.pi).astype(np.float32)
+
+
+def light_visibility(height, height_scale: float, *, direction=None, position=None, light_size: float = 0.0,
+                     midlevel: float = 0.0, aspect: float | None = None) -> np.ndarray:
+    """How much of the light each point of the displaced plane sees past the relief: (H, W) float32 in
+    [0, 1], top row first (1: lit, 0: in shadow). The reference of the renderer's shadow pass.
+
+    The plane is ``aspect`` wide and 1 tall (object units), a texel's height ``z = height_scale * (h -
+    midlevel)``. From each texel centre a ray goes towards the light, ``direction`` (towards it, a
+    directional light) or ``position`` (a point light), in steps of one texel (``1 / H``) along the
+    painting, sampling the heightfield bilinearly, until it leaves the painting, passes the point light,
+    rises above the highest paint, or takes :data:`SHADOW_MAX_STEPS` steps. The horizon is the steepest
+    rise seen; the light, a disk of angular diameter ``light_size`` degrees (0: a point), shows by the
+    part of it above that horizon (:func:`_visible_fraction`). A light overhead is never shadowed.
+    """
+    h = np.asarray(height, np.float64)
+    rows, cols = h.shape
+    a = cols / rows if aspect is None else float(aspect)
+    s = float(height_scale)
+    z = s * (h - midlevel)
+    zmax = float(z.max())
+    j, i = np.meshgrid(np.arange(cols), np.arange(rows))
+    u, v = (j + 0.5) / cols, 1.0 - (i + 0.5) / rows
+    x, y = (u - 0.5) * a, v - 0.5
+    if (direction is None) == (position is None):
+        raise ValueError("give the light's direction or its position")
+    if direction is not None:
+        d = np.asarray(direction, np.float64)
+        lx, ly, lz = (np.full_like(z, d[0] / np.linalg.norm(d)), np.full_like(z, d[1] / np.linalg.norm(d)),
+                      np.full_like(z, d[2] / np.linalg.norm(d)))
+        reach = np.full_like(z, np.inf)
+    else:
+        p = np.asarray(position, np.float64)
+        lx, ly, lz = p[0] - x, p[1] - y, p[2] - z
+        reach = np.hypot(lx, ly)  # the ray stops under the light
+        norm = np.sqrt(lx * lx + ly * ly + lz * lz)
+        lx, ly, lz = lx / norm, ly / norm, lz / norm
+    lxy = np.hypot(lx, ly)
+    elevation = np.arctan2(lz, lxy)
+    radius = np.radians(float(light_size)) / 2.0
+    overhead = lxy < 1e-6
+    dx, dy = np.where(overhead, 0.0, lx / np.maximum(lxy, 1e-12)), np.where(overhead, 0.0, ly / np.maximum(lxy, 1e-12))
+    step = 1.0 / rows
+    # beyond this distance even the disk's lowest edge passes over the highest paint
+    low = np.maximum(elevation - radius, 1e-3)
+    reach = np.minimum(reach, (zmax - z) / np.tan(low))
+    steps = np.minimum(np.ceil(reach / step), SHADOW_MAX_STEPS).astype(int)
+    steps[overhead] = 0
+    best = np.full_like(z, -np.inf)
+    for k in range(1, int(steps.max(initial=0)) + 1):
+        t = k * step
+        qu, qv = u + dx * t / a, v + dy * t
+        live = (k <= steps) & (qu >= 0) & (qu <= 1) & (qv >= 0) & (qv <= 1)
+        if not live.any():
+            break
+        zq = s * (_bilinear_clamped(h, qu * cols - 0.5, (1.0 - qv) * rows - 0.5) - midlevel)
+        best = np.where(live, np.maximum(best, (zq - z) / t), best)
+    horizon = np.arctan(best)  # -inf (nothing seen) -> -pi/2
+    out = _visible_fraction(elevation, horizon, radius)
+    out[overhead] = 1.0
+    return out

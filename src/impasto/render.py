@@ -11,9 +11,10 @@ from .scene import DEFAULT_LIGHT_AZIMUTH, DEFAULT_LIGHT_ELEVATION, Camera, Light
 __all__ = ["build_settings", "render", "RENDER_OPTIONS"]
 
 _CAMERA = ("azimuth", "elevation", "distance", "fov", "zoom")
-_MATERIAL = ("ambient", "diffuse", "specular", "shininess", "blend")
+_MATERIAL = ("ambient", "diffuse", "specular", "shininess", "blend", "unpainted")
 _LIGHT = ("light_dir", "light_pos", "light_azimuth", "light_elevation")
-_DIRECT = ("mode", "height_scale", "midlevel", "normal_filter", "grid", "mesh", "size", "samples", "wireframe", "background", "shading")
+_DIRECT = ("mode", "height_scale", "midlevel", "normal_filter", "grid", "mesh", "size", "samples", "wireframe", "background", "shading",
+           "shadows", "occlusion", "light_size")
 
 #: Every keyword :func:`render` takes besides the inputs and ``settings``.
 RENDER_OPTIONS = _DIRECT + ("camera",) + _CAMERA + _LIGHT + _MATERIAL

@@ -12,6 +12,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import ClassVar
 
+import numpy as np
+
 from .errors import InputError
 from .heightfield import DEFAULT_HEIGHT_SCALE, NORMAL_FILTERS
 from .mesh import mesh_source
@@ -56,9 +58,13 @@ def direction_from_angles(azimuth: float, elevation: float) -> tuple[float, floa
 class Material:
     """The paper's Blinn-Phong material (``LMd``, ``LMs``, ``ambient``, ``shininess``, ``blend``).
 
-    ``color = diffuse * (max(N.L, 0) + ambient) * mix(1, decal, blend) + specular * spec`` with
-    ``spec = N.L > 0 ? max(N.H, 0) ** shininess : 0``, in linear RGB. ``blend = 0`` drops the decal
-    (the paper's lighting-only view, Fig. 4c).
+    ``color = diffuse * (max(N.L, 0) V + ambient A) * mix(unpainted, decal, blend) + specular * spec * V``
+    with ``spec = N.L > 0 ? max(N.H, 0) ** shininess : 0``, in linear RGB; ``V`` is the light's
+    visibility past the relief and ``A`` the ambient occlusion (1 without shadows and occlusion:
+    :attr:`RenderSettings.shadows`, :attr:`RenderSettings.occlusion`). ``blend = 0`` drops the decal
+    (the paper's lighting-only view, Fig. 4c) for grey paint of albedo ``unpainted``: the paper's white
+    (1) is lit past white by the default light (about 3/4 of the surface clipped at 255), 0.6 keeps every
+    lit slope below it.
     """
 
     ambient: float = 0.2
@@ -66,6 +72,7 @@ class Material:
     specular: tuple[float, float, float] = (0.25, 0.25, 0.25)
     shininess: float = 32.0
     blend: float = 1.0
+    unpainted: float = 0.6
 
     def __post_init__(self):
         object.__setattr__(self, "ambient", check_range("ambient", self.ambient, "light"))
@@ -73,6 +80,7 @@ class Material:
         object.__setattr__(self, "specular", check_vector("specular", self.specular, 3, **RANGES["light"]))
         object.__setattr__(self, "shininess", check_range("shininess", self.shininess))
         object.__setattr__(self, "blend", check_range("blend", self.blend))
+        object.__setattr__(self, "unpainted", check_range("unpainted", self.unpainted, "blend"))
 
 
 @dataclass(frozen=True)
@@ -240,6 +248,13 @@ class RenderSettings:
         sRGB in [0, 1].
     shading : {"lit", "normals"}
         ``normals`` shows the shading normal as a colour, ``(n + 1) / 2`` (inspection view).
+    shadows : bool
+        The relief casts shadows on itself from the light (modes with relief: ``normal``, ``displacement``,
+        ``both``); exact on the plane (:func:`impasto.heightfield.light_visibility`).
+    occlusion : bool
+        Ambient light reaches crevices less than ridges (:func:`impasto.heightfield.ambient_occlusion`).
+    light_size : float
+        The light's angular diameter in degrees, for soft shadows (0: hard; 4: a studio lamp's).
     """
 
     mode: str = "both"
@@ -253,6 +268,9 @@ class RenderSettings:
     wireframe: str = "off"
     background: tuple[float, float, float] = (0.08, 0.08, 0.09)
     shading: str = "lit"
+    shadows: bool = True
+    occlusion: bool = True
+    light_size: float = 4.0
     material: Material = field(default_factory=Material)
     light: DirectionalLight | PointLight = field(default_factory=DirectionalLight)
     camera: Camera = field(default_factory=Camera)
@@ -275,6 +293,11 @@ class RenderSettings:
             raise InputError(f"background must be sRGB in [0, 1] here; got {self.background!r}")
         object.__setattr__(self, "background", bg)
         check_choice("shading", self.shading, SHADING)
+        for name in ("shadows", "occlusion"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise InputError(f"{name} must be True or False; got {getattr(self, name)!r}")
+            object.__setattr__(self, name, bool(getattr(self, name)))
+        object.__setattr__(self, "light_size", check_range("light_size", self.light_size))
         for name, kinds in (("material", (Material,)), ("light", tuple(LIGHTS.values())), ("camera", (Camera,))):
             if not isinstance(getattr(self, name), kinds):
                 expected = " or ".join(f"impasto.{k.__name__}" for k in kinds)

@@ -43,6 +43,7 @@ RANGES = {
     "light": dict(minimum=0.0, maximum=100.0),  # ambient, and each channel of diffuse and specular
     "shininess": dict(minimum=0.0, maximum=1e4),  # Blinn-Phong exponent
     "blend": dict(minimum=0.0, maximum=1.0),  # decal blend: 1 = painting, 0 = lighting only
+    "light_size": dict(minimum=0.0, maximum=90.0),  # the light's angular diameter, degrees (soft shadows)
     "grid": dict(minimum=1, maximum=4096, integer=True),  # mesh segments along the painting's height
     "export_grid": dict(minimum=1, maximum=8192, integer=True),  # the same, of an exported mesh
     "samples": dict(minimum=1, maximum=16, integer=True),  # multisampling samples per pixel

@@ -322,6 +322,7 @@ class Viewer:
             specular=tuple(imgui.color_edit3("specular", list(m.specular))[1]),
             shininess=imgui.slider_float("shininess", m.shininess, 1.0, 256.0, "%.0f", imgui.SliderFlags_.logarithmic)[1],
             blend=imgui.slider_float("decal blend", m.blend, 0.0, 1.0)[1],
+            unpainted=m.unpainted,
         )
         if imgui.button("specular enhancement"):
             mat.update(specular=(1.0, 1.0, 1.0), shininess=64.0, blend=0.0)
@@ -338,6 +339,11 @@ class Viewer:
                 ch_el, el2 = True, elev
             imgui.same_line()
         imgui.new_line()
+        # (the shadow and occlusion passes are redone only when the light, the relief or these change)
+        changes["shadows"] = imgui.checkbox("shadows", s.shadows)[1]
+        imgui.same_line()
+        changes["occlusion"] = imgui.checkbox("occlusion", s.occlusion)[1]
+        changes["light_size"] = imgui.slider_float("light size", s.light_size, 0.0, 20.0, "%.1f deg")[1]
         imgui.separator()
         for preset in CAMERA_PRESETS:
             if imgui.button(preset):

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..camera import View, frame_camera
 from ..errors import ImpastoError, InputError
+from ..heightfield import SHADOW_MAX_STEPS, occlusion_offsets
 from ..io import as_height, as_painting
 from ..mesh import BUILTIN_MESHES, Mesh, build_mesh
 from ..scene import DirectionalLight, PointLight, RenderSettings, default_grid
@@ -45,7 +46,7 @@ def srgb_to_linear(c):
 #: The material's fields and the surface shader's uniforms for them: written once, each checked against
 #: the linked program (:func:`~impasto.gl.programs.set_uniform`), so a misspelt name fails.
 _MATERIAL_UNIFORMS = {"ambient": "u_ambient", "diffuse": "u_diffuse", "specular": "u_specular",
-                      "shininess": "u_shininess", "blend": "u_blend"}
+                      "shininess": "u_shininess", "blend": "u_blend", "unpainted": "u_unpainted"}
 
 
 def _material_value(value):
@@ -131,6 +132,8 @@ class Renderer:
         self._programs: dict = {}
         self._meshes: OrderedDict = OrderedDict()  # least recently used first
         self._gradients: dict = {}
+        self._visibility: OrderedDict = OrderedDict()  # light, scale, midlevel, size -> R32F texture
+        self._occlusions: OrderedDict = OrderedDict()  # height scale -> R32F texture
         self._gradient_fbos: list = []
         self._targets: OrderedDict = OrderedDict()
 
@@ -317,7 +320,84 @@ class Renderer:
             d.append("ORTHOGRAPHIC")
         if settings.shading == "normals":
             d.append("SHADING_NORMALS")
+        if self._shadowed(settings):
+            d.append("SHADOWS")
+        if self._occluded(settings):
+            d.append("OCCLUSION")
         return tuple(d)
+
+    # ------------------------------------------------------------------ shadows and occlusion
+    @staticmethod
+    def _shadowed(settings: RenderSettings) -> bool:
+        """Shadows are cast by relief (every mode but ``texture``), on the plane (the visibility is
+        computed over the plane's heightfield)."""
+        return settings.shadows and settings.mode != "texture" and settings.mesh == "plane"
+
+    @staticmethod
+    def _occluded(settings: RenderSettings) -> bool:
+        return settings.occlusion and settings.mode != "texture"
+
+    def visibility(self, settings: RenderSettings):
+        """The light's visibility past the relief per heightfield texel (R32F, visibility.frag), made once
+        per light, light size, height scale and midlevel (the last few are kept: a dragged light)."""
+        light = settings.light
+        point = isinstance(light, PointLight)
+        vector = tuple(light.position if point else light.direction)
+        key = (point, vector, float(settings.height_scale), float(settings.midlevel), float(settings.light_size))
+        if key not in self._visibility:
+            lo_h, hi_h = self._height_range
+            tex = self._texel_pass("visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
+                                   u_light=vector, u_height_scale=float(settings.height_scale),
+                                   u_midlevel=float(settings.midlevel), u_aspect=float(self.aspect),
+                                   u_z_max=float(settings.height_scale * (hi_h if settings.height_scale >= 0 else lo_h)
+                                                 - settings.height_scale * settings.midlevel),
+                                   u_light_radius=float(np.radians(settings.light_size) / 2.0),
+                                   u_max_steps=int(SHADOW_MAX_STEPS))
+            self._visibility[key] = tex
+            while len(self._visibility) > _KEEP:
+                self._visibility.popitem(last=False)[1].release()
+        self._visibility.move_to_end(key)
+        return self._visibility[key]
+
+    def occlusion(self, settings: RenderSettings):
+        """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy
+        :func:`~impasto.heightfield.ambient_occlusion` on the GPU), made once per height scale."""
+        key = float(settings.height_scale)
+        if key not in self._occlusions:
+            hh, hw = self.height.shape
+            table = occlusion_offsets(hh, hw, self.aspect)
+            offsets = self.ctx.texture((table.shape[1], table.shape[0]), 3, table.astype(np.float32).tobytes(), dtype="f4")
+            offsets.filter = (self._mgl.NEAREST, self._mgl.NEAREST)
+            try:
+                tex = self._texel_pass("occlusion.frag", (), {"u_height": self.height_texture, "u_offsets": offsets},
+                                       u_height_scale=key)
+            finally:
+                offsets.release()
+            self._occlusions[key] = tex
+            while len(self._occlusions) > _KEEP:
+                self._occlusions.popitem(last=False)[1].release()
+        self._occlusions.move_to_end(key)
+        return self._occlusions[key]
+
+    def _texel_pass(self, fragment: str, defines: tuple[str, ...], textures: dict, **uniforms):
+        """An R32F texture the heightfield's size, one fragment per texel of ``fragment``; sampled linearly."""
+        hh, hw = self.height.shape
+        tex = self.ctx.texture((hw, hh), 1, dtype="f4")
+        tex.repeat_x = tex.repeat_y = False
+        fbo = self.ctx.framebuffer([tex])
+        previous = self.ctx.fbo
+        one = FullscreenPass(self.ctx, fragment, defines)
+        try:
+            fbo.use()
+            one.draw(textures, **uniforms)
+        finally:
+            one.release()
+            if previous is not None:
+                previous.use()
+            else:
+                self._bind_default_framebuffer()
+            fbo.release()
+        return tex
 
     def _common_uniforms(self, prog, settings: RenderSettings, view: View, gm: _GpuMesh):
         set_uniform(prog, "u_view_proj", view.view_proj)
@@ -336,6 +416,9 @@ class Renderer:
         view = self.view(settings, size)
         gm = self.mesh(settings)
         slope = self.gradient(settings.normal_filter) if settings.pixel_normals else None
+        # the passes over the heightfield bind their own textures: made before the surface's are bound
+        visibility = self.visibility(settings) if self._shadowed(settings) and settings.wireframe != "only" else None
+        occlusion = self.occlusion(settings) if self._occluded(settings) and settings.wireframe != "only" else None
         if self._no_mipmaps and not self._magnified(settings, size):
             self._use_mipmaps()  # before the first draw that minifies: every such view samples them as always
         ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
@@ -356,6 +439,12 @@ class Renderer:
             if settings.pixel_normals:
                 slope.use(2)
                 set_uniform(surface, "u_gradient", 2)
+            if visibility is not None:
+                visibility.use(3)
+                set_uniform(surface, "u_visibility", 3)
+            if occlusion is not None:
+                occlusion.use(4)
+                set_uniform(surface, "u_occlusion", 4)
             for field, uniform in _MATERIAL_UNIFORMS.items():
                 set_uniform(surface, uniform, _material_value(getattr(settings.material, field)))
             light = settings.light
@@ -426,8 +515,9 @@ class Renderer:
         """Free the GPU resources (the context itself is shared and stays)."""
         for gm in self._meshes.values():
             gm.release()
-        for tex in set(self._gradients.values()):
+        for tex in [*set(self._gradients.values()), *self._visibility.values(), *self._occlusions.values()]:
             tex.release()
+        self._visibility, self._occlusions = OrderedDict(), OrderedDict()
         for fbo in self._gradient_fbos:
             fbo.release()
         self._bind_default_framebuffer()

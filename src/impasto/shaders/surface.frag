@@ -1,7 +1,9 @@
 #version 330
 // The painted surface's colour: the paper's Blinn-Phong on the decal, in linear RGB; the sRGB
 // framebuffer encodes the output. Defines: PIXEL_NORMALS (normal from the heightfield's slope texture),
-// FILTER_PAPER (the paper's normal formula instead), POINT_LIGHT, ORTHOGRAPHIC, SHADING_NORMALS.
+// FILTER_PAPER (the paper's normal formula instead), POINT_LIGHT, ORTHOGRAPHIC, SHADING_NORMALS,
+// SHADOWS (the light's visibility past the relief, from visibility.frag), OCCLUSION (the ambient
+// occlusion, from occlusion.frag); both are textures over the heightfield, sampled at v_uv.
 #include "impasto.glsl"
 #include "blinn_phong.glsl"
 
@@ -18,6 +20,12 @@ uniform sampler2D u_decal;     // sRGB texture: sampling returns linear RGB
 uniform float u_height_scale;
 uniform vec3 u_light;          // POINT_LIGHT: position; else the unit direction towards the light
 uniform vec3 u_eye;            // ORTHOGRAPHIC: unit direction towards the eye; else the eye position
+#ifdef SHADOWS
+uniform sampler2D u_visibility;
+#endif
+#ifdef OCCLUSION
+uniform sampler2D u_occlusion;
+#endif
 
 out vec4 f_color;
 
@@ -50,6 +58,14 @@ void main()
     vec3 v = normalize(u_eye - v_position);
 #endif
     vec3 decal = texture(u_decal, v_uv).rgb;
-    f_color = vec4(blinn_phong(n, l, v, decal), 1.0);
+    float visibility = 1.0;
+    float occlusion = 1.0;
+#ifdef SHADOWS
+    visibility = texture(u_visibility, v_uv).r;
+#endif
+#ifdef OCCLUSION
+    occlusion = texture(u_occlusion, v_uv).r;
+#endif
+    f_color = vec4(blinn_phong_shadowed(n, l, v, decal, visibility, occlusion), 1.0);
 #endif
 }

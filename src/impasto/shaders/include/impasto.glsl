@@ -79,6 +79,69 @@ vec3 impasto_blinn_phong(vec3 n, vec3 l, vec3 v, vec3 decal, float ambient, vec3
     return diffuse * (max(n_dot_l, 0.0) + ambient) * mix(vec3(1.0), decal, blend) + specular * spec;
 }
 
+// Blinn-Phong with shadows and occlusion: the light reaches the point by `visibility` (0..1, from
+// impasto_light_visibility), the ambient light by `occlusion` (0..1), and the paint without its colour
+// (blend 0) is `unpainted` grey instead of white:
+//   color = diffuse * (max(N.L, 0) visibility + ambient occlusion) * mix(unpainted, decal, blend)
+//         + specular * spec * visibility
+// With visibility = occlusion = unpainted = 1 this is impasto_blinn_phong.
+vec3 impasto_blinn_phong_shadowed(vec3 n, vec3 l, vec3 v, vec3 decal, float ambient, vec3 diffuse, vec3 specular,
+                                  float shininess, float blend, float unpainted, float visibility, float occlusion)
+{
+    float n_dot_l = dot(n, l);
+    float spec = 0.0;
+    if (n_dot_l > 0.0) {
+        spec = pow(max(dot(n, normalize(l + v)), 0.0), shininess);
+    }
+    return diffuse * (max(n_dot_l, 0.0) * visibility + ambient * occlusion) * mix(vec3(unpainted), decal, blend)
+           + specular * spec * visibility;
+}
+
+// How much of a light disk of angular `radius` (radians; 0: a point) centred `elevation` above the
+// horizontal shows over a `horizon` elevation: the disk's area above a horizontal line.
+float impasto_visible_fraction(float elevation, float horizon, float radius)
+{
+    if (radius <= 0.0) {
+        return elevation > horizon ? 1.0 : 0.0;
+    }
+    float x = clamp((elevation - horizon) / radius, -1.0, 1.0);
+    return (3.14159265 - acos(x) + x * sqrt(1.0 - x * x)) / 3.14159265;
+}
+
+// How much of the light a point of the displaced plane sees past the relief (1 lit, 0 in shadow).
+// The plane is `aspect` wide and 1 tall, heights z = s (h - midlevel); `l` is the unit direction
+// towards the light at the point, `reach` how far along the painting the ray may go (a point light's
+// horizontal distance; a directional light: any large number), `z_max` the highest paint. The ray
+// steps one texel (1 / rows) at a time, sampling bilinearly, until it leaves the painting, passes
+// `reach`, rises above z_max or takes `max_steps` steps; the steepest rise seen is the horizon.
+// impasto.heightfield.light_visibility computes the same in NumPy.
+float impasto_light_visibility(sampler2D heights, vec2 uv, vec3 l, float s, float midlevel, float aspect,
+                               float z_max, float reach, float radius, int max_steps)
+{
+    float lxy = length(l.xy);
+    if (lxy < 1e-6) {
+        return 1.0;
+    }
+    vec2 d = l.xy / lxy;
+    float elevation = atan(l.z, lxy);
+    float z0 = s * (textureLod(heights, uv, 0.0).r - midlevel);
+    float step_len = 1.0 / float(textureSize(heights, 0).y);
+    float low = max(elevation - radius, 1e-3);
+    float far = min(reach, (z_max - z0) / tan(low));
+    int steps = int(min(ceil(far / step_len), float(max_steps)));
+    float best = -1e30;
+    for (int k = 1; k <= steps; ++k) {
+        float t = float(k) * step_len;
+        vec2 q = uv + vec2(d.x / aspect, d.y) * t;
+        if (q.x < 0.0 || q.x > 1.0 || q.y < 0.0 || q.y > 1.0) {
+            break;
+        }
+        float zq = s * (textureLod(heights, q, 0.0).r - midlevel);
+        best = max(best, (zq - z0) / t);
+    }
+    return impasto_visible_fraction(elevation, atan(best), radius);
+}
+
 // sRGB transfer functions (IEC 61966-2-1).
 vec3 impasto_srgb_to_linear(vec3 c)
 {

@@ -1,0 +1,163 @@
+"""Cast shadows and ambient occlusion: the NumPy reference against geometry, the GPU passes against the
+reference, and the effects in rendered pictures."""
+
+import math
+
+import numpy as np
+import pytest
+
+from impasto import Camera, Light, Material, RenderSettings
+from impasto.heightfield import ambient_occlusion, light_visibility
+
+
+def _wall(rows=64, cols=64, at=32):
+    """Height 0 left of column ``at``, 1 from it on: a wall facing -x."""
+    h = np.zeros((rows, cols))
+    h[:, at:] = 1.0
+    return h
+
+
+def _raking(azimuth, elevation):
+    az, el = math.radians(azimuth), math.radians(elevation)
+    return (math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el))
+
+
+@pytest.mark.parametrize("elevation", [15.0, 30.0, 45.0])
+def test_a_wall_shadows_the_band_geometry_predicts(elevation):
+    """Lit from the right (+x) at elevation e, a wall of height s throws a shadow s / tan(e) long on the
+    low ground before it (in texels: rows * s / tan(e)), to within one texel; from the left none."""
+    rows, s = 64, 0.1
+    h = _wall(rows)
+    vis = light_visibility(h, s, direction=_raking(0.0, elevation))
+    shadowed = np.nonzero(vis[rows // 2] < 0.5)[0]
+    predicted = rows * s / math.tan(math.radians(elevation))
+    assert shadowed.max() == 31 and shadowed.min() == 32 - len(shadowed)  # a band ending at the wall's foot
+    assert abs(len(shadowed) - predicted) <= 1.0, (len(shadowed), predicted)
+    assert light_visibility(h, s, direction=_raking(180.0, elevation)).min() == 1.0  # lit from the other side
+
+
+def _bump(rows=48, cols=48, radius=6.0):
+    y, x = np.mgrid[0:rows, 0:cols]
+    r2 = (x - cols / 2 + 0.5) ** 2 + (y - rows / 2 + 0.5) ** 2
+    return np.exp(-r2 / (2 * radius ** 2))
+
+
+def test_a_bump_lit_from_overhead_casts_no_shadow_and_others_fall_away_from_the_light():
+    h = _bump()
+    assert light_visibility(h, 0.1, direction=(0.0, 0.0, 1.0)).min() == 1.0
+    assert light_visibility(h, 0.1, direction=(1e-3, 0.0, 1.0)).min() == 1.0
+    rows, cols = h.shape
+    for azimuth in (0.0, 90.0, 180.0, 270.0):
+        vis = light_visibility(h, 0.1, direction=_raking(azimuth, 20.0))
+        i, j = np.nonzero(vis < 0.5)
+        assert len(i) > 20, azimuth
+        # the shadow's centre lies from the bump's centre opposite the light (v is up, rows run down)
+        dx, dy = j.mean() - (cols / 2 - 0.5), -(i.mean() - (rows / 2 - 0.5))
+        towards = np.array(_raking(azimuth, 0.0)[:2])
+        assert np.dot([dx, dy], towards) < -3.0, (azimuth, dx, dy)
+
+
+def test_soft_shadows_widen_with_the_light_size():
+    h = _wall()
+    widths = []
+    for size in (0.0, 4.0, 10.0):
+        vis = light_visibility(h, 0.1, direction=_raking(0.0, 30.0), light_size=size)[32]
+        widths.append(int(((vis > 0.02) & (vis < 0.98)).sum()))
+        assert vis[:5].min() == 1.0 and vis[25:32].max() < 0.05  # far ground lit, the wall's foot dark
+    assert widths[0] == 0 and 0 < widths[1] < widths[2], widths
+
+
+def test_occlusion_is_one_on_a_flat_field_and_falls_in_a_trench():
+    assert np.all(ambient_occlusion(np.full((32, 48), 0.7), 0.2) == 1.0)
+    h = np.ones((32, 48))
+    h[:, 22:26] = 0.0  # a trench 4 texels wide
+    ao = ambient_occlusion(h, 0.2)
+    assert ao[16, 23] < 0.9 and ao[16, 5] == 1.0 and ao[16, 23] < ao[16, 20]
+
+
+@pytest.fixture
+def renderer(gl):
+    from impasto.gl import Renderer
+
+    made = []
+
+    def make(painting, height):
+        r = Renderer(painting, height)
+        made.append(r)
+        return r
+
+    yield make
+    for r in made:
+        r.release()
+
+
+def _read_r32f(tex):
+    w, h = tex.size
+    return np.frombuffer(tex.read(), np.float32).reshape(h, w)[::-1]
+
+
+@pytest.mark.parametrize("light", [Light.raking(30.0, 12.0), Light.raking(200.0, 20.0), Light.point((0.3, -0.2, 0.15))],
+                         ids=["raking", "other-side", "point"])
+@pytest.mark.parametrize("size", [0.0, 6.0])
+def test_the_gpu_visibility_is_the_numpy_reference(renderer, light, size):
+    rng = np.random.default_rng(3)
+    h = (0.6 * _bump(40, 56, 5.0) + 0.4 * rng.random((40, 56)) * _wall(40, 56, 20)).astype(np.float32)
+    r = renderer(np.full((40, 56, 3), 128, np.uint8), h)
+    settings = RenderSettings(height_scale=0.15, midlevel=0.2, light=light, light_size=size)
+    gpu = _read_r32f(r.visibility(settings))
+    kind = {"direction": light.direction} if hasattr(light, "direction") else {"position": light.position}
+    ref = light_visibility(h, 0.15, midlevel=0.2, light_size=size, **kind)
+    assert 0.05 < (ref < 0.5).mean() < 0.9  # the case has light and shadow
+    close = np.abs(gpu - ref) < 0.02
+    assert close.mean() > 0.995, close.mean()  # float32 on the GPU, float64 here: a texel may tip over an edge
+
+
+def test_the_gpu_occlusion_is_the_numpy_reference(renderer):
+    rng = np.random.default_rng(5)
+    h = rng.random((36, 50)).astype(np.float32)
+    r = renderer(np.full((36, 50, 3), 128, np.uint8), h)
+    gpu = _read_r32f(r.occlusion(RenderSettings(height_scale=0.05)))
+    ref = ambient_occlusion(h, 0.05)
+    assert ref.min() < 0.9 and np.abs(gpu - ref).max() < 1e-4
+
+
+def test_a_low_light_darkens_the_band_before_a_wall_in_the_render(renderer):
+    h = _wall(64, 96, 48).astype(np.float32)
+    r = renderer(np.full((64, 96, 3), 200, np.uint8), h)
+    base = RenderSettings(mode="normal", height_scale=0.1, light=Light.raking(0.0, 30.0), light_size=0.0,
+                          occlusion=False, samples=1)
+    lit = r.render(base.replace(shadows=False)).astype(int)
+    shaded = r.render(base).astype(int)
+    band = round(64 * 0.1 / math.tan(math.radians(30.0)))
+    row = 32
+    assert np.all(shaded[row, 48 - band + 1:47] < lit[row, 48 - band + 1:47] - 40)  # the shadow
+    assert np.abs(shaded[row, :48 - band - 1] - lit[row, :48 - band - 1]).max() <= 1  # lit ground unchanged
+    assert np.abs(shaded[row, 50:] - lit[row, 50:]).max() <= 1  # the plateau in light
+
+
+def test_top_view_of_both_equals_normal_with_shadows(renderer):
+    h = (_bump(48, 72, 6.0)).astype(np.float32)
+    rng = np.random.default_rng(1)
+    r = renderer(rng.integers(0, 256, (48, 72, 3)).astype(np.uint8), h)
+    s = RenderSettings(height_scale=0.1, light=Light.raking(45.0, 20.0), samples=1)
+    a, b = r.render(s.replace(mode="normal")), r.render(s.replace(mode="both", grid=48))
+    assert np.abs(a.astype(int) - b.astype(int)).max() <= 1
+    assert np.abs(a.astype(int) - r.render(s.replace(mode="normal", shadows=False)).astype(int)).max() > 20
+
+
+def test_the_lighting_only_view_is_not_blown_out(renderer):
+    """At the defaults at most 1 % of the lighting-only view clips at 255 (it was 67-81 % with the
+    paper's white paint), and the relief still shows as grey shading."""
+    from pathlib import Path
+
+    from impasto.io import read_height, read_painting
+
+    ref = Path(__file__).parent / "reference"
+    r = renderer(read_painting(ref / "painting.png"), read_height(ref / "height.png"))
+    for camera in ("top", "oblique"):
+        img = r.render(RenderSettings(height_scale=0.0228, material=Material(blend=0.0), camera=Camera(camera)))
+        surface = img.max(axis=-1) > 40  # not the background
+        assert (img[surface] >= 255).any(axis=-1).mean() <= 0.01, camera
+        assert np.std(img[surface].astype(float)) > 5  # shading, not a flat grey
+    white = r.render(RenderSettings(height_scale=0.0228, material=Material(blend=0.0, unpainted=1.0)))
+    assert (white >= 255).any(axis=-1).mean() > 0.3  # the paper's white paint: clipped, as reported
