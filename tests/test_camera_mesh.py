@@ -109,3 +109,23 @@ def test_mesh_names_and_mesh_files_are_told_apart(tmp_path):
     for mesh in ("torus", Path("meshes/bunny.obj")):
         save_settings(tmp_path / "s.json", RenderSettings(mesh=mesh))
         assert load_settings(tmp_path / "s.json").mesh == mesh
+
+
+def test_a_loaded_mesh_has_the_gradients_of_its_surface(tmp_path):
+    """The texture-coordinate gradients of a mesh read from a file are those of the surface (the built-in
+    sphere's, exported and read back), not scaled by its faces' areas and count (they were: a sum)."""
+    import numpy as np
+    import pytest
+
+    trimesh = pytest.importorskip("trimesh")
+    from impasto.mesh import load_mesh, sphere
+
+    s = sphere(24)
+    trimesh.Trimesh(s.positions, s.triangles, visual=trimesh.visual.TextureVisuals(uv=s.uvs), process=False).export(tmp_path / "s.obj")
+    m = load_mesh(tmp_path / "s.obj")
+    scale = np.abs(m.positions).max() / np.abs(s.positions).max()  # load_mesh rescales to a unit box
+    inner = (s.uvs[:, 1] > 0.15) & (s.uvs[:, 1] < 0.85) & (s.uvs[:, 0] > 0.05) & (s.uvs[:, 0] < 0.95)
+    assert len(m.positions) == len(s.positions)
+    for ours, built in ((m.grad_u, s.grad_u), (m.grad_v, s.grad_v)):
+        ratio = np.linalg.norm(ours[inner], axis=1) * scale / np.linalg.norm(built[inner], axis=1)
+        assert np.median(ratio) == pytest.approx(1.0, abs=0.05) and np.percentile(np.abs(ratio - 1), 95) < 0.15

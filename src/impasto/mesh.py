@@ -210,10 +210,13 @@ def load_mesh(path) -> Mesh:
     tu_f = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * inv
     tv_f = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * inv
     w = np.linalg.norm(fn, axis=1, keepdims=True)
-    tu, tv = np.zeros_like(p), np.zeros_like(p)
+    tu, tv, total = np.zeros_like(p), np.zeros_like(p), np.zeros((len(p), 1))
     for k in range(3):
         np.add.at(tu, t[:, k], tu_f * w)
         np.add.at(tv, t[:, k], tv_f * w)
+        np.add.at(total, t[:, k], w * ok[:, None])
+    # the area-weighted mean of the faces' tangents (a sum would scale them with the faces' areas and count)
+    tu, tv = tu / np.maximum(total, 1e-30), tv / np.maximum(total, 1e-30)
     gu, gv = surface_gradients(tu, tv, n)
     edge_uv = np.linalg.norm(d1, axis=1)
     step = float(np.median(edge_uv[edge_uv > 0])) if (edge_uv > 0).any() else 1.0 / 64
