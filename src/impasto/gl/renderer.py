@@ -34,6 +34,8 @@ __all__ = ["Renderer", "srgb_to_linear"]
 
 #: Meshes and render targets kept per renderer (least recently used go first).
 _KEEP = 4
+#: The most steps of a shadow ray marched per fragment (curved meshes; the plane's are precomputed).
+_FRAGMENT_SHADOW_STEPS = 64
 
 _ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2), ("in_grad_u", 3), ("in_grad_v", 3))
 
@@ -321,7 +323,7 @@ class Renderer:
         if settings.shading == "normals":
             d.append("SHADING_NORMALS")
         if self._shadowed(settings):
-            d.append("SHADOWS")
+            d.append("SHADOWS" if settings.mesh == "plane" else "SHADOWS_TANGENT")
         if self._occluded(settings):
             d.append("OCCLUSION")
         return tuple(d)
@@ -329,9 +331,15 @@ class Renderer:
     # ------------------------------------------------------------------ shadows and occlusion
     @staticmethod
     def _shadowed(settings: RenderSettings) -> bool:
-        """Shadows are cast by relief (every mode but ``texture``), on the plane (the visibility is
-        computed over the plane's heightfield)."""
-        return settings.shadows and settings.mode != "texture" and settings.mesh == "plane"
+        """Shadows are cast by relief: every mode but ``texture``. On the plane the visibility is a texture
+        made once (exact); on other meshes the ray is marched per fragment in the tangent frame."""
+        return settings.shadows and settings.mode != "texture"
+
+    def _z_max(self, settings: RenderSettings) -> float:
+        """The highest paint above the surface, object units: ``s (max h - midlevel)`` (min h if s < 0)."""
+        lo_h, hi_h = self._height_range
+        s = float(settings.height_scale)
+        return s * ((hi_h if s >= 0 else lo_h) - float(settings.midlevel))
 
     @staticmethod
     def _occluded(settings: RenderSettings) -> bool:
@@ -349,8 +357,7 @@ class Renderer:
             tex = self._texel_pass("visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
                                    u_light=vector, u_height_scale=float(settings.height_scale),
                                    u_midlevel=float(settings.midlevel), u_aspect=float(self.aspect),
-                                   u_z_max=float(settings.height_scale * (hi_h if settings.height_scale >= 0 else lo_h)
-                                                 - settings.height_scale * settings.midlevel),
+                                   u_z_max=self._z_max(settings),
                                    u_light_radius=float(np.radians(settings.light_size) / 2.0),
                                    u_max_steps=int(SHADOW_MAX_STEPS))
             self._visibility[key] = tex
@@ -417,7 +424,8 @@ class Renderer:
         gm = self.mesh(settings)
         slope = self.gradient(settings.normal_filter) if settings.pixel_normals else None
         # the passes over the heightfield bind their own textures: made before the surface's are bound
-        visibility = self.visibility(settings) if self._shadowed(settings) and settings.wireframe != "only" else None
+        visibility = (self.visibility(settings) if self._shadowed(settings) and settings.mesh == "plane"
+                      and settings.wireframe != "only" else None)
         occlusion = self.occlusion(settings) if self._occluded(settings) and settings.wireframe != "only" else None
         if self._no_mipmaps and not self._magnified(settings, size):
             self._use_mipmaps()  # before the first draw that minifies: every such view samples them as always
@@ -442,6 +450,10 @@ class Renderer:
             if visibility is not None:
                 visibility.use(3)
                 set_uniform(surface, "u_visibility", 3)
+            elif self._shadowed(settings):  # SHADOWS_TANGENT: the ray marched per fragment
+                set_uniform(surface, "u_z_max", self._z_max(settings))
+                set_uniform(surface, "u_light_radius", float(np.radians(settings.light_size) / 2.0))
+                set_uniform(surface, "u_max_steps", _FRAGMENT_SHADOW_STEPS)
             if occlusion is not None:
                 occlusion.use(4)
                 set_uniform(surface, "u_occlusion", 4)

@@ -3,16 +3,19 @@
 // framebuffer encodes the output. Defines: PIXEL_NORMALS (normal from the heightfield's slope texture),
 // FILTER_PAPER (the paper's normal formula instead), POINT_LIGHT, ORTHOGRAPHIC, SHADING_NORMALS,
 // SHADOWS (the light's visibility past the relief, from visibility.frag), OCCLUSION (the ambient
-// occlusion, from occlusion.frag); both are textures over the heightfield, sampled at v_uv.
+// occlusion, from occlusion.frag): textures over the heightfield, sampled at v_uv; SHADOWS_TANGENT
+// (curved meshes: the shadow ray marched per fragment in the tangent frame, approximately).
 #include "impasto.glsl"
 #include "blinn_phong.glsl"
 
 in vec3 v_position;
 in vec3 v_normal;
 in vec2 v_uv;
-#ifdef PIXEL_NORMALS
+#if defined(PIXEL_NORMALS) || defined(SHADOWS_TANGENT)
 in vec3 v_grad_u;
 in vec3 v_grad_v;
+#endif
+#ifdef PIXEL_NORMALS
 uniform sampler2D u_gradient;  // (dh/du, dh/dv), from gradient.frag
 #endif
 
@@ -22,6 +25,15 @@ uniform vec3 u_light;          // POINT_LIGHT: position; else the unit direction
 uniform vec3 u_eye;            // ORTHOGRAPHIC: unit direction towards the eye; else the eye position
 #ifdef SHADOWS
 uniform sampler2D u_visibility;
+#endif
+#ifdef SHADOWS_TANGENT
+// a curved mesh: the shadow ray is marched here, per fragment, in the surface's tangent frame
+in vec3 v_surface_normal;
+uniform sampler2D u_height;
+uniform float u_midlevel;
+uniform float u_z_max;
+uniform float u_light_radius;
+uniform int u_max_steps;
 #endif
 #ifdef OCCLUSION
 uniform sampler2D u_occlusion;
@@ -62,6 +74,12 @@ void main()
     float occlusion = 1.0;
 #ifdef SHADOWS
     visibility = texture(u_visibility, v_uv).r;
+#endif
+#ifdef SHADOWS_TANGENT
+    if (gl_FrontFacing) {
+        visibility = impasto_light_visibility_frame(u_height, v_uv, l, normalize(v_surface_normal), v_grad_u, v_grad_v,
+                                                    u_height_scale, u_midlevel, u_z_max, u_light_radius, u_max_steps);
+    }
 #endif
 #ifdef OCCLUSION
     occlusion = texture(u_occlusion, v_uv).r;

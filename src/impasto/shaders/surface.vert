@@ -19,9 +19,12 @@ uniform vec2 u_vertex_step;  // spacing of the mesh's vertices in (u, v)
 out vec3 v_position;
 out vec3 v_normal;
 out vec2 v_uv;
-#ifdef PIXEL_NORMALS
+#if defined(PIXEL_NORMALS) || defined(SHADOWS_TANGENT)
 out vec3 v_grad_u;
 out vec3 v_grad_v;
+#endif
+#ifdef SHADOWS_TANGENT
+out vec3 v_surface_normal;  // the undisplaced surface's normal, for the shadow ray's frame
 #endif
 
 float height_at(vec2 uv)
@@ -47,9 +50,12 @@ void main()
     v_position = p;
     v_normal = n;
     v_uv = in_uv;
-#ifdef PIXEL_NORMALS
+#if defined(PIXEL_NORMALS) || defined(SHADOWS_TANGENT)
     v_grad_u = in_grad_u;
     v_grad_v = in_grad_v;
+#endif
+#ifdef SHADOWS_TANGENT
+    v_surface_normal = in_normal;
 #endif
     gl_Position = u_view_proj * vec4(p, 1.0);
 }

@@ -152,3 +152,36 @@ vec3 impasto_linear_to_srgb(vec3 c)
 {
     return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
 }
+
+// The same on a curved surface, in its tangent frame: the surface is taken as its tangent plane at the
+// point (an approximation where it curves within a shadow's length). `normal` is the undisplaced
+// surface's unit normal and grad_u, grad_v the gradients of the texture coordinates; the ray steps one
+// texel at a time along the light's direction in the tangent plane.
+float impasto_light_visibility_frame(sampler2D heights, vec2 uv, vec3 l, vec3 normal, vec3 grad_u, vec3 grad_v,
+                                     float s, float midlevel, float z_max, float radius, int max_steps)
+{
+    float up = dot(l, normal);
+    vec3 along = l - up * normal;
+    float lxy = length(along);
+    if (lxy < 1e-6) {
+        return 1.0;
+    }
+    vec3 d = along / lxy;
+    vec2 duv = vec2(dot(d, grad_u), dot(d, grad_v));  // texture coordinates per object unit along d
+    vec2 size = vec2(textureSize(heights, 0));
+    float step_len = 1.0 / max(max(abs(duv.x) * size.x, abs(duv.y) * size.y), 1e-6);
+    float elevation = atan(up, lxy);
+    float z0 = s * (textureLod(heights, uv, 0.0).r - midlevel);
+    float low = max(elevation - radius, 1e-3);
+    int steps = int(min(ceil((z_max - z0) / tan(low) / step_len), float(max_steps)));
+    float best = -1e30;
+    for (int k = 1; k <= steps; ++k) {
+        float t = float(k) * step_len;
+        vec2 q = uv + duv * t;
+        if (q.x < 0.0 || q.x > 1.0 || q.y < 0.0 || q.y > 1.0) {
+            break;
+        }
+        best = max(best, (s * (textureLod(heights, q, 0.0).r - midlevel) - z0) / t);
+    }
+    return impasto_visible_fraction(elevation, atan(best), radius);
+}
