@@ -5,7 +5,9 @@ Run:  python benchmarks/bench_render.py [--size 1024] [--reps 20]
 The floor draws the same vertex array (same triangles, same index buffer, same framebuffer) with a
 pass-through shader: position transform and a constant colour. Each mode's frame is the renderer's own
 ``draw`` (clear, surface pass) into its sRGB target, timed to ``ctx.finish()``; no multisampling, no
-read-back. Times are the median of ``--reps`` frames after two warm-up frames; rounds are interleaved so
+read-back; the oblique camera (a straight-down view would be drawn on two triangles). The shadow rows
+draw ``both`` with the precomputed shadow and occlusion textures; the passes that make them (once per
+light, relief and height scale) are timed in a second table. Times are the median of ``--reps`` frames after two warm-up frames; rounds are interleaved so
 that the machine's noise falls on every row alike.
 """
 
@@ -29,9 +31,8 @@ def main():
     import moderngl
 
     from impasto.gl import Renderer
-    from impasto.gl.programs import build_program
-    from impasto.gl.renderer import _set
-    from impasto.scene import RenderSettings
+    from impasto.gl.programs import build_program, set_uniform as _set
+    from impasto.scene import Camera, Light, RenderSettings
 
     n = args.size
     painting, height = synthetic_inputs(n)
@@ -41,6 +42,9 @@ def main():
     fbo, _ = r._target(size, 0)
     floor_prog = build_program(ctx, "passthrough.vert", "wire.frag")
     modes = ("texture", "normal", "displacement", "both")
+    plain = dict(shadows=False, occlusion=False)  # the paper's rows: Blinn-Phong alone
+    lit = {"both + shadows + occlusion, hard": dict(mode="both", shadows=True, occlusion=True, light_size=0.0),
+           "both + shadows + occlusion, soft (4 deg)": dict(mode="both", shadows=True, occlusion=True, light_size=4.0)}
 
     def time_frames(fn):
         fbo.use()
@@ -48,13 +52,16 @@ def main():
 
     rows = []
     for grid in (int(g) for g in args.grids.split(",")):
-        base = RenderSettings(grid=grid, samples=1, size=size)
+        # the oblique view: a straight-down one would draw the plane on two triangles (Renderer.flat_equivalent)
+        base = RenderSettings(grid=grid, samples=1, size=size, camera=Camera("oblique"), **plain)
         gm = r.mesh(base)
         view = r.view(base, size)
         _set(floor_prog, "u_wire_color", (1.0, 0.5, 0.2))
         floor_vao = gm.vao(floor_prog)
         for m in modes:  # compile and cache outside the timing
             r.draw(base.replace(mode=m), size)
+        for extra in lit.values():  # (the shadow and occlusion textures are made here, once)
+            r.draw(base.replace(**extra), size)
 
         # The same floor with the painting shrunk to 1/5 of the frame each way (4 % of the pixels):
         # what is left is llvmpipe's per-triangle work (vertex shading, setup and binning, which run
@@ -67,13 +74,16 @@ def main():
             ctx.enable(moderngl.DEPTH_TEST)
             floor_vao.render(moderngl.TRIANGLES)
 
-        times = {"floor": [], "floor, 4 % of pixels": [], **{m: [] for m in modes}}
+        times = {"floor": [], "floor, 4 % of pixels": [], **{m: [] for m in modes}, **{k: [] for k in lit}}
         for _ in range(3):
             times["floor"] += time_frames(floor)
             times["floor, 4 % of pixels"] += time_frames(lambda: floor(small))
             for m in modes:
                 s = base.replace(mode=m)
                 times[m] += time_frames(lambda s=s: r.draw(s, size))
+            for k, extra in lit.items():
+                s = base.replace(**extra)
+                times[k] += time_frames(lambda s=s: r.draw(s, size))
         med = {k: statistics.median(v) * 1000 for k, v in times.items()}
         rows.append((grid, gm.mesh.n_triangles, med))
 
@@ -83,8 +93,27 @@ def main():
     print("| triangles | pass | ms / frame | frames / s | x floor |")
     print("|---:|:---|---:|---:|---:|")
     for _grid, tris, med in rows:
-        for k in ("floor", "floor, 4 % of pixels") + modes:
+        for k in ("floor", "floor, 4 % of pixels") + modes + tuple(lit):
             print(f"| {tris:,} | {k} | {med[k]:.1f} | {1000 / med[k]:.1f} | {med[k] / med['floor']:.2f} |")
+    # what a moved light or a new height scale costs once: the visibility pass (the shadow rays of every
+    # heightfield texel) and the occlusion pass, each a new texture
+    print()
+    print(f"| pass over the {n}x{n} heightfield, made once per change | ms |")
+    print("|:---|---:|")
+    once = {"visibility, hard, light 50 deg high": dict(light_size=0.0),
+            "visibility, soft (4 deg), light 50 deg high": dict(light_size=4.0),
+            "visibility, soft (4 deg), light 15 deg high": dict(light_size=4.0, light=Light.raking(135.0, 15.0))}
+    for label, extra in once.items():
+        t = []
+        for k in range(5):
+            s = RenderSettings(height_scale=0.05 + 1e-4 * k, **extra)  # a new scale: a new texture each time
+            t += gpu_times(ctx, lambda s=s: r.visibility(s), 1, warmup=0)
+        print(f"| {label} | {statistics.median(t) * 1000:.1f} |")
+    t = []
+    for k in range(3):
+        s = RenderSettings(height_scale=0.05 + 1e-4 * k)
+        t += gpu_times(ctx, lambda s=s: r.occlusion(s), 1, warmup=0)
+    print(f"| occlusion | {statistics.median(t) * 1000:.1f} |")
     r.release()
 
 

@@ -204,31 +204,34 @@ def decode_normal_map(image: np.ndarray, convention: str = "opengl") -> np.ndarr
     return n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
 
 
-def occlusion_offsets(rows: int, cols: int, aspect: float | None = None, directions: int = 16,
-                      radius: float = 0.05) -> np.ndarray:
+def occlusion_offsets(rows: int, cols: int, aspect: float | None = None, directions: int = 8,
+                      radius: float = 0.05, samples: int = 8) -> np.ndarray:
     """The texel offsets :func:`ambient_occlusion` looks at: (directions, steps, 3) float64 of (column
     offset, row offset down the image, distance in object units); an offset that rounds to the texel
-    itself has distance 0 and is skipped. The renderer's occlusion pass reads the same table."""
+    itself has distance 0 and is skipped. Along each direction the distances grow geometrically from one
+    texel to ``radius`` in ``samples`` steps (near relief matters most, and the cost stays ``directions x
+    samples`` fetches a texel at any size). The renderer's occlusion pass reads the same table."""
     a = cols / rows if aspect is None else aspect
-    px = 1.0 / rows  # object units per texel vertically (and a / cols = 1 / rows horizontally for square texels)
-    steps = max(1, int(math.ceil(radius / px)))
-    out = np.zeros((directions, steps, 3), np.float64)
+    reach = max(1.0, radius * rows)  # texels (square texels: a / cols = 1 / rows)
+    distances = np.unique(np.round(np.geomspace(1.0, reach, num=max(1, min(samples, int(math.ceil(reach)))))))
+    out = np.zeros((directions, len(distances), 3), np.float64)
     for k in range(directions):
         ang = 2 * math.pi * k / directions
         dx, dy = math.cos(ang), math.sin(ang)
-        for step in range(1, steps + 1):
+        for j, step in enumerate(distances):
             ox, oy = int(round(dx * step)), int(round(dy * step))
             if ox or oy:
-                out[k, step - 1] = (ox, -oy, math.hypot(ox * a / cols, oy / rows))
+                out[k, j] = (ox, -oy, math.hypot(ox * a / cols, oy / rows))
     return out
 
 
-def ambient_occlusion(height, height_scale: float, aspect: float | None = None, directions: int = 16,
+def ambient_occlusion(height, height_scale: float, aspect: float | None = None, directions: int = 8,
                       radius: float = 0.05) -> np.ndarray:
     """Ambient occlusion of the displaced plane from its heightfield (horizon-based), (H, W) float32 in [0, 1].
 
     For each of ``directions`` azimuths the horizon angle is the steepest rise of the surface within
-    ``radius`` (object units; the painting is 1 tall) seen from each pixel, and AO is the mean of
+    ``radius`` (object units; the painting is 1 tall) seen from each pixel, sampled at the distances of
+    :func:`occlusion_offsets`, and AO is the mean of
     ``1 - sin(horizon)``: 1 where nothing rises around a point, lower in grooves and at the foot of ridges.
     The texels looked at are :func:`occlusion_offsets`' (edges clamp); the renderer's pass does the same.
     """
@@ -236,7 +239,7 @@ def ambient_occlusion(height, height_scale: float, aspect: float | None = None, 
     rows, cols = h.shape
     z = check_number("height_scale", height_scale) * h
     table = occlusion_offsets(rows, cols, aspect, directions, radius)
-    steps = table.shape[1]
+    steps = int(np.abs(table[..., :2]).max(initial=0))
     ao = np.zeros_like(z)
     pad = np.pad(z, steps, mode="edge")
     for direction in table:
