@@ -7,6 +7,7 @@ photo (Hertzmann 1998 strokes with Hertzmann 2002 paint texture). ``import impas
 the renderer and the painter create their context when first used.
 """
 
+from .animate import animate
 from .errors import GLUnavailableError, ImpastoError, InputError, ShaderError
 from .heightfield import NORMAL_FILTERS, decode_normal_map, encode_normal_map, gradient_uv, normals
 from .io import read_height, read_painting, write_png
@@ -18,6 +19,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "render",
+    "animate",
     "build_settings",
     "paint",
     "Painting",

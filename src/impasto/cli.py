@@ -220,6 +220,23 @@ def build_parser() -> argparse.ArgumentParser:
                    help="grid drawn, at half resolution, while a mouse button is held, so dragging keeps up; 0: always the full view (default 64)")
     add_render_options(p, view=True)
 
+    p = sub.add_parser("animate", help="a film of the painting: a light sweep, a turntable or growing relief",
+                       description="Render a film of PAINTING with HEIGHT (or an 'impasto paint' folder): the light's azimuth "
+                                   "turning a full circle (light), the camera turning round the painting (orbit), or the "
+                                   "height scale growing from 0 and back (height). The render options set the view the "
+                                   "motion starts from. OUT: .mp4 (H.264) or .webm (VP9, both need pip install "
+                                   "'impasto[video]'), .gif, or a folder of numbered PNGs.")
+    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
+    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield: 8/16-bit PNG, TIFF, float TIFF or .npy")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="film.mp4, film.webm, film.gif, or a folder for PNG frames")
+    p.add_argument("--motion", choices=("light", "orbit", "height"), default="light",
+                   help="light (a raking-light sweep) | orbit (a turntable; camera oblique unless given) | height (default light)")
+    p.add_argument("--frames", type=_int("--frames", minimum=1, maximum=100_000), metavar="N", help="frames in the film (default: --seconds x --fps)")
+    p.add_argument("--seconds", type=_num("--seconds", minimum=0, exclusive_minimum=True, maximum=3600), metavar="S", help="length (default 4)")
+    p.add_argument("--fps", type=_num("--fps", minimum=1, maximum=120), default=24.0, metavar="F", help="frames per second (default 24)")
+    p.add_argument("--settings", metavar="FILE", help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
+    add_render_options(p)
+
     p = sub.add_parser("figures", help="remake the paper's figures on a painting",
                        description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
     p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
@@ -456,6 +473,53 @@ def cmd_normals(args) -> int:
     return 0
 
 
+def cmd_animate(args) -> int:
+    from .animate import film_length, film_size, output_kind, write_film
+    from .io import resolve_inputs
+
+    t = time.perf_counter()
+    kind = output_kind(args.output)
+    count, fps = film_length(args.frames, args.fps, args.seconds)
+    inputs = resolve_inputs(args.painting, args.height)
+    _warn("animate", inputs)
+    if args.motion == "orbit" and args.camera is None and not args.settings:
+        args.camera = "oblique"  # a turntable of the straight-down view would only spin the picture
+    settings = _settings(args, inputs)
+    size = settings.size if settings.size is not None else (inputs.painting.shape[1], inputs.painting.shape[0])
+    if film_size(size, kind) != size:
+        _say(f"impasto animate: the size {size[0]}x{size[1]} is rounded to {film_size(size, kind)[0]}x"
+             f"{film_size(size, kind)[1]} (the video codec needs even sizes)")
+    bar = _FilmProgress(count)
+    files = write_film(inputs, settings, args.motion, count, fps, args.output, progress=bar)
+    bar.done()
+    _say(f"wrote {args.output} ({count} frames at {fps:g} fps, {args.motion}, {_scale_note(settings, inputs, args.height_scale is not None or bool(args.settings))}, "
+         f"{time.perf_counter() - t:.1f} s)")
+    for f in files[:1] if kind != "folder" else files[:1] + files[-1:]:
+        print(f)
+    return 0
+
+
+class _FilmProgress:
+    """``[####    ] frame k/N, T s left`` on stderr (on a terminal; else a line every tenth)."""
+
+    def __init__(self, total: int, width: int = 24):
+        self.total, self.width, self.tty, self.t0, self.last = total, width, sys.stderr.isatty(), time.perf_counter(), -1
+
+    def __call__(self, done: int, total: int) -> None:
+        spent = time.perf_counter() - self.t0
+        left = spent / done * (total - done) if done else 0.0
+        line = f"[{'#' * round(self.width * done / total):<{self.width}}] frame {done}/{total}, {left:.0f} s left"
+        if self.tty:
+            print("\r" + line.ljust(60), end="", file=sys.stderr, flush=True)
+        elif done * 10 // total != self.last:
+            self.last = done * 10 // total
+            _say(line)
+
+    def done(self) -> None:
+        if self.tty:
+            print(file=sys.stderr, flush=True)
+
+
 def cmd_figures(args) -> int:
     from .figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
     from .io import png_bytes, resolve_inputs
@@ -634,7 +698,7 @@ def main(argv=None) -> int:
     if extra:  # the subcommand's usage, not the top level's
         sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
         sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
-    handler = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps, "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "demo": cmd_demo}[args.command]
+    handler = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps, "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "animate": cmd_animate, "demo": cmd_demo}[args.command]
     try:
         with _signals_interrupt():
             return handler(args)

@@ -305,6 +305,14 @@ class Outputs:
         self._written.append(path)
         return path
 
+    def written(self, path) -> Path:
+        """Record that the output ``path`` was written at its :meth:`staging` path by other means (a
+        program writing the file itself, such as ffmpeg); returns ``path``."""
+        path = Path(path)
+        self.staging(path)  # registered, or a named error
+        self._written.append(path)
+        return path
+
     # ------------------------------------------------------------------ finishing
     def commit(self) -> list[Path]:
         """Rename every staging copy into place; returns the files written, in the order written."""

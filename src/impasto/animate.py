@@ -1,0 +1,264 @@
+"""Films of a painting: a light sweeping round it, the camera turning round it, or its relief growing.
+
+``frame_settings(base, motion, frames)`` says what each frame is (plain settings, no OpenGL);
+``animate(...)`` renders them with one :class:`~impasto.gl.Renderer` (mesh, textures and programs made
+once) and yields the frames, or writes them to a file:
+
+======== ============================================================================================
+suffix   written as
+======== ============================================================================================
+``.mp4`` H.264, yuv420p (browsers, phones), through imageio-ffmpeg (``pip install 'impasto[video]'``)
+``.webm`` VP9, through imageio-ffmpeg
+``.gif`` one palette for the whole film (Pillow), looping
+a folder numbered PNGs ``frame_0000.png`` ... (no suffix)
+======== ============================================================================================
+
+``light`` and ``orbit`` turn a full circle in ``frames`` steps and loop seamlessly (the last frame is one
+step before the first, not a copy of it); ``height`` grows the height scale from 0 to the given one and
+back, ``s (1 - cos(2 pi k / frames)) / 2``. Video frames are encoded by ffmpeg's own process while the
+next frames render. Sizes are rounded down to even numbers for the video codecs (said on stderr by the CLI).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import Callable, Iterator
+
+import numpy as np
+
+from .errors import ImpastoError, InputError
+from .scene import Camera, Light, PointLight, RenderSettings
+from .validate import check_choice, check_number
+
+__all__ = ["MOTIONS", "VIDEO_SUFFIXES", "frame_settings", "film_length", "animate", "render_film", "film_size"]
+
+MOTIONS = ("light", "orbit", "height")
+VIDEO_SUFFIXES = (".mp4", ".webm", ".gif")
+_CODECS = {".mp4": ("libx264", "yuv420p"), ".webm": ("libvpx-vp9", "yuv420p")}
+_FRAME = "frame_{:04d}.png"
+_FRAME_NAME = re.compile(r"^frame_\d{4,}\.png$")
+_INSTALL = "writing .mp4 and .webm needs imageio-ffmpeg: pip install 'impasto[video]' (or write .gif or a folder of PNGs)"
+
+
+def film_length(frames: int | None = None, fps: float = 24.0, seconds: float | None = None) -> tuple[int, float]:
+    """(frames, fps) from ``frames`` or ``seconds`` (default 4 s) at ``fps`` (1..120)."""
+    fps = check_number("fps", fps, minimum=1, maximum=120)
+    if frames is not None and seconds is not None:
+        raise InputError("give frames or seconds, not both")
+    if frames is None:
+        seconds = 4.0 if seconds is None else check_number("seconds", seconds, minimum=0, exclusive_minimum=True, maximum=3600)
+        frames = max(1, int(round(seconds * fps)))
+    frames = int(check_number("frames", frames, minimum=1, maximum=100_000, integer=True))
+    return frames, fps
+
+
+def _light_angles(light) -> tuple[float, float]:
+    x, y, z = light.position if isinstance(light, PointLight) else light.direction
+    n = math.sqrt(x * x + y * y + z * z) or 1.0
+    return math.degrees(math.atan2(y, x)), math.degrees(math.asin(max(-1.0, min(1.0, z / n))))
+
+
+def frame_settings(base: RenderSettings, motion: str, frames: int) -> list[RenderSettings]:
+    """The settings of each of ``frames`` frames of ``motion`` starting from ``base``.
+
+    ``light``: a directional light at the base light's elevation, its azimuth turning by 360 / frames a
+    frame from the base light's (a point light's is seen from the painting's centre); ``orbit``: the
+    camera's azimuth turning the same way at its elevation, distance and zoom; ``height``: the height
+    scale ``s (1 - cos(2 pi k / frames)) / 2`` for the base scale ``s``.
+    """
+    check_choice("motion", motion, MOTIONS)
+    frames = int(check_number("frames", frames, minimum=1, integer=True))
+    out = []
+    if motion == "light":
+        az, el = _light_angles(base.light)
+        for k in range(frames):
+            out.append(base.replace(light=Light.raking((az + 360.0 * k / frames) % 360.0, el)))
+    elif motion == "orbit":
+        cam = base.camera
+        az = cam.resolved().azimuth
+        for k in range(frames):
+            out.append(base.replace(camera=cam.replace(azimuth=(az + 360.0 * k / frames + 180.0) % 360.0 - 180.0)))
+    else:
+        s = base.height_scale
+        for k in range(frames):
+            out.append(base.replace(height_scale=s * (1.0 - math.cos(2.0 * math.pi * k / frames)) / 2.0))
+    return out
+
+
+def film_size(size: tuple[int, int], suffix: str) -> tuple[int, int]:
+    """The frame size a film of ``suffix`` is written at: even width and height for the video codecs."""
+    if suffix in _CODECS:
+        return max(2, size[0] // 2 * 2), max(2, size[1] // 2 * 2)
+    return size
+
+
+def render_film(renderer, settings: list[RenderSettings]) -> Iterator[np.ndarray]:
+    """Each frame of ``settings`` rendered by ``renderer`` (one renderer: its mesh, textures and programs
+    are made once), uint8 (H, W, 3) sRGB."""
+    for s in settings:
+        yield renderer.render(s)
+
+
+def animate(painting, height=None, *, motion: str = "light", frames: int | None = None, fps: float = 24.0,
+            seconds: float | None = None, settings: RenderSettings | None = None, out=None,
+            progress: Callable[[int, int], None] | None = None, **options):
+    """A film of the painting: the frames as arrays (a generator) or, given ``out``, written there.
+
+    Parameters
+    ----------
+    painting, height : as for :func:`impasto.render` (a painting folder gives its height scale)
+    motion : ``light``, ``orbit`` or ``height`` (:func:`frame_settings`)
+    frames, fps, seconds : the film's length (:func:`film_length`; default 4 s at 24 fps)
+    settings, **options : the view the motion starts from, as for :func:`impasto.render`
+    out : a ``.mp4``, ``.webm`` or ``.gif`` file, or a folder for PNG frames; None: yield the frames
+    progress : called with (frames done, frames in all) while writing
+
+    Returns the generator of frames, or (with ``out``) the files written.
+    """
+    from .folder import choose_height_scale
+    from .io import resolve_inputs
+    from .render import build_settings
+
+    check_choice("motion", motion, MOTIONS)
+    count, fps = film_length(frames, fps, seconds)
+    inputs = resolve_inputs(painting, height)
+    if settings is None:
+        options["height_scale"] = choose_height_scale(options.get("height_scale"), inputs.height_scale)
+    base = build_settings(settings, **options)
+    if out is None:
+        return _frames(inputs, base, motion, count)
+    return write_film(inputs, base, motion, count, fps, out, progress=progress)
+
+
+def _frames(inputs, base, motion, count):
+    from .gl import Renderer
+
+    renderer = Renderer(inputs.painting, inputs.height)
+    try:
+        yield from render_film(renderer, frame_settings(base, motion, count))
+    finally:
+        renderer.release()
+
+
+def output_kind(out) -> str:
+    """``.mp4``, ``.webm``, ``.gif``, or ``folder`` (a path with no suffix, or an existing folder)."""
+    path = Path(out)
+    suffix = path.suffix.lower()
+    if path.is_dir() or not suffix:
+        return "folder"
+    if suffix not in VIDEO_SUFFIXES:
+        raise InputError(f"film {str(path)!r} must end in {', '.join(VIDEO_SUFFIXES)}, or be a folder for PNG frames; "
+                         f"got {path.suffix!r}")
+    return suffix
+
+
+def _ffmpeg():
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise ImpastoError(_INSTALL) from None
+    return imageio_ffmpeg
+
+
+def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float, out, *, renderer=None,
+               progress=None, outputs=None) -> list[Path]:
+    """Render and write the film; returns the files written. Everything is checked before the first frame
+    and written through :class:`~impasto.outputs.Outputs` (a stopped film leaves nothing)."""
+    from .gl import Renderer
+    from .outputs import Outputs
+
+    kind = output_kind(out)
+    if kind in _CODECS:
+        _ffmpeg()  # a missing extra is said before any frame is drawn
+    size = renderer.output_size(base) if renderer is not None else (
+        base.size if base.size is not None else (inputs.painting.shape[1], inputs.painting.shape[0]))
+    size = film_size(size, kind)
+    base = base.replace(size=size)
+    settings = frame_settings(base, motion, count)
+    own = outputs is None
+    outputs = Outputs() if own else outputs
+    try:
+        if kind == "folder":
+            folder = Path(out)
+            stale = {p.name for p in folder.glob("frame_*.png") if _FRAME_NAME.match(p.name)} if folder.is_dir() else set()
+            names = [_FRAME.format(k) for k in range(count)]
+            outputs.folder(folder, owned=set(names) | stale)  # frames of an earlier, longer film go too
+        else:
+            outputs.file(out, kinds=(kind,), what="film")
+        made = renderer is None
+        renderer = Renderer(inputs.painting, inputs.height) if made else renderer
+        try:
+            films = render_film(renderer, settings)
+            files = _write(kind, films, out, fps, size, count, outputs, progress)
+        finally:
+            if made:
+                renderer.release()
+    except BaseException:
+        if own:
+            outputs.abort()
+        raise
+    if own:
+        outputs.commit()
+    return files
+
+
+def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:
+    from .io import png_bytes
+
+    def tick(k):
+        if progress is not None:
+            progress(k, count)
+
+    if kind == "folder":
+        files = []
+        for k, frame in enumerate(films):
+            files.append(outputs.write(Path(out) / _FRAME.format(k), png_bytes(frame, compress_level=3)))
+            tick(k + 1)
+        return files
+    if kind == ".gif":
+        return [outputs.write(out, _gif_bytes(films, fps, count, tick))]
+    ffmpeg = _ffmpeg()
+    codec, pix_fmt = _CODECS[kind]
+    target = outputs.staging(out)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    params = ["-f", "mp4" if kind == ".mp4" else "webm"]
+    if kind == ".mp4":
+        params += ["-movflags", "+faststart"]
+    writer = ffmpeg.write_frames(str(target), size, fps=fps, codec=codec, pix_fmt_out=pix_fmt, quality=None,
+                                 macro_block_size=2, output_params=params + (["-crf", "18"] if kind == ".mp4" else
+                                                                             ["-crf", "30", "-b:v", "0"]),
+                                 ffmpeg_log_level="error")
+    writer.send(None)  # start ffmpeg: it encodes in its own process while the next frames render
+    try:
+        for k, frame in enumerate(films):
+            writer.send(np.ascontiguousarray(frame))
+            tick(k + 1)
+    except BaseException:
+        writer.close()
+        raise
+    writer.close()
+    return [outputs.written(out)]
+
+
+def _gif_bytes(films, fps: float, count: int, tick) -> bytes:
+    """A looping GIF whose one palette is chosen from the whole film (frames sampled evenly)."""
+    import io
+
+    from PIL import Image
+
+    frames = []
+    for k, frame in enumerate(films):
+        frames.append(frame)
+        tick(k + 1)
+    picks = frames[:: max(1, len(frames) // 16)]
+    h, w = frames[0].shape[:2]
+    step = max(1, int(math.ceil(math.sqrt(len(picks) * w * h / 1_000_000))))  # the mosaic stays about a megapixel
+    mosaic = Image.fromarray(np.concatenate([f[::step, ::step] for f in picks], axis=0))
+    palette = mosaic.quantize(colors=256, method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
+    buf = io.BytesIO()
+    images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], loop=0,
+                   duration=int(round(1000.0 / fps)), optimize=False, disposal=1)
+    return buf.getvalue()
