@@ -29,7 +29,7 @@ from typing import Callable, Iterator
 import numpy as np
 
 from .errors import ImpastoError, InputError
-from .scene import Camera, Light, PointLight, RenderSettings
+from .scene import Light, PointLight, RenderSettings
 from .validate import check_choice, check_number
 
 __all__ = ["MOTIONS", "VIDEO_SUFFIXES", "frame_settings", "film_length", "animate", "render_film", "film_size"]
