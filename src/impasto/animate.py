@@ -32,7 +32,8 @@ from .errors import ImpastoError, InputError
 from .scene import Light, PointLight, RenderSettings
 from .validate import check_choice, check_number
 
-__all__ = ["MOTIONS", "VIDEO_SUFFIXES", "frame_settings", "film_length", "animate", "render_film", "film_size"]
+__all__ = ["MOTIONS", "VIDEO_SUFFIXES", "frame_settings", "film_length", "animate", "render_film", "film_size",
+           "write_film", "gif_bytes", "output_kind"]
 
 MOTIONS = ("light", "orbit", "height")
 VIDEO_SUFFIXES = (".mp4", ".webm", ".gif")
@@ -172,8 +173,10 @@ def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float
     kind = output_kind(out)
     if kind in _CODECS:
         _ffmpeg()  # a missing extra is said before any frame is drawn
-    size = renderer.output_size(base) if renderer is not None else (
-        base.size if base.size is not None else (inputs.painting.shape[1], inputs.painting.shape[0]))
+    if renderer is not None:
+        size = renderer.output_size(base)
+    else:
+        size = base.size if base.size is not None else (inputs.painting.shape[1], inputs.painting.shape[0])
     size = film_size(size, kind)
     base = base.replace(size=size)
     settings = frame_settings(base, motion, count)
@@ -218,14 +221,14 @@ def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:
             tick(k + 1)
         return files
     if kind == ".gif":
-        return [outputs.write(out, _gif_bytes(films, fps, count, tick))]
+        return [outputs.write(out, gif_bytes(films, fps, count, tick))]
     ffmpeg = _ffmpeg()
     codec, pix_fmt = _CODECS[kind]
     target = outputs.staging(out)
     target.parent.mkdir(parents=True, exist_ok=True)
     params = ["-f", "mp4" if kind == ".mp4" else "webm"]
     if kind == ".mp4":
-        params += ["-movflags", "+faststart"]
+        params += ["-movflags", "+faststart", "-preset", "superfast"]
     writer = ffmpeg.write_frames(str(target), size, fps=fps, codec=codec, pix_fmt_out=pix_fmt, quality=None,
                                  macro_block_size=2, output_params=params + (["-crf", "18"] if kind == ".mp4" else
                                                                              ["-crf", "30", "-b:v", "0"]),
@@ -242,8 +245,9 @@ def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:
     return [outputs.written(out)]
 
 
-def _gif_bytes(films, fps: float, count: int, tick) -> bytes:
-    """A looping GIF whose one palette is chosen from the whole film (frames sampled evenly)."""
+def gif_bytes(films, fps: float, count: int | None = None, tick=None) -> bytes:
+    """A looping GIF of the frames ``films`` (uint8 (H, W, 3) arrays) at ``fps``, with one palette chosen
+    from the whole film (frames sampled evenly); ``tick(k)`` is called as frame k arrives."""
     import io
 
     from PIL import Image
@@ -251,7 +255,8 @@ def _gif_bytes(films, fps: float, count: int, tick) -> bytes:
     frames = []
     for k, frame in enumerate(films):
         frames.append(frame)
-        tick(k + 1)
+        if tick is not None:
+            tick(k + 1)
     picks = frames[:: max(1, len(frames) // 16)]
     h, w = frames[0].shape[:2]
     step = max(1, int(math.ceil(math.sqrt(len(picks) * w * h / 1_000_000))))  # the mosaic stays about a megapixel

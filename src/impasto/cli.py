@@ -594,7 +594,12 @@ def cmd_paint(args) -> int:
     return 0
 
 
+#: The demo's film: a light sweeping round the painting 20 degrees high.
+DEMO_SWEEP = "light_sweep.gif"
+
+
 def cmd_demo(args) -> int:
+    from .animate import animate, gif_bytes
     from .figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
     from .io import png_bytes
     from .outputs import Outputs
@@ -605,7 +610,7 @@ def cmd_demo(args) -> int:
 
     photo = demo_photo_path()
     with Outputs() as out:
-        folder = out.folder(args.output, owned=FOLDER_FILES + ("render_oblique.png",) + FIGURE_FILES)
+        folder = out.folder(args.output, owned=FOLDER_FILES + ("render_oblique.png",) + FIGURE_FILES + (DEMO_SWEEP,))
         _say(f"painting {photo.name} (bundled, CC0) ...")
         result = paint(photo, style="impressionist", seed=0, progress=_Progress(3))
         contents = folder_contents(result, source=f"impasto/data/{photo.name}", preview=lambda: preview_image(result))
@@ -617,6 +622,10 @@ def cmd_demo(args) -> int:
                                settings=build_settings(height_scale=result.height_scale, **FIGURE_DEFAULTS),
                                progress=lambda name: _say(f"rendering {name} ..."))
         contents.update((name, png_bytes(img)) for name, img in images.items())
+        _say("rendering the light sweep ...")
+        contents[DEMO_SWEEP] = gif_bytes(animate(result.painting, result.height, motion="light", frames=24, fps=12,
+                                                 height_scale=result.height_scale, light_elevation=20.0, size=(360, 240)),
+                                         fps=12)
         files = [out.write(folder / name, data) for name, data in contents.items()]
     print(f"impasto demo painted {photo.name} with {result.stroke_count} strokes and wrote {len(files)} files to {folder.resolve()}:")
     for f in files:

@@ -114,6 +114,7 @@ class Viewer:
         self.clock = FrameClock()
         self.message = ""
         self.mesh_file = ""
+        self.record_motion = 0  # the film the record button writes: light sweep, turntable, height
         self._last_click = (0.0, 0, 0, None)
         self._drag_button = None
         imgui.create_context()
@@ -354,6 +355,11 @@ class Viewer:
         if imgui.button("screenshot"):
             self.message = self._screenshot_message()
         imgui.same_line()
+        _, self.record_motion = imgui.combo("##motion", self.record_motion, ["light sweep", "turntable", "height"])
+        imgui.same_line()
+        if imgui.button("record 4 s"):  # the same film impasto animate writes, from this view
+            self.message = self._record_message(("light", "orbit", "height")[self.record_motion])
+        imgui.same_line()
         if imgui.button("help"):
             self.show_help = not self.show_help
         s2 = nav.settings
@@ -378,6 +384,31 @@ class Viewer:
         img = self.renderer.render(self.drawn)
         self.wnd.fbo.use()
         return write_png(path, img)
+
+    def record(self, motion: str = "light", path=None, seconds: float = 4.0, fps: float = 24.0) -> Path:
+        """Write a film of ``motion`` from the view on screen (``impasto animate``'s frames, through this
+        window's renderer): .mp4 when imageio-ffmpeg is installed, else .gif; returns the file."""
+        from .animate import write_film
+
+        if path is None:
+            try:
+                import imageio_ffmpeg  # noqa: F401
+
+                suffix = ".mp4"
+            except ImportError:
+                suffix = ".gif"
+            path = Path(f"impasto-{motion}-{time.strftime('%Y%m%d-%H%M%S')}{suffix}")
+        frames = max(1, int(round(seconds * fps)))
+        try:
+            return write_film(None, self.drawn, motion, frames, fps, path, renderer=self.renderer)[0]
+        finally:
+            self.wnd.fbo.use()
+
+    def _record_message(self, motion: str) -> str:
+        try:
+            return f"wrote {self.record(motion)}"
+        except ImpastoError as exc:
+            return str(exc)
 
     def view_settings(self) -> RenderSettings:
         """The settings of the view on screen, with its size and grid: ``impasto render --settings`` of

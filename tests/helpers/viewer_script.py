@@ -104,6 +104,19 @@ while v.drawn.grid != 700 and time.perf_counter() - t0 < 60:
     v.frame()
 out["grid_eventually"] = v.drawn.grid
 
+# the record button's film: the frames of impasto animate from the view on screen
+import pathlib  # noqa: E402
+import tempfile  # noqa: E402
+
+from PIL import Image  # noqa: E402
+
+rec = pathlib.Path(tempfile.mkdtemp()) / "rec.gif"
+v.record("light", path=rec, seconds=0.5, fps=8)
+with Image.open(rec) as im:
+    out["record_frames"], out["record_size"] = im.n_frames, list(im.size)
+out["record_drawn_size"] = list(v.drawn.size)
+v.frame()
+
 # a bad mesh file: the message is shown, the old mesh stays
 v.nav.settings = v.nav.settings.replace(mesh="/no/such/mesh.obj")
 for _ in range(50):

@@ -1,0 +1,68 @@
+"""Films: frames per second of a light sweep written as .mp4, beside the renderer's own frame rate for the
+same frames in the same run (rendered and read back, nothing encoded).
+
+    python benchmarks/bench_animate.py [--frames 24] [--size 1280x720] [--rounds 3]
+
+The painting is the bundled photo painted once (impressionist, seed 0); the view is the default
+(top, shadows and occlusion on, 4x multisampling), the light 20 degrees high. Encoding runs in ffmpeg's
+own process while the next frame renders, so the film's rate should be close to the renderer's. Rounds
+alternate the two; medians are printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=24)
+    ap.add_argument("--size", default="1280x720")
+    ap.add_argument("--rounds", type=int, default=3)
+    args = ap.parse_args()
+    w, h = map(int, args.size.split("x"))
+
+    import impasto
+    from impasto.animate import frame_settings, render_film, write_film
+    from impasto.gl import Renderer
+    from impasto.io import resolve_inputs
+    from impasto.samples import demo_photo_path
+
+    work = Path(tempfile.mkdtemp(prefix="impasto-bench-animate-"))
+    from impasto.cli import main as cli
+
+    cli(["paint", str(demo_photo_path()), "-o", str(work / "painted"), "--no-preview"])
+    inputs = resolve_inputs(work / "painted")
+    base = impasto.build_settings(height_scale=inputs.height_scale, size=(w, h), light_elevation=20.0)
+    settings = frame_settings(base, "light", args.frames)
+    renderer = Renderer(inputs.painting, inputs.height)
+    for _ in render_film(renderer, settings[:2]):
+        pass  # shaders compiled, mesh and textures made
+
+    render_fps, film_fps = [], []
+    for k in range(args.rounds):
+        t = time.perf_counter()
+        for _ in render_film(renderer, settings):
+            pass
+        render_fps.append(args.frames / (time.perf_counter() - t))
+        t = time.perf_counter()
+        write_film(inputs, base, "light", args.frames, 24.0, work / f"sweep{k}.mp4", renderer=renderer)
+        film_fps.append(args.frames / (time.perf_counter() - t))
+    info = renderer.ctx.info["GL_RENDERER"]
+    renderer.release()
+    r, f = statistics.median(render_fps), statistics.median(film_fps)
+    print(f"machine: {os.cpu_count()} cores, {info}")
+    print()
+    print(f"| {args.frames} frames, {w}x{h}, light sweep | frames / s | x renderer |")
+    print("|:---|---:|---:|")
+    print(f"| rendered and read back (the renderer's rate) | {r:.2f} | 1.00 |")
+    print(f"| written as .mp4 (H.264) | {f:.2f} | {f / r:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
