@@ -8,6 +8,7 @@ the renderer and the painter create their context when first used.
 """
 
 from .animate import animate
+from .capture import capture
 from .errors import GLUnavailableError, ImpastoError, InputError, ShaderError
 from .heightfield import NORMAL_FILTERS, decode_normal_map, encode_normal_map, gradient_uv, normals
 from .io import read_height, read_painting, write_png
@@ -20,6 +21,7 @@ __version__ = "0.1.0"
 __all__ = [
     "render",
     "animate",
+    "capture",
     "build_settings",
     "paint",
     "Painting",

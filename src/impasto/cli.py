@@ -11,6 +11,8 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
+
 from .errors import ImpastoError, InputError
 from .heightfield import NORMAL_FILTERS
 from .mesh import BUILTIN_MESHES
@@ -237,6 +239,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--settings", metavar="FILE", help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
     add_render_options(p)
 
+    p = sub.add_parser("capture", help="a real painting's relief and colour from photos under moving light (photometric stereo)",
+                       description="Photos of one painting from one fixed camera, each under a light from another direction "
+                                   "(an RTI capture), become a painting folder: the albedo as painting.png, the relief as "
+                                   "height.png, normal.png, params.json, capture.json (lights, residuals), confidence.png and "
+                                   "preview.png, which 'impasto render/view/animate/export DIR' take.")
+    p.add_argument("photos", metavar="PHOTOS", nargs="*", help="the photos (8-bit JPEG/PNG, 16-bit PNG/TIFF), or a folder of them; "
+                   "default: the files the --lights file names")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="the painting folder to write (created if missing; its other files are kept)")
+    p.add_argument("--lights", metavar="FILE.lp", help="light directions, an .lp file: the count, then 'name x y z' per photo (towards the light, y up)")
+    p.add_argument("--sphere", type=_arg(lambda t: parse_vector("--sphere", t, 3)), metavar="X,Y,R",
+                   help="a shiny sphere in the photos, its circle in pixels (x right, y down): the lights from its highlights")
+    p.add_argument("--lights-out", metavar="FILE.lp", help="also write the light directions used, as an .lp file")
+    p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
+                   help="the relief's height scale, object units (default: the one recovered, the painting 1 unit tall)")
+
     p = sub.add_parser("figures", help="remake the paper's figures on a painting",
                        description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
     p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
@@ -450,6 +467,82 @@ def cmd_glsl(args) -> int:
         return 0
     print(write_file(args.output, text))
     return 0
+
+
+def cmd_capture(args) -> int:
+    import json as _json
+
+    from .capture import CAPTURE_FILES, capture, read_lp, write_lp
+    from .folder import preview_image
+    from .heightfield import encode_normal_map
+    from .io import IMAGE_SUFFIXES, height_png_bytes, png_bytes
+    from .outputs import Outputs
+
+    t = time.perf_counter()
+    photos = []
+    for item in args.photos:
+        p = Path(item)
+        photos += sorted(q for q in p.iterdir() if q.suffix.lower() in IMAGE_SUFFIXES) if p.is_dir() else [p]
+    lights = None
+    if args.lights:
+        named, lp_lights = read_lp(args.lights)
+        if not photos:
+            photos, lights = named, lp_lights
+        else:
+            by_name = {n.name: d for n, d in zip(named, lp_lights)}
+            missing = [p.name for p in photos if p.name not in by_name]
+            if missing:
+                raise InputError(f"--lights {args.lights!r} gives no direction for {missing[0]!r}")
+            lights = [by_name[p.name] for p in photos]
+    elif args.sphere is None:
+        raise InputError("give the light directions (--lights FILE.lp) or a shiny sphere in the photos (--sphere X,Y,R); "
+                         "impasto does not find a sphere by itself")
+    if not photos:
+        raise InputError("no photos: give PHOTOS (files or a folder) or a --lights file that names them")
+    inputs = {"photo": photos} | ({"lights file": [Path(args.lights)]} if args.lights else {})
+    with Outputs(inputs=inputs) as out:
+        folder = out.folder(args.output, owned=CAPTURE_FILES)
+        if args.lights_out:
+            lights_out = out.file(args.lights_out, kinds=(".lp",), what="lights file")
+        stages = {"read": "reading", "fit": "fitting rows", "albedo": "albedo"}
+
+        def progress(stage, done, total):
+            if sys.stderr.isatty() or done == total:
+                end = "\n" if done == total or not sys.stderr.isatty() else ""
+                print(f"\r{stages[stage]} {done}/{total}".ljust(40), end=end, file=sys.stderr, flush=True)
+
+        how = "lights from " + (str(args.lights) if args.lights else f"the sphere at {_csv(args.sphere)}")
+        _say(f"impasto capture: {len(photos)} photos, {how}")
+        c = capture(photos, lights, sphere=args.sphere, progress=progress)
+        scale = args.height_scale if args.height_scale is not None else c.height_scale
+        painting = c.painting
+        params = {"impasto": __import__("impasto").__version__, "source": "capture", "size": [painting.shape[1], painting.shape[0]],
+                  "height_scale": scale, "midlevel": c.midlevel, "recovered_height_scale": c.height_scale,
+                  "method": "robust Lambertian photometric stereo (darkest 25 % and brightest 30 % of each pixel's samples "
+                            "and saturated ones left out, once reweighted), Frankot-Chellappa integration with mirrored boundaries"}
+        record = {"photos": [str(p) for p in photos], "lights": c.lights.tolist(), "lights_from": how,
+                  "residuals": [round(float(r), 6) for r in c.residuals], "excluded": [round(float(e), 4) for e in c.excluded],
+                  "low_confidence_pixels": int((c.confidence < 0.3).sum())}
+        files = {"painting.png": png_bytes(painting), "height.png": height_png_bytes(c.height),
+                 "normal.png": png_bytes(encode_normal_map(c.normals, "opengl", 8)),
+                 "params.json": _json.dumps(params, indent=2), "capture.json": _json.dumps(record, indent=2),
+                 "confidence.png": png_bytes(np.clip(np.rint(c.confidence * 255), 0, 255).astype(np.uint8))}
+        files["preview.png"] = png_bytes(preview_image(_PreviewSource(painting, c.height, scale)))
+        written = [out.write(folder / name, data) for name, data in files.items()]
+        if args.lights_out:
+            written.append(out.write(lights_out, write_lp(None, photos, c.lights)))
+    _say(f"captured {painting.shape[1]}x{painting.shape[0]} from {len(photos)} photos (height scale {scale:g}, "
+         f"{record['low_confidence_pixels']} low-confidence pixels) in {time.perf_counter() - t:.1f} s")
+    for f in written:
+        print(f)
+    return 0
+
+
+class _PreviewSource:
+    """What :func:`impasto.folder.preview_image` reads of a painting: its colours, heights and scale."""
+
+    def __init__(self, painting, height, height_scale):
+        self.painting, self.height, self.height_scale = painting, height, height_scale
 
 
 def cmd_normals(args) -> int:
@@ -707,7 +800,7 @@ def main(argv=None) -> int:
     if extra:  # the subcommand's usage, not the top level's
         sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
         sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
-    handler = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps, "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "animate": cmd_animate, "demo": cmd_demo}[args.command]
+    handler = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps, "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "animate": cmd_animate, "capture": cmd_capture, "demo": cmd_demo}[args.command]
     try:
         with _signals_interrupt():
             return handler(args)

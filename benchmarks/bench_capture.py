@@ -1,0 +1,70 @@
+"""Photometric stereo: seconds for N photos of one size (normals, albedo, heights), beside the floor of
+reading the same photos, and megapixel-images per second.
+
+    python benchmarks/bench_capture.py [--photos 24] [--size 1224x816]
+
+The photos are rendered once by impasto (the bundled photo painted, scaled, lit from N directions 15 to 60
+degrees high, default material without ambient) and written as 8-bit PNGs; the capture reads them back.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from pathlib import Path
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--photos", type=int, default=24)
+    ap.add_argument("--size", default="1224x816")
+    args = ap.parse_args()
+    w, h = map(int, args.size.split("x"))
+
+    import numpy as np
+    from PIL import Image
+
+    from impasto import Light, Material, RenderSettings
+    from impasto.capture import _read_photo, capture, write_lp
+    from impasto.cli import main as cli
+    from impasto.gl import Renderer
+    from impasto.io import resolve_inputs
+    from impasto.samples import demo_photo_path
+
+    work = Path(tempfile.mkdtemp(prefix="impasto-bench-capture-"))
+    cli(["paint", str(demo_photo_path()), "-o", str(work / "painted"), "--no-preview"])
+    inputs = resolve_inputs(work / "painted")
+    painting = np.asarray(Image.fromarray(inputs.painting).resize((w, h), Image.LANCZOS))
+    height = np.asarray(Image.fromarray(inputs.height).resize((w, h), Image.BICUBIC), np.float32)
+    r = Renderer(painting, height)
+    names, lights = [], []
+    for k in range(args.photos):
+        L = Light.raking(360.0 * k / args.photos, 15.0 + 45.0 * ((k * 7) % args.photos) / max(1, args.photos - 1))
+        img = r.render(RenderSettings(mode="normal", height_scale=inputs.height_scale, light=L, samples=1,
+                                      material=Material(ambient=0.0)))
+        Image.fromarray(img).save(work / f"p{k:02d}.png")
+        names.append(work / f"p{k:02d}.png")
+        lights.append(L.direction)
+    r.release()
+    write_lp(work / "lights.lp", names, lights)
+
+    t = time.perf_counter()
+    for p in names:
+        _read_photo(p)
+    floor = time.perf_counter() - t
+    t = time.perf_counter()
+    capture(names, np.array(lights))
+    seconds = time.perf_counter() - t
+    mp = args.photos * w * h / 1e6
+    print(f"machine: {os.cpu_count()} cores")
+    print()
+    print(f"| {args.photos} photos of {w}x{h} ({w * h / 1e6:.2f} MP) | seconds | megapixel-images / s |")
+    print("|:---|---:|---:|")
+    print(f"| reading the photos (floor) | {floor:.2f} | {mp / floor:.1f} |")
+    print(f"| capture: normals, albedo, heights (each photo decoded once) | {seconds:.2f} | {mp / seconds:.1f} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,362 @@
+"""Real paintings in: normals, albedo and relief from photos taken from one camera under moving light
+(photometric stereo), written as a painting folder that every impasto command takes.
+
+Conventions (docs/DESIGN.md): the painting is 1 unit tall, x to the right, y up, z out of it towards the
+camera, which looks straight at it (orthographic: the lights are far, the camera is far). A light
+direction points towards the light. Photos are decoded from sRGB to linear light (16-bit and float kept).
+
+1. Lights: from an ``.lp`` file (RTI tools' format: the count, then ``name x y z`` per image; directions
+   towards the light, y up) or from the highlight on a shiny sphere in the photos (:func:`sphere_lights`).
+2. Normals and albedo per pixel (:func:`photometric_stereo`): the Lambertian model ``I_k = rho max(0, n.l_k)``
+   fitted by weighted least squares on each pixel's samples, leaving out the ones real captures spoil:
+   dark ones (cast and attached shadows), the brightest (highlights on varnish) and saturated ones; then
+   reweighted by the residuals once. A pixel with fewer than 3 good samples, or whose lights are nearly
+   coplanar, gets confidence 0 and the flat normal.
+3. Heights (:func:`integrate_normals`): the least-squares surface whose slopes are the normals'
+   (Frankot-Chellappa on the even, mirrored extension of the slopes: a Poisson solve with Neumann
+   boundaries, by FFT), in object units; normalised to [0, 1] with the height scale and midlevel kept.
+
+Processing runs in tiles of rows (at most :data:`TILE_VALUES` samples at a time), so memory stays about
+the size of one photo per image in 16 bits, not the photos in float.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+
+__all__ = ["Capture", "capture", "read_lp", "write_lp", "sphere_lights", "photometric_stereo", "integrate_normals",
+           "CAPTURE_FILES"]
+
+#: The files of a captured painting folder (``impasto.folder``'s, with capture.json).
+CAPTURE_FILES = ("painting.png", "height.png", "normal.png", "params.json", "capture.json", "confidence.png", "preview.png")
+#: Samples (images x pixels) fitted at a time.
+TILE_VALUES = 24_000_000
+#: The share of each pixel's samples left out as shadows (darkest) and as highlights (brightest).
+DARK_SHARE, BRIGHT_SHARE = 0.25, 0.3
+#: Linear values at and above this are saturated, and left out.
+SATURATED = 0.98
+#: Decoded photos (bytes in all) kept in memory between the two passes; more are read again.
+KEEP_DECODED = 512_000_000
+
+
+@dataclass
+class Capture:
+    """What :func:`capture` recovers: ``albedo`` (H, W, 3) linear in [0, 1], ``normals`` (H, W, 3) unit,
+    ``height`` (H, W) in [0, 1], ``height_scale`` and ``midlevel`` (object units: the surface is
+    ``height_scale * (height - midlevel)``), ``confidence`` (H, W) in [0, 1] (the share of the samples
+    that rank between the darkest and brightest left out which were also fit to use; 0 where the fit failed), ``lights`` (N, 3) and per-image ``residuals`` (the RMS misfit of the samples
+    kept, linear), ``excluded`` (per image, the share of pixels whose sample was left out)."""
+
+    albedo: np.ndarray
+    normals: np.ndarray
+    height: np.ndarray
+    height_scale: float
+    midlevel: float
+    confidence: np.ndarray
+    lights: np.ndarray
+    residuals: np.ndarray
+    excluded: np.ndarray
+    names: list = field(default_factory=list)
+
+    @property
+    def painting(self) -> np.ndarray:
+        """The albedo as an sRGB uint8 painting (H, W, 3)."""
+        c = np.clip(self.albedo, 0.0, 1.0)
+        srgb = np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)
+        return np.clip(np.rint(srgb * 255), 0, 255).astype(np.uint8)
+
+
+# ---------------------------------------------------------------------- lights
+
+
+def _unit_lights(lights, where: str) -> np.ndarray:
+    L = np.asarray(lights, np.float64)
+    if L.ndim != 2 or L.shape[1] != 3:
+        raise InputError(f"{where} must be one direction x,y,z per image; got an array of shape {L.shape}")
+    n = np.linalg.norm(L, axis=1)
+    bad = np.nonzero(~np.isfinite(n) | (n < 1e-9))[0]
+    if len(bad):
+        raise InputError(f"{where}: the direction of image {bad[0] + 1} is zero or not finite ({L[bad[0]].tolist()})")
+    if np.any(np.abs(n - 1) > 0.05):
+        k = int(np.argmax(np.abs(n - 1)))
+        raise InputError(f"{where}: light directions must be unit vectors; image {k + 1}'s has length {n[k]:.3g}")
+    L = L / n[:, None]
+    if np.linalg.matrix_rank(L, tol=0.05) < 3:
+        raise InputError(f"{where}: the light directions are all the same or in one plane (rank "
+                         f"{np.linalg.matrix_rank(L, tol=0.05)}); photometric stereo needs lights from three independent directions")
+    return L
+
+
+def read_lp(path) -> tuple[list[Path], np.ndarray]:
+    """An ``.lp`` file: the count, then ``name x y z`` per image (names relative to the file's folder).
+    Returns the image paths and the (N, 3) unit directions towards the lights."""
+    path = Path(path)
+    from .io import _check_readable
+
+    _check_readable(path, "lights file")
+    lines = [ln.split() for ln in path.read_text(encoding="utf-8", errors="replace").splitlines() if ln.strip()]
+    try:
+        count = int(lines[0][0])
+        rows = lines[1:1 + count]
+        if any(len(r) < 4 for r in rows):
+            raise ValueError
+        names = [path.parent / r[0] for r in rows]
+        L = np.array([[float(v) for v in r[1:4]] for r in rows], dtype=np.float64).reshape(-1, 3)
+    except (IndexError, ValueError):
+        raise InputError(f"lights file {str(path)!r} is not an .lp file: the count, then 'name x y z' per image") from None
+    if len(rows) != count:
+        raise InputError(f"lights file {str(path)!r} says {count} images but lists {len(rows)}")
+    missing = [str(n) for n in names if not n.is_file()]
+    if missing:
+        raise InputError(f"lights file {str(path)!r} names {len(missing)} missing image(s), e.g. {missing[0]!r}")
+    return names, _unit_lights(L, f"lights file {str(path)!r}")
+
+
+def write_lp(path, names, lights) -> str:
+    """The text of an ``.lp`` file for these images and directions (written to ``path`` if given)."""
+    text = f"{len(names)}\n" + "".join(f"{Path(n).name} {x:.6f} {y:.6f} {z:.6f}\n" for n, (x, y, z) in zip(names, lights))
+    if path is not None:
+        Path(path).write_text(text)
+    return text
+
+
+def sphere_lights(images, sphere) -> np.ndarray:
+    """Light directions from the highlight on a shiny sphere seen in each image (orthographic camera):
+    ``sphere`` = (x, y, r), its circle in pixels (x right, y down from the top-left). The highlight is the
+    centroid of the brightest pixels inside the circle; there the sphere's normal ``n`` is halfway
+    between the light and the camera (0, 0, 1), so the light is ``2 (n.v) n - v``. (N, 3) unit."""
+    cx, cy, r = (float(v) for v in sphere)
+    out = []
+    for k, img in enumerate(images):
+        grey = _luminance(img)
+        h, w = grey.shape
+        yy, xx = np.mgrid[0:h, 0:w]
+        inside = (xx + 0.5 - cx) ** 2 + (yy + 0.5 - cy) ** 2 <= (0.95 * r) ** 2
+        if not inside.any():
+            raise InputError(f"--sphere {cx:g},{cy:g},{r:g} lies outside image {k + 1} ({w}x{h})")
+        peak = grey[inside].max()
+        if peak <= 0:
+            raise InputError(f"image {k + 1} is black inside the sphere: no highlight to find the light by")
+        spot = inside & (grey >= 0.95 * peak)
+        weights = grey[spot]
+        hx = float((xx[spot] + 0.5) @ weights / weights.sum())
+        hy = float((yy[spot] + 0.5) @ weights / weights.sum())
+        nx, ny = (hx - cx) / r, -(hy - cy) / r
+        nz = math.sqrt(max(0.0, 1.0 - nx * nx - ny * ny))
+        n = np.array([nx, ny, nz])
+        out.append(2 * n[2] * n - np.array([0.0, 0.0, 1.0]))
+    return _unit_lights(np.array(out), "the sphere's highlights")
+
+
+# ---------------------------------------------------------------------- images
+
+
+def _linear(img: np.ndarray) -> np.ndarray:
+    """An image as linear light in [0, 1], float32 (H, W, 3): sRGB decoded; 16-bit and float kept."""
+    a = np.asarray(img)
+    if a.ndim == 2:
+        a = np.repeat(a[..., None], 3, axis=2)
+    a = a[..., :3]
+    if a.dtype == np.uint8:
+        return _SRGB_TABLE[8][a]
+    if a.dtype == np.uint16:
+        return _SRGB_TABLE[16][a]
+    return np.clip(a.astype(np.float32), 0, None)  # float: taken as linear already
+
+
+def _srgb_table(bits: int) -> np.ndarray:
+    c = np.arange(2 ** bits, dtype=np.float64) / (2 ** bits - 1)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)
+
+
+#: sRGB decoding of every 8- and 16-bit value, looked up instead of computed per pixel.
+_SRGB_TABLE = {8: _srgb_table(8), 16: _srgb_table(16)}
+
+
+def _luminance(img: np.ndarray) -> np.ndarray:
+    return _linear(img) @ np.array([0.2126, 0.7152, 0.0722], np.float32)
+
+
+def _read_photo(path) -> np.ndarray:
+    from .io import _image_to_array, _open_image
+
+    img = _open_image(Path(path), "photo")
+    try:
+        return _image_to_array(img)
+    finally:
+        img.close()
+
+
+# ---------------------------------------------------------------------- fitting
+
+
+def _solve3(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Solutions of the symmetric 3x3 systems ``A`` (P, 6: xx, xy, xz, yy, yz, zz) ``g = b`` (P, 3) by
+    cofactors, and the determinants (P,)."""
+    xx, xy, xz, yy, yz, zz = A.T
+    c_xx, c_xy, c_xz = yy * zz - yz * yz, xz * yz - xy * zz, xy * yz - xz * yy
+    c_yy, c_yz, c_zz = xx * zz - xz * xz, xy * xz - xx * yz, xx * yy - xy * xy
+    det = xx * c_xx + xy * c_xy + xz * c_xz
+    inv = 1.0 / np.where(det != 0, det, 1.0)
+    bx, by, bz = b.T
+    g = np.stack([c_xx * bx + c_xy * by + c_xz * bz, c_xy * bx + c_yy * by + c_yz * bz,
+                  c_xz * bx + c_yz * by + c_zz * bz], axis=1) * inv[:, None]
+    return g, det
+
+
+def photometric_stereo(samples: np.ndarray, lights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Robust Lambertian photometric stereo of ``samples`` (N, P) linear intensities under ``lights``
+    (N, 3) unit. Returns ``g`` (P, 3) = albedo x normal, ``keep`` (N, P) bool (the samples fitted),
+    ``confidence`` (P,) and the residuals (N, P) of the samples kept (0 elsewhere)."""
+    samples = np.asarray(samples, np.float32)
+    lights32 = np.asarray(lights, np.float32)
+    n, p = samples.shape
+    lo, hi = int(math.floor(DARK_SHARE * n)), n - int(math.floor(BRIGHT_SHARE * n))
+    ordered = np.partition(samples, sorted({lo, hi - 1}), axis=0)
+    keep = (samples >= ordered[lo]) & (samples <= ordered[hi - 1]) & (samples < SATURATED) & (samples > 1e-4)
+    outer = np.stack([lights[:, 0] * lights[:, 0], lights[:, 0] * lights[:, 1], lights[:, 0] * lights[:, 2],
+                      lights[:, 1] * lights[:, 1], lights[:, 1] * lights[:, 2], lights[:, 2] * lights[:, 2]], axis=1)
+    count = keep.sum(axis=0)
+    w = keep.astype(np.float32)
+    outer = outer.astype(np.float32)
+    for _ in range(2):  # least squares, then once reweighted by the residuals (Cauchy)
+        A = (w.T @ outer).astype(np.float64)  # (P, 6), a matrix product instead of a per-pixel sum
+        b = ((w * samples).T @ lights32).astype(np.float64)
+        g, det = _solve3(A, b)
+        trace = A[:, 0] + A[:, 3] + A[:, 5]
+        ok = (count >= 3) & (det > 1e-6 * np.maximum(trace, 1e-12) ** 3)
+        g[~ok] = 0.0
+        pred = lights32 @ g.T.astype(np.float32)
+        np.maximum(pred, 0.0, out=pred)
+        resid = samples - pred
+        resid *= keep
+        scale = 2.5 * np.sqrt(np.einsum("kp,kp->p", resid, resid) / np.maximum(count, 1)) + 1e-6
+        w = keep / (1.0 + (resid / scale.astype(np.float32)) ** 2)
+    confidence = np.where(ok, np.clip(count / max(1, hi - lo), 0.0, 1.0), 0.0)  # 1: nothing else left out
+    return g, keep, confidence, resid
+
+
+def integrate_normals(normals: np.ndarray, confidence: np.ndarray | None = None) -> np.ndarray:
+    """Heights z (H, W), object units (the image 1 unit tall), whose slopes best match the normals'
+    ``dz/dx = -nx / nz``, ``dz/dy = -ny / nz`` in least squares: Frankot-Chellappa on the mirrored (even)
+    extension of the slope field, which is the Poisson solve with Neumann boundaries. Rows run down
+    the image and y up, so ``dz/drow = -dz/dy``. The mean height is 0."""
+    h, w = normals.shape[:2]
+    nz = np.maximum(normals[..., 2], 1e-3)
+    px = 1.0 / h  # object units per pixel
+    zx = -normals[..., 0] / nz * px  # per pixel, along columns
+    zr = normals[..., 1] / nz * px  # per pixel, along rows (down)
+    if confidence is not None:  # unreliable pixels pull no slope in
+        zx, zr = zx * (confidence > 0), zr * (confidence > 0)
+    # even extension: z mirrored; its x-slope mirrored with a sign change across the vertical mirror, etc.
+    ex = np.concatenate([zx, -zx[:, ::-1]], axis=1)
+    ex = np.concatenate([ex, ex[::-1]], axis=0)
+    er = np.concatenate([zr, zr[:, ::-1]], axis=1)
+    er = np.concatenate([er, -er[::-1]], axis=0)
+    H, W = ex.shape
+    u = np.fft.rfftfreq(W) * 2 * np.pi  # real data: half the spectrum
+    v = np.fft.fftfreq(H) * 2 * np.pi
+    # the symbols of central differences (i sin): exact for the discrete slopes of smooth fields
+    du, dv = (1j * np.sin(u))[None, :], (1j * np.sin(v))[:, None]
+    denom = np.abs(du) ** 2 + np.abs(dv) ** 2
+    denom[0, 0] = 1.0
+    Z = (np.conj(du) * np.fft.rfft2(ex) + np.conj(dv) * np.fft.rfft2(er)) / denom
+    Z[0, 0] = 0.0
+    z = np.fft.irfft2(Z, s=(H, W))[:h, :w]
+    return (z - z.mean()).astype(np.float64)
+
+
+def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> Capture:
+    """Photometric stereo of ``images`` (paths or arrays, one camera, one size) under ``lights`` ((N, 3)
+    towards the lights) or, with ``sphere`` = (x, y, r), the lights its highlight shows."""
+    paths = [Path(i) for i in images] if all(isinstance(i, (str, os.PathLike)) for i in images) else None
+    if len(images) < 3:
+        raise InputError(f"photometric stereo needs at least 3 photos under different lights; got {len(images)}")
+    shape = None
+    names = names or ([p.name for p in paths] if paths else [f"image {k + 1}" for k in range(len(images))])
+    first = None
+    # pass 1: each photo decoded once into 16-bit linear luminance (memory: N x H x W x 2 bytes); the
+    # decoded photos are kept for the albedo pass while they are small, else read again there
+    kept_photos: list = []
+    kept_bytes = 0
+    for k, item in enumerate(images):
+        arr = _read_photo(item) if paths else np.asarray(item)
+        kept_bytes += arr.nbytes
+        if paths and kept_bytes <= KEEP_DECODED:
+            kept_photos.append(arr)
+        if shape is None:
+            shape = arr.shape[:2]
+            lum = np.empty((len(images),) + shape, np.uint16)
+            first = arr
+        elif arr.shape[:2] != shape:
+            raise InputError(f"photos must all be the size of the first ({shape[1]}x{shape[0]}); {names[k]} is "
+                             f"{arr.shape[1]}x{arr.shape[0]}")
+        y = _luminance(arr)
+        if float(y.max()) <= 0.0:
+            raise InputError(f"photo {names[k]} is all black: it shows no light")
+        lum[k] = np.clip(np.rint(y * 65535), 0, 65535).astype(np.uint16)
+        if progress:
+            progress("read", k + 1, len(images))
+    if sphere is not None and lights is None:
+        lights = sphere_lights([first] + [(_read_photo(p) if paths else np.asarray(p)) for p in images[1:]], sphere)
+    if lights is None:
+        raise InputError("give the light directions (an .lp file) or the sphere whose highlight shows them (--sphere X,Y,R)")
+    L = _unit_lights(lights, "the light directions")
+    if len(L) != len(images):
+        raise InputError(f"{len(L)} light directions for {len(images)} photos")
+    h, w = shape
+    n_img = len(images)
+    normals = np.zeros((h, w, 3), np.float32)
+    rho = np.zeros((h, w), np.float32)
+    confidence = np.zeros((h, w), np.float32)
+    sq = np.zeros(n_img)
+    kept = np.zeros(n_img)
+    rows = max(1, TILE_VALUES // max(1, n_img * w))
+    for r0 in range(0, h, rows):
+        r1 = min(h, r0 + rows)
+        s = lum[:, r0:r1].reshape(n_img, -1).astype(np.float32) * np.float32(1 / 65535.0)
+        g, keep, conf, resid = photometric_stereo(s, L)
+        length = np.linalg.norm(g, axis=1)
+        nrm = np.where(length[:, None] > 1e-9, g / np.maximum(length, 1e-12)[:, None], [0.0, 0.0, 1.0])
+        nrm[nrm[:, 2] < 0] *= -1  # facing the camera
+        normals[r0:r1] = nrm.reshape(r1 - r0, w, 3)
+        rho[r0:r1] = length.reshape(r1 - r0, w)
+        confidence[r0:r1] = conf.reshape(r1 - r0, w)
+        sq += (resid ** 2).sum(axis=1)
+        kept += keep.sum(axis=1)
+        if progress:
+            progress("fit", r1, h)
+    # pass 2: colour albedo per channel, the normals fixed: rho_c = sum(w I_c (n.l)) / sum(w (n.l)^2)
+    num = np.zeros((h, w, 3), np.float32)
+    den = np.zeros((h, w), np.float32)
+    # each pixel's brightest samples (highlights) are left out here too: the largest one kept, per pixel
+    hi = n_img - int(math.floor(BRIGHT_SHARE * n_img))
+    upper = np.partition(lum, hi - 1, axis=0)[hi - 1]
+    for k, item in enumerate(images):
+        if not paths:
+            arr = np.asarray(item)
+        else:
+            arr = kept_photos[k] if k < len(kept_photos) else _read_photo(item)
+        c = _linear(arr)
+        shade = np.clip(normals @ L[k].astype(np.float32), 0, None)
+        shade *= (lum[k] < np.uint16(SATURATED * 65535)) & (lum[k] <= upper) & (shade > 0.2)
+        num += c * shade[..., None]
+        den += shade * shade
+        if progress:
+            progress("albedo", k + 1, n_img)
+    albedo = np.where(den[..., None] > 1e-9, num / np.maximum(den, 1e-12)[..., None], 0.0)
+    z = integrate_normals(normals, confidence)
+    zmin, zmax = float(z.min()), float(z.max())
+    scale = max(zmax - zmin, 0.0)
+    height = ((z - zmin) / scale if scale > 0 else np.zeros_like(z)).astype(np.float32)
+    midlevel = -zmin / scale if scale > 0 else 0.0  # z = scale (height - midlevel): the mean surface at 0
+    return Capture(albedo=np.clip(albedo, 0, 1).astype(np.float32), normals=normals, height=height, height_scale=scale,
+                   midlevel=float(midlevel), confidence=confidence, lights=L,
+                   residuals=np.sqrt(sq / np.maximum(kept, 1)), excluded=1.0 - kept / float(h * w), names=list(names))

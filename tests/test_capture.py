@@ -1,0 +1,151 @@
+"""Photometric stereo in a closed loop with impasto's own renderer, light from a sphere's highlight, the
+capture command's folder, and bad captures."""
+
+import math
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from impasto import Light, Material, RenderSettings
+from impasto.capture import _linear, capture, read_lp, sphere_lights, write_lp
+from impasto.cli import main
+from impasto.errors import InputError
+from impasto.heightfield import normals as np_normals
+
+
+def _surface(rows=96, cols=128):
+    y, x = np.mgrid[0:rows, 0:cols]
+    h = 0.5 + 0.25 * np.sin(x / 7.0) * np.cos(y / 9.0) + 0.15 * np.sin((x + y) / 13.0)
+    h = ((h - h.min()) / (h.max() - h.min())).astype(np.float32)
+    painting = np.stack([60 + x, 90 + y, 200 - x // 2], axis=-1).astype(np.uint8)
+    return painting, h
+
+
+def _lights(n=16):
+    """n directions round the painting, 15 to 60 degrees high."""
+    return [Light.raking(360.0 * k / n, 15.0 + 45.0 * ((k * 7) % n) / (n - 1)) for k in range(n)]
+
+
+def _photos(gl, painting, h, s, *, specular=0.0, shadows=False, n=16):
+    from impasto.gl import Renderer
+
+    r = Renderer(painting, h)
+    try:
+        lights = _lights(n)
+        material = Material(ambient=0.0, specular=(specular,) * 3)
+        photos = [r.render(RenderSettings(mode="normal", height_scale=s, samples=1, shadows=shadows, occlusion=False,
+                                          light=L, material=material)) for L in lights]
+    finally:
+        r.release()
+    return photos, np.array([L.direction for L in lights])
+
+
+def _errors(c, painting, h, s):
+    inner = (slice(2, -2), slice(2, -2))
+    ref = np_normals(h, s, "central")
+    angle = np.degrees(np.arccos(np.clip((c.normals * ref).sum(-1), -1, 1)))[inner].mean()
+    z = c.height_scale * (c.height - c.midlevel)
+    corr = np.corrcoef(z.ravel(), (s * h).ravel())[0, 1]
+
+    def srgb(a):
+        return np.clip(np.where(a <= 0.0031308, a * 12.92, 1.055 * np.power(np.clip(a, 0, 1), 1 / 2.4) - 0.055) * 255, 0, 255)
+
+    albedo = np.abs(srgb(c.albedo) - srgb(_linear(painting)))[inner].mean()
+    return angle, corr, albedo
+
+
+@pytest.mark.parametrize("specular, shadows, scale, max_angle", [(0.0, False, 0.05, 2.0), (0.25, False, 0.05, 4.0),
+                                                                  (0.25, True, 0.15, 5.0)],
+                         ids=["lambertian", "default-specular", "shadows"])
+def test_a_rendered_capture_gives_back_the_normals_heights_and_colours(gl, specular, shadows, scale, max_angle):
+    painting, h = _surface()
+    photos, lights = _photos(gl, painting, h, scale, specular=specular, shadows=shadows)
+    c = capture(photos, lights)
+    angle, corr, albedo = _errors(c, painting, h, scale)
+    assert angle <= max_angle and corr >= 0.98, (angle, corr)
+    if specular == 0:
+        assert albedo <= 3.0 and c.height_scale == pytest.approx(scale, rel=0.02)
+    assert c.confidence.mean() > 0.9 and c.residuals.shape == (16,)
+
+
+def _sphere_image(direction, size=96, radius=40.0):
+    """A shiny sphere seen orthographically, lit by ``direction``: Lambert plus a sharp Blinn-Phong highlight."""
+    y, x = np.mgrid[0:size, 0:size]
+    nx, ny = (x + 0.5 - size / 2) / radius, -(y + 0.5 - size / 2) / radius
+    inside = nx * nx + ny * ny < 1
+    nz = np.sqrt(np.clip(1 - nx * nx - ny * ny, 0, 1))
+    n = np.stack([nx, ny, nz], -1)
+    half = np.asarray(direction) + np.array([0.0, 0.0, 1.0])
+    half /= np.linalg.norm(half)
+    value = 0.3 * np.clip(n @ direction, 0, 1) + np.clip(n @ half, 0, 1) ** 400
+    img = np.where(inside, np.clip(value, 0, 1), 0.0)
+    return (img * 255).astype(np.uint8)
+
+
+def test_lights_from_a_spheres_highlight_are_within_two_degrees():
+    true = np.array([L.direction for L in _lights(12)])
+    images = [_sphere_image(d) for d in true]
+    found = sphere_lights(images, (48.0, 48.0, 40.0))
+    angles = np.degrees(np.arccos(np.clip((found * true).sum(1), -1, 1)))
+    assert angles.max() <= 2.0, angles
+
+
+def test_the_capture_command_writes_a_painting_folder_impasto_renders(gl, tmp_path, capsys):
+    painting, h = _surface(48, 64)
+    photos, lights = _photos(gl, painting, h, 0.05, n=12)
+    names = []
+    for k, img in enumerate(photos):
+        Image.fromarray(img).save(tmp_path / f"p{k:02d}.png")
+        names.append(f"p{k:02d}.png")
+    write_lp(tmp_path / "lights.lp", names, lights)
+    out = tmp_path / "captured"
+    assert main(["capture", "-o", str(out), "--lights", str(tmp_path / "lights.lp"), "--lights-out",
+                 str(tmp_path / "used.lp")]) == 0
+    assert sorted(p.name for p in out.iterdir()) == sorted(["painting.png", "height.png", "normal.png", "params.json",
+                                                            "capture.json", "confidence.png", "preview.png"])
+    used_names, used = read_lp(tmp_path / "used.lp")
+    assert [p.name for p in used_names] == names and np.allclose(used, lights, atol=1e-5)
+    import json
+
+    params = json.loads((out / "params.json").read_text())
+    assert params["source"] == "capture" and params["height_scale"] == pytest.approx(0.05, rel=0.03)
+    assert main(["render", str(out), "-o", str(tmp_path / "r.png")]) == 0
+    assert "from " + str(out / "params.json") in capsys.readouterr().err  # the folder gives its height scale
+    # the photos as a folder, with the lights matched by name
+    photos_dir = tmp_path / "photos"
+    photos_dir.mkdir()
+    for n in names:
+        (tmp_path / n).rename(photos_dir / n)
+    (tmp_path / "lights.lp").write_text((tmp_path / "lights.lp").read_text())
+    write_lp(photos_dir / "lights.lp", names, lights)
+    assert main(["capture", str(photos_dir), "-o", str(tmp_path / "again"), "--lights", str(photos_dir / "lights.lp")]) == 0
+
+
+def test_bad_captures_are_refused_by_name(tmp_path):
+    rng = np.random.default_rng(0)
+    img = lambda shape=(20, 30): rng.integers(20, 200, shape + (3,)).astype(np.uint8)  # noqa: E731
+    good = np.array([L.direction for L in _lights(4)])
+    with pytest.raises(InputError, match="at least 3 photos"):
+        capture([img(), img()], good[:2])
+    with pytest.raises(InputError, match="size of the first"):
+        capture([img(), img(), img((21, 30)), img()], good)
+    with pytest.raises(InputError, match="all the same or in one plane"):
+        capture([img() for _ in range(4)], np.array([[1.0, 0, 0], [0, 1.0, 0], [-1.0, 0, 0], [0, -1.0, 0]]))  # all in z = 0
+    with pytest.raises(InputError, match="all the same or in one plane"):
+        capture([img() for _ in range(4)], np.repeat(good[:1], 4, axis=0))
+    with pytest.raises(InputError, match="zero or not finite"):
+        capture([img() for _ in range(4)], np.vstack([good[:3], [[0, 0, 0]]]))
+    with pytest.raises(InputError, match="unit vectors"):
+        capture([img() for _ in range(4)], good * 2)
+    with pytest.raises(InputError, match="all black"):
+        capture([img(), img(), np.zeros((20, 30, 3), np.uint8), img()], good)
+    (tmp_path / "a.lp").write_text("2\nmissing1.png 0 0 1\nmissing2.png 0 1 0\n")
+    with pytest.raises(InputError, match="names 2 missing image"):
+        read_lp(tmp_path / "a.lp")
+    (tmp_path / "b.lp").write_text("3\nx.png 0 0\n")
+    with pytest.raises(InputError, match="not an .lp file"):
+        read_lp(tmp_path / "b.lp")
+    assert main(["capture", str(tmp_path), "-o", str(tmp_path / "out")]) == 1  # no lights given
+    assert not (tmp_path / "out").exists()
+    assert math.isfinite(1.0)
