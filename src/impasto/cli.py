@@ -254,6 +254,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
                    help="the relief's height scale, object units (default: the one recovered, the painting 1 unit tall)")
 
+    p = sub.add_parser("batch", help="run a command over many inputs on Dask workers (this machine or a cluster)",
+                       description="Run 'impasto JOB' for every input on Dask workers, each into OUT/<name>/ (the folder appears "
+                                   "whole), then the --then steps on it; OUT/manifest.jsonl lists every item. A rerun skips "
+                                   "finished items. Options not listed here go to each item's command (e.g. --style "
+                                   "pointillist). Needs pip install 'impasto[batch]'.")
+    p.add_argument("inputs", metavar="INPUTS", nargs="+", help="photos, folders, globs ('photos/*.jpg'), or .csv/.jsonl manifests "
+                   "(a path column, and per-item options)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="the batch's folder")
+    p.add_argument("--job", choices=("paint", "render", "export", "animate"), default="paint", help="the command run per input (default paint)")
+    p.add_argument("--then", action="append", default=[], metavar="STEP",
+                   help="after the job, on its folder: render:CAMERA (render_CAMERA.png), export:glb|gltf, animate:light|orbit|height "
+                        "(a 2 s GIF); repeat for more")
+    p.add_argument("--workers", type=_int("--workers", minimum=1, maximum=1024), metavar="N", help="local worker processes (default: the cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (tcp://host:8786) instead of local workers; "
+                   "its workers need impasto installed")
+    p.add_argument("--retries", type=_int("--retries", minimum=0, maximum=100), default=0, metavar="K", help="tries again for failed items (default 0)")
+
     p = sub.add_parser("figures", help="remake the paper's figures on a painting",
                        description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
     p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
@@ -613,6 +630,18 @@ class _FilmProgress:
             print(file=sys.stderr, flush=True)
 
 
+def cmd_batch(args) -> int:
+    from .batch import MANIFEST, _main_progress, run
+
+    t = time.perf_counter()
+    rows = run(args.inputs, args.output, job=args.job, options=args.job_options, then=args.then, workers=args.workers,
+               scheduler=args.scheduler, retries=args.retries, progress=_main_progress())
+    counts = {s: sum(r["status"] == s for r in rows) for s in ("done", "failed", "skipped")}
+    _say(f"impasto batch: {counts['done']} done, {counts['failed']} failed, {counts['skipped']} skipped in "
+         f"{time.perf_counter() - t:.1f} s; see {Path(args.output) / MANIFEST}")
+    return 1 if counts["failed"] else 0
+
+
 def cmd_figures(args) -> int:
     from .figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
     from .io import png_bytes, resolve_inputs
@@ -797,10 +826,12 @@ def main(argv=None) -> int:
             parser.error(f"unrecognized arguments: {' '.join(extra)}")
         parser.print_help()
         return 2
+    if args.command == "batch":
+        args.job_options, extra = extra, []  # the rest goes to each item's command
     if extra:  # the subcommand's usage, not the top level's
         sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
         sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
-    handler = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps, "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "animate": cmd_animate, "capture": cmd_capture, "demo": cmd_demo}[args.command]
+    handler = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps, "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "animate": cmd_animate, "capture": cmd_capture, "batch": cmd_batch, "demo": cmd_demo}[args.command]
     try:
         with _signals_interrupt():
             return handler(args)

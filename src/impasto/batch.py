@@ -1,0 +1,260 @@
+"""Many paintings: one impasto command per input, run by Dask workers on this machine or a cluster.
+
+Each item runs the single command (``impasto paint``, ``render``, ``export`` or ``animate``) in a worker
+process, into a hidden staging folder beside its final one, then the ``then`` steps on the result, and
+the folder ``OUT/<name>`` appears whole by one rename, with ``batch.json`` saying what made it. A rerun
+skips the items whose folder says the same job, and redoes the rest; ``OUT/manifest.jsonl`` has one line per
+item (input, name, status done / failed / skipped, seconds, worker, error). A failed item never stops the
+batch. Workers are processes with one thread each, so each holds its own EGL context, made in the worker
+(Dask starts its workers by spawning, never by forking a process that has OpenGL).
+
+``then`` steps, after the job, on its folder:
+
+============== ================================================================
+``render:CAM`` ``impasto render`` of the folder with ``--camera CAM`` -> ``render_CAM.png``
+``export:glb`` ``impasto export`` -> ``painting.glb`` (or ``gltf``: ``painting.gltf`` and its files)
+``animate:M``  ``impasto animate --motion M`` at 360 px wide, 2 s at 12 fps -> ``M.gif``
+============== ================================================================
+
+Needs the ``batch`` extra: ``pip install 'impasto[batch]'`` (dask, distributed).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import os
+import shutil
+import socket
+import sys
+import time
+from pathlib import Path
+
+from .errors import ImpastoError, InputError
+
+__all__ = ["JOBS", "items_from", "run", "run_item", "MANIFEST"]
+
+JOBS = ("paint", "render", "export", "animate")
+MANIFEST = "manifest.jsonl"
+_MARK = "batch.json"
+_INSTALL = "impasto batch needs dask and distributed: pip install 'impasto[batch]'"
+_STEPS = {"render": "render:CAMERA", "export": "export:glb|gltf", "animate": "animate:light|orbit|height"}
+
+
+def _dask():
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise ImpastoError(_INSTALL) from None
+    return distributed
+
+
+def _options(extra: dict) -> list[str]:
+    """Per-item options (a manifest's columns, a mapping) as command-line options."""
+    argv = []
+    for key, value in extra.items():
+        if value is None or value == "":
+            continue
+        argv += [f"--{str(key).replace('_', '-')}", str(value)]
+    return argv
+
+
+def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
+    """The batch's items: photos, folders, globs, or ``.csv`` / ``.jsonl`` manifests (a ``path`` column or
+    key, and per-item options). Each item: its input, a unique and stable name, and the argv of its job."""
+    from .io import IMAGE_SUFFIXES
+
+    if job not in JOBS:
+        raise InputError(f"--job must be one of {', '.join(JOBS)}; got {job!r}")
+    for step in then:
+        kind, _, arg = str(step).partition(":")
+        if kind not in _STEPS or not arg:
+            raise InputError(f"--then must be one of {', '.join(_STEPS.values())}; got {step!r}")
+    found: list[tuple[Path, dict]] = []
+    for raw in inputs:
+        text = str(raw)
+        path = Path(text)
+        if any(c in text for c in "*?["):
+            matches = sorted(Path().glob(text)) if not path.is_absolute() else sorted(Path(path.anchor).glob(str(path.relative_to(path.anchor))))
+            if not matches:
+                raise InputError(f"{text!r} matches no file")
+            found += [(m, {}) for m in matches]
+        elif path.suffix.lower() == ".jsonl":
+            for k, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+                if line.strip():
+                    row = json.loads(line)
+                    if "path" not in row:
+                        raise InputError(f"{text!r} line {k} has no \"path\"")
+                    found.append((path.parent / row.pop("path"), row))
+        elif path.suffix.lower() == ".csv":
+            with open(path, newline="", encoding="utf-8") as f:
+                for k, row in enumerate(csv.DictReader(f), 2):
+                    if not row.get("path"):
+                        raise InputError(f"{text!r} line {k} has no path")
+                    found.append((path.parent / row.pop("path"), row))
+        elif path.is_dir() and job == "paint":
+            found += [(p, {}) for p in sorted(path.iterdir()) if p.suffix.lower() in IMAGE_SUFFIXES]
+        else:
+            found.append((path, {}))
+    stems: dict[str, int] = {}
+    for p, _ in found:
+        stems[p.stem] = stems.get(p.stem, 0) + 1
+    items = []
+    for p, extra in found:
+        name = p.stem if stems[p.stem] == 1 else f"{p.stem}-{hashlib.sha1(str(p.resolve()).encode()).hexdigest()[:6]}"
+        argv = [job, str(p)] + _options(extra) + [str(o) for o in options]
+        items.append({"input": str(p), "name": name, "argv": argv, "then": [str(t) for t in then]})
+    return items
+
+
+def _step_argv(step: str, folder: Path) -> list[str]:
+    kind, _, arg = step.partition(":")
+    if kind == "render":
+        return ["render", str(folder), "-o", str(folder / f"render_{arg}.png"), "--camera", arg]
+    if kind == "export":
+        return ["export", str(folder), "-o", str(folder / f"painting.{arg}")]
+    return ["animate", str(folder), "-o", str(folder / f"{arg}.gif"), "--motion", arg, "--seconds", "2", "--fps", "12",
+            "--size", "360x240"]
+
+
+def _job_argv(item: dict, staging: Path) -> list[str]:
+    """The job's argv with its output in ``staging`` (a painting folder, or a file in it)."""
+    job, source, rest = item["argv"][0], item["argv"][1], item["argv"][2:]
+    target = {"paint": staging, "render": staging / "render.png", "export": staging / "painting.glb",
+              "animate": staging / "film.gif"}[job]
+    return [job, source, "-o", str(target), *rest]
+
+
+def run_item(item: dict, out: str) -> dict:
+    """Run one item in this process (a worker): the job and its steps into a staging folder, then one
+    rename to ``OUT/<name>``. Returns its manifest row; an item that fails says why and leaves nothing."""
+    import contextlib
+    import io
+
+    from .cli import main
+
+    out = Path(out)
+    final = out / item["name"]
+    staging = out / f".impasto-batch-{item['name']}-{os.getpid()}"
+    row = {"input": item["input"], "name": item["name"], "worker": f"{socket.gethostname()}:{os.getpid()}"}
+    t = time.perf_counter()
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    try:
+        for argv in [_job_argv(item, staging)] + [_step_argv(s, staging) for s in item["then"]]:
+            err = io.StringIO()
+            with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+                try:
+                    code = main(argv)
+                except SystemExit as exc:  # a usage error
+                    code = exc.code
+            if code != 0:
+                message = err.getvalue().strip().splitlines()
+                raise ImpastoError(message[-1] if message else f"impasto {argv[0]} exited with {code}")
+        (staging / _MARK).write_text(json.dumps({"argv": item["argv"], "then": item["then"]}))
+        if final.exists():
+            shutil.rmtree(final)
+        os.replace(staging, final)  # the item's folder appears whole
+        row.update(status="done", seconds=round(time.perf_counter() - t, 3))
+    except Exception as exc:
+        shutil.rmtree(staging, ignore_errors=True)
+        row.update(status="failed", seconds=round(time.perf_counter() - t, 3), error=str(exc))
+    return row
+
+
+def _complete(item: dict, out: Path) -> bool:
+    mark = out / item["name"] / _MARK
+    try:
+        return json.loads(mark.read_text()) == {"argv": item["argv"], "then": item["then"]}
+    except (OSError, ValueError):
+        return False
+
+
+def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, workers: int | None = None,
+        scheduler: str | None = None, retries: int = 0, progress=None) -> list[dict]:
+    """Run the batch; returns the manifest rows (also written to ``OUT/manifest.jsonl``).
+
+    ``client``: a ``dask.distributed.Client`` to use as given; else one for ``scheduler`` (an address such
+    as ``tcp://host:8786``), else a local cluster of ``workers`` processes (default: the cores). Failed
+    items are tried again up to ``retries`` times; a worker lost mid-item has its item run elsewhere.
+    """
+    distributed = _dask()
+    out = Path(out)
+    items = items_from(inputs, job, options, then)
+    out.mkdir(parents=True, exist_ok=True)
+    for leftover in out.glob(".impasto-batch-*"):
+        shutil.rmtree(leftover, ignore_errors=True)  # items stopped by a lost worker or Ctrl-C
+    todo = [i for i in items if not _complete(i, out)]
+    rows = {i["name"]: {"input": i["input"], "name": i["name"], "status": "skipped"} for i in items if i not in todo}
+    own = client is None
+    cluster = None
+    if own:
+        if scheduler:
+            try:
+                client = distributed.Client(scheduler, timeout="20s")
+            except OSError as exc:
+                raise ImpastoError(f"no Dask scheduler at {scheduler}: {exc}") from None
+        else:
+            cluster = distributed.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                                               processes=True, dashboard_address=":0", silence_logs=50)
+            client = distributed.Client(cluster)
+    try:
+        if progress:
+            progress("start", {"total": len(items), "skipped": len(rows), "dashboard": getattr(client, "dashboard_link", None)})
+        pending = {client.submit(run_item, i, str(out), key=f"impasto-{i['name']}-{time.time_ns()}", pure=False): (i, 0)
+                   for i in todo}
+        queue = distributed.as_completed(list(pending))
+        for future in queue:
+            item, tries = pending.pop(future)
+            try:
+                row = future.result()
+            except Exception as exc:  # the task itself was lost (a worker died too often)
+                row = {"input": item["input"], "name": item["name"], "status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+            if row["status"] == "failed" and tries < retries:
+                again = client.submit(run_item, item, str(out), key=f"impasto-{item['name']}-{time.time_ns()}", pure=False)
+                pending[again] = (item, tries + 1)
+                queue.add(again)
+                continue
+            row["tries"] = tries + 1
+            rows[item["name"]] = row
+            if progress:
+                progress("item", row)
+    finally:
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    for leftover in out.glob(".impasto-batch-*"):
+        shutil.rmtree(leftover, ignore_errors=True)  # a lost worker's half-made item (it was run again elsewhere)
+    ordered = [rows[i["name"]] for i in items]
+    text = "".join(json.dumps(r) + "\n" for r in ordered)
+    tmp = out / f".{MANIFEST}.tmp"
+    tmp.write_text(text)
+    os.replace(tmp, out / MANIFEST)
+    return ordered
+
+
+def _main_progress():
+    """A progress line over items on stderr: done / failed / skipped, items per minute, time left."""
+    state = {"t0": time.perf_counter(), "done": 0, "failed": 0}
+
+    def report(event, info):
+        if event == "start":
+            state.update(total=info["total"], skipped=info["skipped"])
+            if info.get("dashboard"):
+                print(f"impasto batch: Dask dashboard at {info['dashboard']}", file=sys.stderr, flush=True)
+            return
+        state["done" if info["status"] == "done" else "failed"] += 1
+        finished = state["done"] + state["failed"]
+        left = state["total"] - state["skipped"] - finished
+        minutes = (time.perf_counter() - state["t0"]) / 60
+        rate = finished / minutes if minutes > 0 else 0.0
+        eta = left / rate * 60 if rate > 0 else 0.0
+        line = (f"{finished + state['skipped']}/{state['total']}: {state['done']} done, {state['failed']} failed, "
+                f"{state['skipped']} skipped, {rate:.1f} items/min, {eta:.0f} s left")
+        if info["status"] == "failed":
+            line += f"  [{info['name']}: {info.get('error', '')}]"
+        print(line, file=sys.stderr, flush=True)
+
+    return report

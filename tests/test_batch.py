@@ -1,0 +1,109 @@
+"""impasto batch on real Dask workers on 127.0.0.1: outputs equal the single commands', failures and a
+killed worker do not stop a batch, a rerun does only what is missing, nothing half-written is left."""
+
+import json
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from impasto.cli import main
+
+distributed = pytest.importorskip("distributed")
+
+
+def _photos(folder, n=3, size=(64, 48)):
+    folder.mkdir(exist_ok=True)
+    paths = []
+    for k in range(n):
+        y, x = np.mgrid[0:size[1], 0:size[0]]
+        img = np.stack([(x * 3 + k * 20) % 256, (y * 4) % 256, (200 - x) % 256], -1).astype(np.uint8)
+        Image.fromarray(img).save(folder / f"p{k}.png")
+        paths.append(folder / f"p{k}.png")
+    return paths
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                       host="127.0.0.1", silence_logs=50)
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def _same_painting(a, b):
+    for name in ("painting.png", "height.png", "normal.png", "strokes.json", "strokes.svg", "preview.png"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    pa, pb = json.loads((a / "params.json").read_text()), json.loads((b / "params.json").read_text())
+    for p in (pa, pb):
+        for layer in p["layers"]:
+            layer.pop("seconds")
+    assert pa == pb
+
+
+def test_a_batch_equals_the_single_commands_and_survives_a_bad_photo(client, tmp_path):
+    from impasto.batch import run
+
+    photos = _photos(tmp_path / "in")
+    (tmp_path / "in" / "bad.png").write_bytes(b"not a png")
+    out = tmp_path / "out"
+    rows = run([str(p) for p in photos] + [str(tmp_path / "in" / "bad.png")], out, options=["--seed", "3"], client=client)
+    assert [r["status"] for r in rows] == ["done", "done", "done", "failed"]
+    assert "is not an image impasto can read" in rows[3]["error"] and not (out / "bad").exists()
+    for p in photos:
+        assert main(["paint", str(p), "-o", str(tmp_path / "single" / p.stem), "--seed", "3"]) == 0
+        _same_painting(out / p.stem, tmp_path / "single" / p.stem)
+    lines = [json.loads(x) for x in (out / "manifest.jsonl").read_text().splitlines()]
+    assert [x["name"] for x in lines] == ["p0", "p1", "p2", "bad"] and all("worker" in x for x in lines)
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no staging left
+    # a rerun does only what is missing: the mended photo
+    Image.open(photos[0]).save(tmp_path / "in" / "bad.png")
+    before = (out / "p1" / "painting.png").stat().st_mtime_ns
+    rows = run([str(p) for p in photos] + [str(tmp_path / "in" / "bad.png")], out, options=["--seed", "3"], client=client)
+    assert [r["status"] for r in rows] == ["skipped", "skipped", "skipped", "done"]
+    assert (out / "p1" / "painting.png").stat().st_mtime_ns == before
+
+
+def test_a_killed_worker_loses_no_item(client, tmp_path):
+    from impasto.batch import run
+
+    photos = _photos(tmp_path / "in", n=4, size=(300, 200))
+    pids = list(client.run(os.getpid).values())
+    result = {}
+    thread = threading.Thread(target=lambda: result.update(rows=run([str(p) for p in photos], tmp_path / "out", client=client)))
+    thread.start()
+    time.sleep(1.5)  # the first items are running
+    os.kill(pids[0], signal.SIGKILL)
+    thread.join(timeout=240)
+    assert [r["status"] for r in result["rows"]] == ["done"] * 4
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["manifest.jsonl", "p0", "p1", "p2", "p3"]
+
+
+def test_the_command_line_and_its_errors(tmp_path, capsys, monkeypatch):
+    photos = _photos(tmp_path / "in", n=2)
+    manifest = tmp_path / "list.jsonl"
+    manifest.write_text("".join(json.dumps({"path": str(p), "style": "pointillist"}) + "\n" for p in photos))
+    assert main(["batch", str(manifest), "-o", str(tmp_path / "out"), "--workers", "1", "--then", "render:top", "--seed", "1"]) == 0
+    assert (tmp_path / "out" / "p0" / "render_top.png").is_file()
+    assert json.loads((tmp_path / "out" / "p1" / "params.json").read_text())["params"]["style"] == "pointillist"
+    capsys.readouterr()
+    assert main(["batch", str(photos[0]), "-o", str(tmp_path / "x"), "--then", "sing:loud"]) == 1
+    assert "--then must be one of" in capsys.readouterr().err
+    assert main(["batch", str(photos[0]), "-o", str(tmp_path / "y"), "--scheduler", "tcp://127.0.0.1:9"]) == 1
+    assert "no Dask scheduler at tcp://127.0.0.1:9" in capsys.readouterr().err
+    import importlib
+
+    batch = importlib.import_module("impasto.batch")
+
+    def missing():
+        raise batch.ImpastoError(batch._INSTALL)
+
+    monkeypatch.setattr(batch, "_dask", missing)
+    assert main(["batch", str(photos[0]), "-o", str(tmp_path / "z")]) == 1
+    assert "pip install 'impasto[batch]'" in capsys.readouterr().err
