@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import signal
 import threading
 
 from ..errors import GLLimitError, GLUnavailableError
@@ -24,6 +26,21 @@ _INSTALL_HINT = (
 _local = threading.local()
 
 
+@contextlib.contextmanager
+def _stop_signals_blocked():
+    """SIGINT, SIGTERM and SIGHUP blocked in this thread while the driver starts its own threads, which
+    inherit the mask: a Ctrl-C is then taken by Python's main thread only, never by one of llvmpipe's
+    rasteriser threads in the middle of its work (a rare crash on Ctrl-C mid-paint, 1 in about 25)."""
+    blockable = hasattr(signal, "pthread_sigmask") and threading.current_thread() is threading.main_thread()
+    stops = {signal.SIGINT, signal.SIGTERM} | ({signal.SIGHUP} if hasattr(signal, "SIGHUP") else set())
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, stops) if blockable else None
+    try:
+        yield
+    finally:
+        if old is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def create_context():
     """A new standalone (headless) OpenGL 3.3+ context; EGL first, then the platform's default."""
     try:
@@ -33,7 +50,8 @@ def create_context():
     errors = []
     for kwargs in ({"backend": "egl"}, {}):
         try:
-            return moderngl.create_standalone_context(require=330, **kwargs)
+            with _stop_signals_blocked():
+                return moderngl.create_standalone_context(require=330, **kwargs)
         except Exception as exc:  # moderngl/glcontext raise plain Exceptions
             errors.append(f"{kwargs.get('backend', 'default')}: {exc}")
     raise GLUnavailableError("no OpenGL context could be created (" + "; ".join(errors) + "). " + _INSTALL_HINT)
