@@ -28,6 +28,23 @@ def gl(gl_context):
     assert gl_context.error == "GL_NO_ERROR"
 
 
+@pytest.fixture
+def renderer(gl):
+    """``make(painting, height)`` -> an :class:`impasto.gl.Renderer`, all released after the test."""
+    from impasto.gl import Renderer
+
+    made = []
+
+    def make(painting, height):
+        r = Renderer(painting, height)
+        made.append(r)
+        return r
+
+    yield make
+    for r in made:
+        r.release()
+
+
 def srgb_encode(x):
     x = np.asarray(x, dtype=np.float64)
     return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(np.maximum(x, 0), 1 / 2.4) - 0.055)

@@ -1,12 +1,11 @@
 """Photometric stereo in a closed loop with impasto's own renderer, light from a sphere's highlight, the
 capture command's folder, and bad captures."""
 
-import math
-
 import numpy as np
 import pytest
 from PIL import Image
 
+from conftest import srgb_encode
 from impasto import Light, Material, RenderSettings
 from impasto.capture import _linear, capture, read_lp, sphere_lights, write_lp
 from impasto.cli import main
@@ -49,7 +48,7 @@ def _errors(c, painting, h, s):
     corr = np.corrcoef(z.ravel(), (s * h).ravel())[0, 1]
 
     def srgb(a):
-        return np.clip(np.where(a <= 0.0031308, a * 12.92, 1.055 * np.power(np.clip(a, 0, 1), 1 / 2.4) - 0.055) * 255, 0, 255)
+        return np.clip(srgb_encode(np.clip(a, 0, 1)) * 255, 0, 255)
 
     albedo = np.abs(srgb(c.albedo) - srgb(_linear(painting)))[inner].mean()
     return angle, corr, albedo
@@ -117,7 +116,6 @@ def test_the_capture_command_writes_a_painting_folder_impasto_renders(gl, tmp_pa
     photos_dir.mkdir()
     for n in names:
         (tmp_path / n).rename(photos_dir / n)
-    (tmp_path / "lights.lp").write_text((tmp_path / "lights.lp").read_text())
     write_lp(photos_dir / "lights.lp", names, lights)
     assert main(["capture", str(photos_dir), "-o", str(tmp_path / "again"), "--lights", str(photos_dir / "lights.lp")]) == 0
 
@@ -148,4 +146,3 @@ def test_bad_captures_are_refused_by_name(tmp_path):
         read_lp(tmp_path / "b.lp")
     assert main(["capture", str(tmp_path), "-o", str(tmp_path / "out")]) == 1  # no lights given
     assert not (tmp_path / "out").exists()
-    assert math.isfinite(1.0)

@@ -15,22 +15,6 @@ from impasto.heightfield import NORMAL_FILTERS
 from impasto.heightfield import normals as np_normals
 
 
-@pytest.fixture
-def renderer(gl):
-    from impasto.gl import Renderer
-
-    made = []
-
-    def make(painting, height):
-        r = Renderer(painting, height)
-        made.append(r)
-        return r
-
-    yield make
-    for r in made:
-        r.release()
-
-
 def _shown_normals(img):
     """The shading normal a ``shading="normals"`` image shows, (H, W, 3), from its (n + 1) / 2 colours."""
     return img.astype(np.float64) / 255 * 2 - 1

@@ -99,6 +99,7 @@ def test_top_view_zoom_and_pan_in_pixels(gl):
     moves it 12 px (both were wrong: the zoom shrank it to a fifth, the pan moved it 4 px)."""
     import numpy as np
 
+    from conftest import srgb_decode
     from impasto import render
 
     painting = np.zeros((20, 60, 3), np.uint8)
@@ -115,8 +116,7 @@ def test_top_view_zoom_and_pan_in_pixels(gl):
         """The stripe's centre and width (its linear light summed along the middle row, in pixels) and the
         painting's height in rows (down the stripe's centre)."""
         img = render(painting, height, settings=nav.settings).astype(float)
-        c = img[60, :, 0] / 255.0
-        row = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)  # linear light: filtering sums in it
+        row = srgb_decode(img[60, :, 0] / 255.0)  # linear light: filtering sums in it
         centre = (row * np.arange(120)).sum() / row.sum() + 0.5
         rows = np.nonzero(img[:, int(centre), 0] > 0)[0]
         return centre, row.sum(), rows.max() + 1 - rows.min()

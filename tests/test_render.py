@@ -13,22 +13,6 @@ from impasto.heightfield import normals as np_normals
 BLACK = (0.0, 0.0, 0.0)
 
 
-@pytest.fixture
-def renderer(gl):
-    from impasto.gl import Renderer
-
-    made = []
-
-    def make(painting, height):
-        r = Renderer(painting, height)
-        made.append(r)
-        return r
-
-    yield make
-    for r in made:
-        r.release()
-
-
 def test_flat_heightfield_gives_exactly_the_lambert_value(renderer):
     grey = 150
     r = renderer(np.full((24, 32, 3), grey, np.uint8), np.full((24, 32), 0.4, np.float32))

@@ -75,22 +75,6 @@ def test_occlusion_is_one_on_a_flat_field_and_falls_in_a_trench():
     assert ao[16, 23] < 0.9 and ao[16, 5] == 1.0 and ao[16, 23] < ao[16, 20]
 
 
-@pytest.fixture
-def renderer(gl):
-    from impasto.gl import Renderer
-
-    made = []
-
-    def make(painting, height):
-        r = Renderer(painting, height)
-        made.append(r)
-        return r
-
-    yield make
-    for r in made:
-        r.release()
-
-
 def _read_r32f(tex):
     w, h = tex.size
     return np.frombuffer(tex.read(), np.float32).reshape(h, w)[::-1]
