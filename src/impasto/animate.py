@@ -29,7 +29,7 @@ from typing import Callable, Iterator
 import numpy as np
 
 from .errors import ImpastoError, InputError
-from .scene import Light, PointLight, RenderSettings
+from .scene import Light, RenderSettings, light_angles
 from .validate import check_choice, check_number
 
 __all__ = ["MOTIONS", "VIDEO_SUFFIXES", "frame_settings", "film_length", "animate", "render_film", "film_size",
@@ -55,12 +55,6 @@ def film_length(frames: int | None = None, fps: float = 24.0, seconds: float | N
     return frames, fps
 
 
-def _light_angles(light) -> tuple[float, float]:
-    x, y, z = light.position if isinstance(light, PointLight) else light.direction
-    n = math.sqrt(x * x + y * y + z * z) or 1.0
-    return math.degrees(math.atan2(y, x)), math.degrees(math.asin(max(-1.0, min(1.0, z / n))))
-
-
 def frame_settings(base: RenderSettings, motion: str, frames: int) -> list[RenderSettings]:
     """The settings of each of ``frames`` frames of ``motion`` starting from ``base``.
 
@@ -73,7 +67,7 @@ def frame_settings(base: RenderSettings, motion: str, frames: int) -> list[Rende
     frames = int(check_number("frames", frames, minimum=1, integer=True))
     out = []
     if motion == "light":
-        az, el = _light_angles(base.light)
+        az, el = light_angles(base.light)
         for k in range(frames):
             out.append(base.replace(light=Light.raking((az + 360.0 * k / frames) % 360.0, el)))
     elif motion == "orbit":

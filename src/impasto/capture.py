@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .color import linear_to_srgb, srgb_to_linear
 from .errors import InputError
 
 __all__ = ["Capture", "capture", "read_lp", "write_lp", "sphere_lights", "photometric_stereo", "integrate_normals",
@@ -68,9 +69,7 @@ class Capture:
     @property
     def painting(self) -> np.ndarray:
         """The albedo as an sRGB uint8 painting (H, W, 3)."""
-        c = np.clip(self.albedo, 0.0, 1.0)
-        srgb = np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1 / 2.4) - 0.055)
-        return np.clip(np.rint(srgb * 255), 0, 255).astype(np.uint8)
+        return np.rint(linear_to_srgb(self.albedo) * 255).astype(np.uint8)
 
 
 # ---------------------------------------------------------------------- lights
@@ -171,13 +170,8 @@ def _linear(img: np.ndarray) -> np.ndarray:
     return np.clip(a.astype(np.float32), 0, None)  # float: taken as linear already
 
 
-def _srgb_table(bits: int) -> np.ndarray:
-    c = np.arange(2 ** bits, dtype=np.float64) / (2 ** bits - 1)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)
-
-
 #: sRGB decoding of every 8- and 16-bit value, looked up instead of computed per pixel.
-_SRGB_TABLE = {8: _srgb_table(8), 16: _srgb_table(16)}
+_SRGB_TABLE = {bits: srgb_to_linear(np.arange(2 ** bits) / (2 ** bits - 1)).astype(np.float32) for bits in (8, 16)}
 
 
 def _luminance(img: np.ndarray) -> np.ndarray:

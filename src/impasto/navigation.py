@@ -9,12 +9,11 @@ the light: right turns its azimuth clockwise as seen from the front, down lowers
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Callable
 
 from .camera import View, frame_camera
-from .scene import MODES, SHADING, WIREFRAME, Camera, Light, PointLight, RenderSettings
+from .scene import MODES, SHADING, WIREFRAME, Camera, Light, RenderSettings, light_angles
 
 __all__ = ["Navigator", "KEY_BINDINGS", "help_text", "plane_frame", "ORBIT_DEG_PER_PX", "ZOOM_STEP", "ZOOM_RANGE"]
 
@@ -53,11 +52,6 @@ def help_text() -> str:
     ]
     lines += [f"{key:>6}  {text}" for key, (_, text) in KEY_BINDINGS.items()]
     return "\n".join(lines)
-
-
-def _angles(direction) -> tuple[float, float]:
-    x, y, z = direction
-    return math.degrees(math.atan2(y, x)), math.degrees(math.asin(max(-1.0, min(1.0, z))))
 
 
 def plane_frame(aspect: float = 1.0, size: tuple[int, int] = (1280, 720)):
@@ -124,12 +118,7 @@ class Navigator:
     # ------------------------------------------------------------------ light
     def light_angles(self) -> tuple[float, float]:
         """The light's azimuth and elevation in degrees (a point light: seen from the painting's centre)."""
-        light = self.settings.light
-        if isinstance(light, PointLight):
-            px, py, pz = light.position
-            n = math.sqrt(px * px + py * py + pz * pz) or 1.0
-            return _angles((px / n, py / n, pz / n))
-        return _angles(light.direction)
+        return light_angles(self.settings.light)
 
     def move_light(self, dx: float, dy: float) -> None:
         az, el = self.light_angles()

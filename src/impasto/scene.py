@@ -34,6 +34,7 @@ __all__ = [
     "CameraPose",
     "RenderSettings",
     "direction_from_angles",
+    "light_angles",
 ]
 
 #: Render modes (docs/DESIGN.md): geometry and normal used.
@@ -52,6 +53,14 @@ def direction_from_angles(azimuth: float, elevation: float) -> tuple[float, floa
     (above the plane; 90 = straight out of the painting)."""
     az, el = math.radians(azimuth), math.radians(elevation)
     return (math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el))
+
+
+def light_angles(light) -> tuple[float, float]:
+    """The azimuth and elevation (degrees, as :func:`direction_from_angles` takes them) of a light: a
+    directional light's direction, a point light's position seen from the painting's centre."""
+    x, y, z = light.position if isinstance(light, PointLight) else light.direction
+    n = math.sqrt(x * x + y * y + z * z) or 1.0
+    return math.degrees(math.atan2(y, x)), math.degrees(math.asin(max(-1.0, min(1.0, z / n))))
 
 
 @dataclass(frozen=True)

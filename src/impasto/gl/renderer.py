@@ -21,6 +21,7 @@ from collections import OrderedDict
 import numpy as np
 
 from ..camera import View, frame_camera
+from ..color import srgb_to_linear
 from ..errors import ImpastoError, InputError
 from ..heightfield import SHADOW_MAX_STEPS, occlusion_offsets
 from ..io import as_height, as_painting
@@ -30,7 +31,7 @@ from .context import (GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, bind_default_framebu
                       check_texture_size, clear_errors, get_context)
 from .programs import FullscreenPass, build_program, set_uniform
 
-__all__ = ["Renderer", "srgb_to_linear"]
+__all__ = ["Renderer"]
 
 #: Meshes and render targets kept per renderer (least recently used go first).
 _KEEP = 4
@@ -38,11 +39,6 @@ _KEEP = 4
 _FRAGMENT_SHADOW_STEPS = 64
 
 _ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2), ("in_grad_u", 3), ("in_grad_v", 3))
-
-
-def srgb_to_linear(c):
-    c = np.asarray(c, dtype=np.float64)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
 #: The material's fields and the surface shader's uniforms for them: written once, each checked against
