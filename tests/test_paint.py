@@ -602,13 +602,14 @@ def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
     from impasto.folder import preview_image, write_painting_folder
 
     p = paint(shapes(), style="impressionist", seed=2)
-    write_painting_folder(p, tmp_path / "f", preview=lambda: preview_image(p))
+    write_painting_folder(p, tmp_path / "f", preview=lambda: preview_image(p.painting, p.height, p.height_scale))
     assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "painting.png")), p.painting)
     assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "height.png")).astype(np.uint16),
                           np.rint(p.height.astype(np.float64) * 65535).astype(np.uint16))
     expected_normal = encode_normal_map(normals(p.height, p.height_scale, "central"), "opengl", 8)
     assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "normal.png")), expected_normal)
-    assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "preview.png")), preview_image(p))
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "preview.png")),
+                          preview_image(p.painting, p.height, p.height_scale))
     strokes = json.loads((tmp_path / "f" / "strokes.json").read_text())["strokes"]
     k = 0
     for batch in p.layers:

@@ -39,9 +39,12 @@ def main(argv=None) -> int:
     ap.add_argument("--before", type=Path, help="a folder written by --raw with an earlier version")
     args = ap.parse_args(argv)
 
+    from impasto.folder import preview_image
     from impasto.painter import paint
-    from impasto.folder import preview_image as _preview
     from impasto.samples import demo_photo
+
+    def _preview(p):
+        return preview_image(p.painting, p.height, p.height_scale)
 
     args.out.mkdir(parents=True, exist_ok=True)
     photo = demo_photo()

@@ -161,6 +161,13 @@ def _render_options(args) -> dict:
     return {k: getattr(args, k) for k in RENDER_OPTIONS if getattr(args, k, None) is not None}
 
 
+def _add_painting(p: argparse.ArgumentParser) -> None:
+    """The PAINTING [HEIGHT] inputs every command on a painting takes (a painting folder alone will do)."""
+    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint' or 'impasto capture'")
+    p.add_argument("height", metavar="HEIGHT", nargs="?",
+                   help="the heightfield: 8/16-bit PNG, TIFF, float TIFF or .npy (not needed with a folder)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -200,8 +207,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="render a painting and its heightfield to an image",
                        description="Render PAINTING with the relief HEIGHT (or an 'impasto paint' folder) to OUT.")
-    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
-    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield: 8/16-bit PNG, TIFF, float TIFF or .npy")
+    _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output image (.png, .jpg, .tif)")
     p.add_argument("--settings", metavar="FILE", help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
     p.add_argument("--save-settings", metavar="FILE", help="also write the settings this render used (.json or .toml)")
@@ -210,8 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("view", help="open the painting in a window: orbit, zoom, move the light, change every setting",
                        description="The painting in real time, through the same renderer as 'impasto render'. "
                                    "Keys: " + ", ".join(f"{k} {t.split(':')[0]}" for k, (_, t) in KEY_BINDINGS.items()) + ".")
-    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
-    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield: 8/16-bit PNG, TIFF, float TIFF or .npy")
+    _add_painting(p)
     p.add_argument("--settings", metavar="FILE", help="start from these render settings (.json or .toml); options given here override them")
     p.add_argument("--save-settings", metavar="FILE", help="on closing, write the settings of the last view (.json or .toml) for 'impasto render --settings'")
     p.add_argument("--window", type=_arg(lambda t: parse_size("--window", t)), default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
@@ -228,8 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "height scale growing from 0 and back (height). The render options set the view the "
                                    "motion starts from. OUT: .mp4 (H.264) or .webm (VP9, both need pip install "
                                    "'impasto[video]'), .gif, or a folder of numbered PNGs.")
-    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
-    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield: 8/16-bit PNG, TIFF, float TIFF or .npy")
+    _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="film.mp4, film.webm, film.gif, or a folder for PNG frames")
     p.add_argument("--motion", choices=("light", "orbit", "height"), default="light",
                    help="light (a raking-light sweep) | orbit (a turntable; camera oblique unless given) | height (default light)")
@@ -273,8 +277,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("figures", help="remake the paper's figures on a painting",
                        description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
-    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
-    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield (not needed with a folder)")
+    _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the figures (created if missing; its other files are kept)")
     p.add_argument("--panel-width", type=_int("--panel-width", minimum=16, maximum=4096), default=480, metavar="PX", help="width of each panel in pixels (default 480)")
     add_render_options(p, figures=True)
@@ -293,8 +296,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("export", help="write the painting as a glTF 2.0 asset (.glb or .gltf) for engines and 3D tools",
                        description="The displaced mesh (positions, normals, tangents, UVs), the painting as baseColorTexture and "
                                    "the heightfield's normal map as normalTexture, lit the way impasto's 'both' mode lights it.")
-    p.add_argument("painting", metavar="PAINTING", help="the painting image, or a folder written by 'impasto paint'")
-    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield")
+    _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="painting.glb (one file) or painting.gltf (+ .bin and PNGs beside it)")
     p.add_argument("--grid", type=_ranged("--grid", "export_grid"), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256; --flat: 1)")
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
@@ -308,8 +310,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("maps", help="write the texture set engines expect: base colour, normal (OpenGL, DirectX), height, AO",
                        description="basecolor.png, normal_opengl.png, normal_directx.png, 16-bit height.png, ao.png, maps.json "
                                    "(scale, midlevel) and README.txt (Blender, three.js, Unity, Unreal).")
-    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint'")
-    p.add_argument("height", metavar="HEIGHT", nargs="?", help="the heightfield (not needed with a folder)")
+    _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing; its other files are kept)")
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"relief in object units (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
     p.add_argument("--midlevel", type=_ranged("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
@@ -489,6 +490,7 @@ def cmd_glsl(args) -> int:
 def cmd_capture(args) -> int:
     import json as _json
 
+    from . import __version__
     from .capture import CAPTURE_FILES, capture, read_lp, write_lp
     from .folder import preview_image
     from .heightfield import encode_normal_map
@@ -533,7 +535,7 @@ def cmd_capture(args) -> int:
         c = capture(photos, lights, sphere=args.sphere, progress=progress)
         scale = args.height_scale if args.height_scale is not None else c.height_scale
         painting = c.painting
-        params = {"impasto": __import__("impasto").__version__, "source": "capture", "size": [painting.shape[1], painting.shape[0]],
+        params = {"impasto": __version__, "source": "capture", "size": [painting.shape[1], painting.shape[0]],
                   "height_scale": scale, "midlevel": c.midlevel, "recovered_height_scale": c.height_scale,
                   "method": "robust Lambertian photometric stereo (darkest 25 % and brightest 30 % of each pixel's samples "
                             "and saturated ones left out, once reweighted), Frankot-Chellappa integration with mirrored boundaries"}
@@ -544,7 +546,7 @@ def cmd_capture(args) -> int:
                  "normal.png": png_bytes(encode_normal_map(c.normals, "opengl", 8)),
                  "params.json": _json.dumps(params, indent=2), "capture.json": _json.dumps(record, indent=2),
                  "confidence.png": png_bytes(np.clip(np.rint(c.confidence * 255), 0, 255).astype(np.uint8))}
-        files["preview.png"] = png_bytes(preview_image(_PreviewSource(painting, c.height, scale)))
+        files["preview.png"] = png_bytes(preview_image(painting, c.height, scale))
         written = [out.write(folder / name, data) for name, data in files.items()]
         if args.lights_out:
             written.append(out.write(lights_out, write_lp(None, photos, c.lights)))
@@ -553,13 +555,6 @@ def cmd_capture(args) -> int:
     for f in written:
         print(f)
     return 0
-
-
-class _PreviewSource:
-    """What :func:`impasto.folder.preview_image` reads of a painting: its colours, heights and scale."""
-
-    def __init__(self, painting, height, height_scale):
-        self.painting, self.height, self.height_scale = painting, height, height_scale
 
 
 def cmd_normals(args) -> int:
@@ -706,7 +701,7 @@ def cmd_paint(args) -> int:
         result = paint(args.photo, params=params, progress=_Progress(len(params.radii)))
         painted = time.perf_counter() - t
         contents = folder_contents(result, source=str(args.photo),
-                                   preview=None if args.no_preview else lambda: preview_image(result))
+                                   preview=None if args.no_preview else lambda: preview_image(result.painting, result.height, result.height_scale))
         files = [out.write(folder / name, data) for name, data in contents.items()]
     h, w = result.painting.shape[:2]
     _say(f"painted {w}x{h} with {result.stroke_count} strokes ({params.style}, seed {params.seed}) in {painted:.2f} s; "
@@ -735,7 +730,7 @@ def cmd_demo(args) -> int:
         folder = out.folder(args.output, owned=FOLDER_FILES + ("render_oblique.png",) + FIGURE_FILES + (DEMO_SWEEP,))
         _say(f"painting {photo.name} (bundled, CC0) ...")
         result = paint(photo, style="impressionist", seed=0, progress=_Progress(3))
-        contents = folder_contents(result, source=f"impasto/data/{photo.name}", preview=lambda: preview_image(result))
+        contents = folder_contents(result, source=f"impasto/data/{photo.name}", preview=lambda: preview_image(result.painting, result.height, result.height_scale))
         _say("rendering ...")
         # from the arrays in memory: the folder's files hold the same painting and heights
         contents["render_oblique.png"] = png_bytes(render(result.painting, result.height, camera="oblique", size=(960, 640),

@@ -232,13 +232,14 @@ def _params_json(p: "Painting", source: str) -> dict:
     }
 
 
-def preview_image(p: "Painting"):
-    """``preview.png``'s picture: ``p`` rendered by impasto's renderer from the top, ``both`` mode, under the
-    raking light :data:`PREVIEW_LIGHT`; (H, W, 3) uint8 sRGB."""
+def preview_image(painting: np.ndarray, height: np.ndarray, height_scale: float) -> np.ndarray:
+    """``preview.png``'s picture: ``painting`` (H, W, 3) with ``height`` at ``height_scale`` rendered by
+    impasto's renderer from the top, ``both`` mode, under the raking light :data:`PREVIEW_LIGHT`; (H, W, 3)
+    uint8 sRGB. (A painted or a captured painting: whatever a folder holds.)"""
     from .render import render
 
     az, el = PREVIEW_LIGHT
-    return render(p.painting, p.height, height_scale=p.height_scale, camera="top", mode="both",
+    return render(painting, height, height_scale=height_scale, camera="top", mode="both",
                   light_azimuth=az, light_elevation=el)
 
 
@@ -248,7 +249,7 @@ def folder_contents(p: "Painting", *, source: str = "array",
     without ``preview.png`` if ``preview`` is None), encoded and ready to write.
 
     ``preview`` is ``preview.png``'s picture, (H, W, 3) uint8, or a function that makes it (such as
-    ``lambda: preview_image(p)``): called on this thread (the one with the OpenGL context) while
+    ``lambda: preview_image(p.painting, p.height, p.height_scale)``): called on this thread (the one with the OpenGL context) while
     worker threads encode the other files. Nothing here touches OpenGL itself.
     """
     import concurrent.futures
