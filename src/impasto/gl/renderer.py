@@ -132,7 +132,6 @@ class Renderer:
         self._gradients: dict = {}
         self._visibility: OrderedDict = OrderedDict()  # light, scale, midlevel, size -> R32F texture
         self._occlusions: OrderedDict = OrderedDict()  # height scale -> R32F texture
-        self._gradient_fbos: list = []
         self._targets: OrderedDict = OrderedDict()
 
     # ------------------------------------------------------------------ resources
@@ -202,23 +201,9 @@ class Renderer:
     def gradient(self, normal_filter: str):
         """The heightfield's slope texture for ``normal_filter`` (RG32F, heightfield size, mipmapped)."""
         if normal_filter not in self._gradients:
-            hh, hw = self.height.shape
-            tex = self.ctx.texture((hw, hh), 2, dtype="f4")
-            fbo = self.ctx.framebuffer([tex])
-            previous = self.ctx.fbo
-            slope_pass = FullscreenPass(self.ctx, "gradient.frag", (f"FILTER_{normal_filter.upper()}",))
-            fbo.use()
-            slope_pass.draw({"u_height": self.height_texture})
-            slope_pass.release()
-            # Re-bind what was bound; never leave a framebuffer that is released bound (moderngl
-            # re-binds the last framebuffer it knows whenever it makes a new one).
-            if previous is not None:
-                previous.use()
-            else:
-                self._bind_default_framebuffer()
-            self._gradient_fbos.append(fbo)
+            tex = self._texel_pass("gradient.frag", (f"FILTER_{normal_filter.upper()}",),
+                                   {"u_height": self.height_texture}, components=2)
             self._lazy_mipmaps(tex)
-            tex.repeat_x = tex.repeat_y = False
             self._gradients[normal_filter] = tex
         return self._gradients[normal_filter]
 
@@ -349,7 +334,6 @@ class Renderer:
         vector = tuple(light.position if point else light.direction)
         key = (point, vector, float(settings.height_scale), float(settings.midlevel), float(settings.light_size))
         if key not in self._visibility:
-            lo_h, hi_h = self._height_range
             tex = self._texel_pass("visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
                                    u_light=vector, u_height_scale=float(settings.height_scale),
                                    u_midlevel=float(settings.midlevel), u_aspect=float(self.aspect),
@@ -382,10 +366,11 @@ class Renderer:
         self._occlusions.move_to_end(key)
         return self._occlusions[key]
 
-    def _texel_pass(self, fragment: str, defines: tuple[str, ...], textures: dict, **uniforms):
-        """An R32F texture the heightfield's size, one fragment per texel of ``fragment``; sampled linearly."""
+    def _texel_pass(self, fragment: str, defines: tuple[str, ...], textures: dict, components: int = 1, **uniforms):
+        """A float texture the heightfield's size (``components`` channels), one fragment per texel of
+        ``fragment``, sampled linearly and clamped at the edges: the slope, visibility and occlusion passes."""
         hh, hw = self.height.shape
-        tex = self.ctx.texture((hw, hh), 1, dtype="f4")
+        tex = self.ctx.texture((hw, hh), components, dtype="f4")
         tex.repeat_x = tex.repeat_y = False
         fbo = self.ctx.framebuffer([tex])
         previous = self.ctx.fbo
@@ -526,8 +511,6 @@ class Renderer:
         for tex in [*set(self._gradients.values()), *self._visibility.values(), *self._occlusions.values()]:
             tex.release()
         self._visibility, self._occlusions = OrderedDict(), OrderedDict()
-        for fbo in self._gradient_fbos:
-            fbo.release()
         self._bind_default_framebuffer()
         for fbo, resolve in self._targets.values():
             self._release_target(fbo, resolve)
