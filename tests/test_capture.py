@@ -88,6 +88,10 @@ def test_lights_from_a_spheres_highlight_are_within_two_degrees():
     found = sphere_lights(images, (48.0, 48.0, 40.0))
     angles = np.degrees(np.arccos(np.clip((found * true).sum(1), -1, 1)))
     assert angles.max() <= 2.0, angles
+    # capture hands it the linear luminance it has already decoded: the same lights
+    from impasto.capture import _luminance
+
+    assert np.allclose(sphere_lights([_luminance(i) for i in images], (48.0, 48.0, 40.0)), found, atol=1e-6)
 
 
 def test_the_capture_command_writes_a_painting_folder_impasto_renders(gl, tmp_path, capsys):

@@ -22,6 +22,7 @@ Needs the ``batch`` extra: ``pip install 'impasto[batch]'`` (dask, distributed).
 from __future__ import annotations
 
 import csv
+import glob
 import hashlib
 import json
 import os
@@ -76,7 +77,7 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
         text = str(raw)
         path = Path(text)
         if any(c in text for c in "*?["):
-            matches = sorted(Path().glob(text)) if not path.is_absolute() else sorted(Path(path.anchor).glob(str(path.relative_to(path.anchor))))
+            matches = sorted(Path(m) for m in glob.glob(text))
             if not matches:
                 raise InputError(f"{text!r} matches no file")
             found += [(m, {}) for m in matches]

@@ -127,7 +127,8 @@ def write_lp(path, names, lights) -> str:
 
 
 def sphere_lights(images, sphere) -> np.ndarray:
-    """Light directions from the highlight on a shiny sphere seen in each image (orthographic camera):
+    """Light directions from the highlight on a shiny sphere seen in each image (orthographic camera;
+    images as photos, or as linear luminance (H, W) float):
     ``sphere`` = (x, y, r), its circle in pixels (x right, y down from the top-left). The highlight is the
     centroid of the brightest pixels inside the circle; there the sphere's normal ``n`` is halfway
     between the light and the camera (0, 0, 1), so the light is ``2 (n.v) n - v``. (N, 3) unit."""
@@ -275,7 +276,6 @@ def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> C
         raise InputError(f"photometric stereo needs at least 3 photos under different lights; got {len(images)}")
     shape = None
     names = names or ([p.name for p in paths] if paths else [f"image {k + 1}" for k in range(len(images))])
-    first = None
     # pass 1: each photo decoded once into 16-bit linear luminance (memory: N x H x W x 2 bytes); the
     # decoded photos are kept for the albedo pass while they are small, else read again there
     kept_photos: list = []
@@ -288,7 +288,6 @@ def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> C
         if shape is None:
             shape = arr.shape[:2]
             lum = np.empty((len(images),) + shape, np.uint16)
-            first = arr
         elif arr.shape[:2] != shape:
             raise InputError(f"photos must all be the size of the first ({shape[1]}x{shape[0]}); {names[k]} is "
                              f"{arr.shape[1]}x{arr.shape[0]}")
@@ -299,7 +298,8 @@ def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> C
         if progress:
             progress("read", k + 1, len(images))
     if sphere is not None and lights is None:
-        lights = sphere_lights([first] + [(_read_photo(p) if paths else np.asarray(p)) for p in images[1:]], sphere)
+        # from the luminance already decoded: the photos are not read again, nor held all at once
+        lights = sphere_lights((lum[k] * np.float32(1 / 65535) for k in range(len(images))), sphere)
     if lights is None:
         raise InputError("give the light directions (an .lp file) or the sphere whose highlight shows them (--sphere X,Y,R)")
     L = _unit_lights(lights, "the light directions")

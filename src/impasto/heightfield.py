@@ -294,8 +294,7 @@ def light_visibility(height, height_scale: float, *, direction=None, position=No
         raise ValueError("give the light's direction or its position")
     if direction is not None:
         d = np.asarray(direction, np.float64)
-        lx, ly, lz = (np.full_like(z, d[0] / np.linalg.norm(d)), np.full_like(z, d[1] / np.linalg.norm(d)),
-                      np.full_like(z, d[2] / np.linalg.norm(d)))
+        lx, ly, lz = (np.full_like(z, c) for c in d / np.linalg.norm(d))
         reach = np.full_like(z, np.inf)
     else:
         p = np.asarray(position, np.float64)
