@@ -79,9 +79,11 @@ def test_a_killed_worker_loses_no_item(client, tmp_path):
     thread = threading.Thread(target=lambda: result.update(rows=run([str(p) for p in photos], tmp_path / "out", client=client)))
     thread.start()
     time.sleep(1.5)  # the first items are running
+    assert thread.is_alive()  # the batch is not over: the kill lands mid-batch
     os.kill(pids[0], signal.SIGKILL)
     thread.join(timeout=240)
     assert [r["status"] for r in result["rows"]] == ["done"] * 4
+    assert not any(r["worker"].endswith(f":{pids[0]}") for r in result["rows"])  # its items were done elsewhere
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["manifest.jsonl", "p0", "p1", "p2", "p3"]
 
 

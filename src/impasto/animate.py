@@ -158,7 +158,7 @@ def _ffmpeg():
 
 
 def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float, out, *, renderer=None,
-               progress=None, outputs=None) -> list[Path]:
+               progress=None) -> list[Path]:
     """Render and write the film; returns the files written. Everything is checked before the first frame
     and written through :class:`~impasto.outputs.Outputs` (a stopped film leaves nothing)."""
     from .gl import Renderer
@@ -174,8 +174,7 @@ def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float
     size = film_size(size, kind)
     base = base.replace(size=size)
     settings = frame_settings(base, motion, count)
-    own = outputs is None
-    outputs = Outputs() if own else outputs
+    outputs = Outputs()
     try:
         if kind == "folder":
             folder = Path(out)
@@ -187,17 +186,14 @@ def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float
         made = renderer is None
         renderer = Renderer(inputs.painting, inputs.height) if made else renderer
         try:
-            films = render_film(renderer, settings)
-            files = _write(kind, films, out, fps, size, count, outputs, progress)
+            files = _write(kind, render_film(renderer, settings), out, fps, size, count, outputs, progress)
         finally:
             if made:
                 renderer.release()
     except BaseException:
-        if own:
-            outputs.abort()
+        outputs.abort()
         raise
-    if own:
-        outputs.commit()
+    outputs.commit()
     return files
 
 
