@@ -135,3 +135,60 @@ def test_a_misspelt_uniform_fails_and_a_dropped_one_is_skipped(gl):
             set_uniform(prog, "u_shininness", 12.0)
     finally:
         prog.release()
+
+
+_SIGNAL_IN_HELPER = """
+import signal, sys
+import _moderngl
+from impasto.gl.context import get_context
+from impasto.gl.programs import build_program
+
+ctx = get_context()
+sig = getattr(signal, sys.argv[1])
+if sig != signal.SIGINT:
+    def stop(signum, frame):
+        raise SystemExit(100 + signum)
+    signal.signal(sig, stop)
+real = _moderngl.make_uniform
+
+def make_uniform(*args):  # the signal lands while moderngl's C code is in its Python helper
+    signal.raise_signal(sig)
+    return real(*args)
+
+_moderngl.make_uniform = make_uniform
+try:
+    build_program(ctx, "surface.vert", "surface.frag")
+except KeyboardInterrupt:
+    sys.exit(3)
+print("not interrupted")
+"""
+
+
+@pytest.mark.parametrize("name, code", [("SIGINT", 3), ("SIGTERM", 100 + 15)])
+def test_a_stop_signal_while_moderngl_builds_a_program_stops_it_without_a_crash(gl, name, code):
+    # moderngl does not check what its Python helpers return: an exception raised in one (Python runs
+    # signal handlers between any two bytecodes) was a SIGSEGV. The handler now runs once the build is done.
+    out = subprocess.run([sys.executable, "-c", _SIGNAL_IN_HELPER, name], capture_output=True, text=True, timeout=120)
+    assert out.returncode == code, (out.returncode, out.stdout, out.stderr)
+    assert "not interrupted" not in out.stdout and "Fatal" not in out.stderr
+
+
+def test_signals_deferred_restores_the_handlers_and_raises_what_came_once_each():
+    import signal
+
+    from impasto.gl.context import signals_deferred
+
+    seen = []
+    before = signal.signal(signal.SIGTERM, lambda signum, frame: seen.append(signum))
+    try:
+        with signals_deferred():
+            signal.raise_signal(signal.SIGTERM)
+            signal.raise_signal(signal.SIGTERM)
+            assert seen == []
+        assert seen == [signal.SIGTERM]
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        with signals_deferred():
+            pass
+        assert seen == [signal.SIGTERM] and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGTERM, before)

@@ -8,7 +8,7 @@ import threading
 
 from ..errors import GLLimitError, GLUnavailableError
 
-__all__ = ["create_context", "get_context", "bind_default_framebuffer", "clear_errors", "check_texture_size",
+__all__ = ["create_context", "get_context", "signals_deferred", "bind_default_framebuffer", "clear_errors", "check_texture_size",
            "check_target_size", "GL_FRAMEBUFFER_SRGB", "GL_SRGB8_ALPHA8", "MAX_TARGET_SAMPLES"]
 
 #: Pixels x samples of one render target at most (2**28: 16384 x 16384 at 1 sample, 8192 x 8192 at 4,
@@ -25,6 +25,9 @@ _INSTALL_HINT = (
 
 _local = threading.local()
 
+#: The signals that stop a command.
+_STOPS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
+
 
 @contextlib.contextmanager
 def _stop_signals_blocked():
@@ -32,13 +35,40 @@ def _stop_signals_blocked():
     inherit the mask: a Ctrl-C is then taken by Python's main thread only, never by one of llvmpipe's
     rasteriser threads in the middle of its work (a rare crash on Ctrl-C mid-paint, 1 in about 25)."""
     blockable = hasattr(signal, "pthread_sigmask") and threading.current_thread() is threading.main_thread()
-    stops = {signal.SIGINT, signal.SIGTERM} | ({signal.SIGHUP} if hasattr(signal, "SIGHUP") else set())
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, stops) if blockable else None
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS) if blockable else None
     try:
         yield
     finally:
         if old is not None:
             signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+@contextlib.contextmanager
+def signals_deferred():
+    """Python's handlers for SIGINT, SIGTERM and SIGHUP held back until the block ends, then run.
+
+    moderngl calls Python from C while it builds a program (one helper per attribute and uniform) or a
+    context, and does not check what those calls return: a KeyboardInterrupt raised inside one of them
+    (Python runs its signal handlers between any two bytecodes) crashes the process with SIGSEGV instead
+    of stopping it. Inside this block a stop signal is only noted; at its end the handlers in place before
+    are restored and each noted signal is raised again, so it stops the program where that is safe.
+    Outside the main thread (where Python never runs handlers) it does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    noted: list[int] = []
+    previous = {}
+    for sig in _STOPS:
+        handler = signal.getsignal(sig)
+        if handler is not None:  # None: installed outside Python, left alone
+            previous[sig] = signal.signal(sig, lambda signum, frame: noted.append(signum))
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for sig in dict.fromkeys(noted):
+            signal.raise_signal(sig)
 
 
 def create_context():
@@ -50,7 +80,7 @@ def create_context():
     errors = []
     for kwargs in ({"backend": "egl"}, {}):
         try:
-            with _stop_signals_blocked():
+            with signals_deferred(), _stop_signals_blocked():
                 return moderngl.create_standalone_context(require=330, **kwargs)
         except Exception as exc:  # moderngl/glcontext raise plain Exceptions
             errors.append(f"{kwargs.get('backend', 'default')}: {exc}")

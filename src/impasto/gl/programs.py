@@ -15,6 +15,7 @@ from importlib import resources
 import numpy as np
 
 from ..errors import ShaderError
+from .context import signals_deferred
 
 __all__ = ["shader_source", "compose", "build_program", "set_uniform", "declared_uniforms", "FullscreenPass", "glsl_library"]
 
@@ -107,7 +108,8 @@ def build_program(ctx, vertex: str, fragment: str, defines: tuple[str, ...] = ()
     vs = compose(vertex, defines)
     fs = compose(fragment, defines)
     try:
-        program = ctx.program(vertex_shader=vs[0], fragment_shader=fs[0])
+        with signals_deferred():  # moderngl crashes on an exception raised while it builds the program
+            program = ctx.program(vertex_shader=vs[0], fragment_shader=fs[0])
     except Exception as exc:  # moderngl raises plain Error with the driver's log
         detail = _readable(str(exc), {"vertex_shader": vs[1], "fragment_shader": fs[1]})
         raise ShaderError(f"shader program {vertex} + {fragment} {list(defines)} failed to build:\n{detail}") from None
