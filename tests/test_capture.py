@@ -7,7 +7,7 @@ from PIL import Image
 
 from conftest import srgb_encode
 from impasto import Light, Material, RenderSettings
-from impasto.capture import _linear, capture, read_lp, sphere_lights, write_lp
+from impasto.capture import _linear, _luminance, capture, find_sphere, read_lp, sphere_lights, write_lp
 from impasto.cli import main
 from impasto.errors import InputError
 from impasto.heightfield import normals as np_normals
@@ -89,9 +89,56 @@ def test_lights_from_a_spheres_highlight_are_within_two_degrees():
     angles = np.degrees(np.arccos(np.clip((found * true).sum(1), -1, 1)))
     assert angles.max() <= 2.0, angles
     # capture hands it the linear luminance it has already decoded: the same lights
-    from impasto.capture import _luminance
-
     assert np.allclose(sphere_lights([_luminance(i) for i in images], (48.0, 48.0, 40.0)), found, atol=1e-6)
+
+
+def _with_sphere(photos, lights, centre, radius, ground=None):
+    """The photos with a shiny sphere (:func:`_sphere_image`, lit by each photo's light) of ``radius``
+    pixels at ``centre`` (x, y): over the painting, or on a panel of grey ``ground`` (0-255) beside it."""
+    out = []
+    size = int(2 * radius + 8)
+    y, x = np.mgrid[0:size, 0:size]
+    disc = (x + 0.5 - size / 2) ** 2 + (y + 0.5 - size / 2) ** 2 < radius * radius
+    for img, d in zip(photos, lights):
+        sphere = np.repeat(_sphere_image(d, size=size, radius=radius)[..., None], 3, axis=2)
+        if ground is not None:
+            img = np.concatenate([img, np.full((img.shape[0], size, 3), ground, np.uint8)], axis=1)
+        img = img.copy()
+        x0, y0 = int(centre[0] - size / 2), int(centre[1] - size / 2)
+        img[y0:y0 + size, x0:x0 + size][disc] = sphere[disc]
+        out.append(img)
+    return out
+
+
+def _angles(a, b):
+    return np.degrees(np.arccos(np.clip((a * b).sum(-1), -1, 1)))
+
+
+@pytest.mark.parametrize("ground", [0, 60, 128, 230])
+def test_a_shiny_sphere_beside_the_painting_is_found_and_gives_the_lights(gl, ground):
+    painting, h = _surface()
+    photos, lights = _photos(gl, painting, h, 0.05)
+    shots = _with_sphere(photos, lights, (128 + 44, 48), 40.0, ground=ground)  # on a panel 88 pixels wide
+    x, y, r = find_sphere(np.stack([_luminance(p) for p in shots]))
+    assert abs(x - 172) < 0.3 and abs(y - 48) < 0.3 and abs(r - 40) < 0.6, (x, y, r)
+    c = capture(shots)
+    assert c.lights_from == "sphere found" and c.sphere == pytest.approx((x, y, r), abs=0.05)
+    assert _angles(c.lights, lights).max() <= 2.0
+    ref = np_normals(h, 0.05, "central")
+    assert _angles(c.normals[2:-2, 2:126], ref[2:-2, 2:-2]).mean() <= 2.0
+
+
+def test_a_sphere_over_a_glossy_shadowed_relief_is_found_and_none_where_there_is_none(gl):
+    painting, h = _surface(192, 256)
+    photos, lights = _photos(gl, painting, h, 0.15, specular=0.25, shadows=True)
+    stack = np.stack([_luminance(p) for p in photos])
+    assert find_sphere(stack) is None  # glints and cast shadows of the relief are no sphere
+    with pytest.raises(InputError, match="no shiny sphere was found"):
+        capture(photos)
+    shots = _with_sphere(photos, lights, (214, 150), 32.0)
+    x, y, r = find_sphere(np.stack([_luminance(p) for p in shots]))
+    assert abs(x - 214) < 0.3 and abs(y - 150) < 0.3 and abs(r - 32) < 0.5, (x, y, r)
+    assert _angles(sphere_lights(shots, (x, y, r)), lights).max() <= 2.0
 
 
 def test_the_capture_command_writes_a_painting_folder_impasto_renders(gl, tmp_path, capsys):
@@ -124,6 +171,42 @@ def test_the_capture_command_writes_a_painting_folder_impasto_renders(gl, tmp_pa
     assert main(["capture", str(photos_dir), "-o", str(tmp_path / "again"), "--lights", str(photos_dir / "lights.lp")]) == 0
 
 
+def test_without_lights_the_command_takes_the_lp_file_beside_the_photos_or_finds_the_sphere(gl, tmp_path, capsys):
+    import json
+
+    painting, h = _surface()
+    photos, lights = _photos(gl, painting, h, 0.05, n=12)
+    lp_dir, sphere_dir = tmp_path / "with_lp", tmp_path / "with_sphere"
+    lp_dir.mkdir(), sphere_dir.mkdir()
+    names = [f"p{k:02d}.png" for k in range(len(photos))]
+    for n, img, shot in zip(names, photos, _with_sphere(photos, lights, (128 + 44, 48), 40.0, ground=128)):
+        Image.fromarray(img).save(lp_dir / n)
+        Image.fromarray(shot).save(sphere_dir / n)
+    write_lp(lp_dir / "rti.lp", names, lights)
+    assert main(["capture", str(lp_dir), "-o", str(tmp_path / "a")]) == 0
+    assert f"lights from {lp_dir / 'rti.lp'} (found beside the photos)" in capsys.readouterr().err
+    assert np.allclose(json.loads((tmp_path / "a" / "capture.json").read_text())["lights"], lights, atol=1e-6)
+    # the photos named one by one: the folder that holds them is looked in
+    assert main(["capture", *[str(lp_dir / n) for n in names], "-o", str(tmp_path / "b")]) == 0
+    assert "found beside the photos" in capsys.readouterr().err
+    write_lp(lp_dir / "other.lp", names, lights)
+    assert main(["capture", str(lp_dir), "-o", str(tmp_path / "c")]) == 1
+    assert "2 lights files beside the photos" in capsys.readouterr().err and not (tmp_path / "c").exists()
+    # no .lp file: the sphere on the panel beside the painting is found, and the command says where
+    assert main(["capture", str(sphere_dir), "-o", str(tmp_path / "d")]) == 0
+    err = capsys.readouterr().err
+    assert "lights from the shiny sphere found at 172.0,48.0,40.0" in err, err
+    record = json.loads((tmp_path / "d" / "capture.json").read_text())
+    assert record["sphere"] == pytest.approx([172.0, 48.0, 40.0], abs=0.3)
+    assert _angles(np.array(record["lights"]), lights).max() <= 2.0
+    # neither: the error says what to give
+    (lp_dir / "rti.lp").unlink(), (lp_dir / "other.lp").unlink()
+    assert main(["capture", str(lp_dir), "-o", str(tmp_path / "e")]) == 1
+    err = capsys.readouterr().err
+    assert "no shiny sphere was found" in err and "--lights" in err and "--sphere" in err
+    assert not (tmp_path / "e").exists()
+
+
 def test_bad_captures_are_refused_by_name(tmp_path):
     rng = np.random.default_rng(0)
     img = lambda shape=(20, 30): rng.integers(20, 200, shape + (3,)).astype(np.uint8)  # noqa: E731
@@ -148,5 +231,5 @@ def test_bad_captures_are_refused_by_name(tmp_path):
     (tmp_path / "b.lp").write_text("3\nx.png 0 0\n")
     with pytest.raises(InputError, match="not an .lp file"):
         read_lp(tmp_path / "b.lp")
-    assert main(["capture", str(tmp_path), "-o", str(tmp_path / "out")]) == 1  # no lights given
+    assert main(["capture", str(tmp_path), "-o", str(tmp_path / "out")]) == 1  # a folder with no photos
     assert not (tmp_path / "out").exists()

@@ -6,7 +6,8 @@ camera, which looks straight at it (orthographic: the lights are far, the camera
 direction points towards the light. Photos are decoded from sRGB to linear light (16-bit and float kept).
 
 1. Lights: from an ``.lp`` file (RTI tools' format: the count, then ``name x y z`` per image; directions
-   towards the light, y up) or from the highlight on a shiny sphere in the photos (:func:`sphere_lights`).
+   towards the light, y up) or from the highlight on a shiny sphere in the photos (:func:`sphere_lights`),
+   whose circle is given or found (:func:`find_sphere`).
 2. Normals and albedo per pixel (:func:`photometric_stereo`): the Lambertian model ``I_k = rho max(0, n.l_k)``
    fitted by weighted least squares on each pixel's samples, leaving out the ones real captures spoil:
    dark ones (cast and attached shadows), the brightest (highlights on varnish) and saturated ones; then
@@ -32,7 +33,7 @@ import numpy as np
 from .color import linear_to_srgb, srgb_to_linear
 from .errors import InputError
 
-__all__ = ["Capture", "capture", "read_lp", "write_lp", "sphere_lights", "photometric_stereo", "integrate_normals",
+__all__ = ["Capture", "capture", "read_lp", "write_lp", "sphere_lights", "find_sphere", "photometric_stereo", "integrate_normals",
            "CAPTURE_FILES"]
 
 #: The files of a captured painting folder (``impasto.folder``'s, with capture.json).
@@ -53,7 +54,8 @@ class Capture:
     ``height`` (H, W) in [0, 1], ``height_scale`` and ``midlevel`` (object units: the surface is
     ``height_scale * (height - midlevel)``), ``confidence`` (H, W) in [0, 1] (the share of the samples
     that rank between the darkest and brightest left out which were also fit to use; 0 where the fit failed), ``lights`` (N, 3) and per-image ``residuals`` (the RMS misfit of the samples
-    kept, linear), ``excluded`` (per image, the share of pixels whose sample was left out)."""
+    kept, linear), ``excluded`` (per image, the share of pixels whose sample was left out); ``sphere`` and
+    ``lights_from`` say where the lights came from."""
 
     albedo: np.ndarray
     normals: np.ndarray
@@ -65,6 +67,10 @@ class Capture:
     residuals: np.ndarray
     excluded: np.ndarray
     names: list = field(default_factory=list)
+    #: The sphere's circle (x, y, r) in pixels the lights came from, or None (lights given).
+    sphere: tuple | None = None
+    #: Where the lights came from: "given", "sphere given" or "sphere found".
+    lights_from: str = "given"
 
     @property
     def painting(self) -> np.ndarray:
@@ -135,9 +141,12 @@ def sphere_lights(images, sphere) -> np.ndarray:
     cx, cy, r = (float(v) for v in sphere)
     out = []
     for k, img in enumerate(images):
-        grey = _luminance(img)
-        h, w = grey.shape
-        yy, xx = np.mgrid[0:h, 0:w]
+        h, w = np.shape(img)[:2]
+        # the circle's bounding box only: the rest of the photo is not looked at
+        x0, x1 = int(np.clip(math.floor(cx - r), 0, w)), int(np.clip(math.ceil(cx + r) + 1, 0, w))
+        y0, y1 = int(np.clip(math.floor(cy - r), 0, h)), int(np.clip(math.ceil(cy + r) + 1, 0, h))
+        grey = _luminance(np.asarray(img)[y0:y1, x0:x1])
+        yy, xx = np.mgrid[y0:y1, x0:x1]
         inside = (xx + 0.5 - cx) ** 2 + (yy + 0.5 - cy) ** 2 <= (0.95 * r) ** 2
         if not inside.any():
             raise InputError(f"--sphere {cx:g},{cy:g},{r:g} lies outside image {k + 1} ({w}x{h})")
@@ -153,6 +162,147 @@ def sphere_lights(images, sphere) -> np.ndarray:
         n = np.array([nx, ny, nz])
         out.append(2 * n[2] * n - np.array([0.0, 0.0, 1.0]))
     return _unit_lights(np.array(out), "the sphere's highlights")
+
+
+#: A photo's pixel is a sphere's highlight candidate where it is this many times its median over the
+#: photos (plus a floor); a shiny sphere's highlight is many times its usual value, lit paint is not.
+HIGHLIGHT_RATIO = 3.0
+#: How far from the centre a highlight can lie, as a share of the radius (light at the horizon: sin 45).
+HIGHLIGHT_REACH = 0.75
+#: The side, in pixels, that the sphere search works at (larger photos are reduced by an integer factor).
+SPHERE_SEARCH_SIDE = 512
+#: Edges weaker than this (the gradient of the square root of linear luminance, per pixel) are noise.
+EDGE_FLOOR = 0.004
+#: The most edge pixels that vote for the sphere's outline (the strongest).
+MAX_EDGE_PIXELS = 40_000
+
+
+def _reduce(a: np.ndarray, f: int, combine) -> np.ndarray:
+    """(H, W) reduced over ``f`` x ``f`` blocks (the ragged edge dropped) by the ufunc ``combine``
+    (np.maximum: the blocks' largest; np.add: their sums, as float32), as element-wise operations on
+    strided slices (reducing a short inner axis is many times slower)."""
+    h, w = (a.shape[0] // f) * f, (a.shape[1] // f) * f
+    a = a[:h, :w] if combine is np.maximum else a[:h, :w].astype(np.float32)
+    rows = combine.reduce([a[i::f] for i in range(f)])
+    return combine.reduce([rows[:, j::f] for j in range(f)])
+
+
+def _edges(img: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The gradient (gx, gy) of ``img`` (H, W) after a [1 2 1] smoothing, and its magnitude."""
+    pad = np.pad(img.astype(np.float32), 1, mode="edge")
+    sm = (pad[:-2] + 2 * pad[1:-1] + pad[2:]) / 4
+    sm = (sm[:, :-2] + 2 * sm[:, 1:-1] + sm[:, 2:]) / 4
+    gy, gx = np.gradient(sm)
+    return gx, gy, np.hypot(gx, gy)
+
+
+def _thin_edges(gx: np.ndarray, gy: np.ndarray, mag: np.ndarray) -> np.ndarray:
+    """Where ``mag`` is at least its two neighbours across the edge (along the gradient, in one of
+    four directions): the edges one pixel thin, as Canny's non-maximum suppression makes them."""
+    pad = np.pad(mag, 1)
+    h, w = mag.shape
+    octant = np.rint(np.arctan2(gy, gx) / (np.pi / 4)).astype(np.int64) % 4  # 0: x, 1: diagonal, 2: y, 3: anti
+    keep = np.zeros(mag.shape, bool)
+    for k, (dy, dx) in enumerate(((0, 1), (1, 1), (1, 0), (1, -1))):
+        a = pad[1 + dy:h + 1 + dy, 1 + dx:w + 1 + dx]
+        b = pad[1 - dy:h + 1 - dy, 1 - dx:w + 1 - dx]
+        keep |= (octant == k) & (mag >= a) & (mag >= b)
+    return keep
+
+
+def find_sphere(luminance) -> tuple[float, float, float] | None:
+    """The circle ``(x, y, r)`` (pixels, x right and y down from the top-left corner, as ``--sphere``
+    takes it) of a shiny sphere seen in every photo, or None where none is found.
+
+    ``luminance``: (N, H, W) linear luminance, float in [0, 1] or uint16 (65535 = 1). A shiny sphere
+    shows one small highlight per photo, many times brighter than that pixel is in the other photos
+    (:data:`HIGHLIGHT_RATIO`), and the highlights of all photos lie inside its circle, within
+    :data:`HIGHLIGHT_REACH` of its radius from the centre. The circle is its outline in the photos' mean:
+    found by a gradient Hough transform around the highlights (at most :data:`SPHERE_SEARCH_SIDE` pixels a
+    side), kept only if it holds the highlights, then refined at full size by a least-squares circle
+    through the outline's edge pixels. Found within a few tenths of a pixel on a dark, grey or light
+    ground; where the sphere's rim is about as bright as the ground, the edge its shading makes just
+    inside the rim can be taken for the outline (a pixel small: about 3 degrees in the lights at a
+    radius of 40 pixels); give the circle then (``--sphere``)."""
+    lum = np.asarray(luminance)
+    n, H, W = lum.shape
+    unit = np.float32(1 / 65535) if lum.dtype == np.uint16 else np.float32(1)
+    f = max(1, math.ceil(max(H, W) / SPHERE_SEARCH_SIDE))
+    peaks = np.stack([_reduce(lum[k], f, np.maximum) for k in range(n)]).astype(np.float32) * unit
+    mean = sum(_reduce(lum[k], f, np.add) for k in range(n)) * (unit / (n * f * f))
+    ratio = peaks / (np.median(peaks, axis=0) + 0.1 * peaks.reshape(n, -1).max(axis=1)[:, None, None])
+    h, w = ratio.shape[1:]
+    flat = ratio.reshape(n, -1)
+    best = flat.argmax(axis=1)
+    spots = np.stack([best % w + 0.5, best // w + 0.5], axis=1)[flat[np.arange(n), best] >= HIGHLIGHT_RATIO]
+    if len(spots) < 3:
+        return None
+    centre = np.median(spots, axis=0)
+    d = np.linalg.norm(spots - centre, axis=1)
+    core = spots[d <= np.quantile(d, 0.6) + 1e-9]
+    reach = float(np.linalg.norm(core - centre, axis=1).max()) + 1.0
+    r_lo, r_hi = max(3, int(reach / (2 * HIGHLIGHT_REACH))), int(min(min(h, w) / 2, 12 * reach + 8))
+    if r_hi <= r_lo:
+        return None
+    gx, gy, mag = _edges(np.sqrt(mean))  # roughly perceptual: a dark sphere's outline on a dark ground counts
+    x0, x1 = int(max(0, centre[0] - r_hi - 2)), int(min(w, centre[0] + r_hi + 2))
+    y0, y1 = int(max(0, centre[1] - r_hi - 2)), int(min(h, centre[1] + r_hi + 2))
+    win = mag[y0:y1, x0:x1]
+    strong = _thin_edges(gx[y0:y1, x0:x1], gy[y0:y1, x0:x1], win) & (win > EDGE_FLOOR)
+    if strong.sum() > MAX_EDGE_PIXELS:  # the strongest ones
+        strong &= win >= np.partition(win[strong], -MAX_EDGE_PIXELS)[-MAX_EDGE_PIXELS]
+    ey, ex = np.nonzero(strong)
+    ux, uy = gx[y0:y1, x0:x1][strong] / win[strong], gy[y0:y1, x0:x1][strong] / win[strong]
+    radii = np.arange(r_lo, r_hi + 1)
+    wy, wx = y1 - y0, x1 - x0
+    votes = np.zeros(wy * wx * len(radii))
+    for sign in (1.0, -1.0):  # the centre lies along the gradient, on one side or the other
+        cx = np.rint(ex[:, None] + 0.5 + sign * ux[:, None] * radii - 0.5).astype(np.int64)
+        cy = np.rint(ey[:, None] + 0.5 + sign * uy[:, None] * radii - 0.5).astype(np.int64)
+        ok = (cx >= 0) & (cx < wx) & (cy >= 0) & (cy < wy)
+        idx = (cy * wx + cx) * len(radii) + np.arange(len(radii))[None, :]
+        votes += np.bincount(idx[ok], minlength=votes.size)
+    # the votes of one circle spread over neighbouring cells (gradient directions are a degree or so off):
+    # each cell counts its 3 x 3 x 3 neighbourhood, per unit of circumference
+    acc = np.pad(votes.reshape(wy, wx, len(radii)), 1)
+    near = sum(acc[1 + dy:wy + 1 + dy, 1 + dx:wx + 1 + dx, 1 + dr:len(radii) + 1 + dr]
+               for dy in (-1, 0, 1) for dx in (-1, 0, 1) for dr in (-1, 0, 1))
+    score = near / (2 * np.pi * radii)
+    found = None
+    for i in np.argsort(score, axis=None)[::-1][:200]:
+        cy, cx, ri = np.unravel_index(i, score.shape)
+        c = np.array([x0 + cx + 0.5, y0 + cy + 0.5])
+        inside = np.linalg.norm(core - c, axis=1) <= HIGHLIGHT_REACH * radii[ri] + 1.0
+        if inside.all() and score[cy, cx, ri] >= 0.3:  # the outline: edge votes on a third of the circle
+            found = (c[0] * f, c[1] * f, float(radii[ri] * f))
+            break
+    if found is None:
+        return None
+    return _refine_circle(lum, unit, found)
+
+
+def _refine_circle(lum: np.ndarray, unit, circle) -> tuple[float, float, float]:
+    """The circle ``(x, y, r)`` fitted by least squares (Kasa's algebraic fit) to the edge pixels of the
+    photos' mean within a band about ``circle``, weighted by their edge strength; three times."""
+    n, H, W = lum.shape
+    cx, cy, r = circle
+    band = 2.0  # the Hough circle is within a pixel or so of the outline
+    x0, x1 = int(max(0, cx - r - 2 * band)), int(min(W, cx + r + 2 * band + 1))
+    y0, y1 = int(max(0, cy - r - 2 * band)), int(min(H, cy + r + 2 * band + 1))
+    mean = sum(lum[k, y0:y1, x0:x1].astype(np.float32) for k in range(n)) * (unit / n)
+    _, _, mag = _edges(np.sqrt(mean))
+    yy, xx = np.mgrid[y0:y1, x0:x1] + 0.5
+    for _ in range(3):
+        sel = np.abs(np.hypot(xx - cx, yy - cy) - r) <= band
+        wgt = mag[sel] ** 2
+        px, py = xx[sel], yy[sel]
+        A = np.stack([px, py, np.ones_like(px)], axis=1) * np.sqrt(wgt)[:, None]
+        b = -(px * px + py * py) * np.sqrt(wgt)
+        (D, E, F), *_ = np.linalg.lstsq(A, b, rcond=None)
+        cx, cy = -D / 2, -E / 2
+        r = math.sqrt(max(cx * cx + cy * cy - F, 1.0))
+        band = max(1.5, band * 0.6)
+    return float(cx), float(cy), float(r)
 
 
 # ---------------------------------------------------------------------- images
@@ -270,7 +420,8 @@ def integrate_normals(normals: np.ndarray, confidence: np.ndarray | None = None)
 
 def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> Capture:
     """Photometric stereo of ``images`` (paths or arrays, one camera, one size) under ``lights`` ((N, 3)
-    towards the lights) or, with ``sphere`` = (x, y, r), the lights its highlight shows."""
+    towards the lights) or, with ``sphere`` = (x, y, r), the lights its highlight shows; with neither,
+    the lights of a shiny sphere :func:`find_sphere` finds in the photos (an :class:`InputError` if none)."""
     paths = [Path(i) for i in images] if all(isinstance(i, (str, os.PathLike)) for i in images) else None
     if len(images) < 3:
         raise InputError(f"photometric stereo needs at least 3 photos under different lights; got {len(images)}")
@@ -297,11 +448,19 @@ def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> C
         lum[k] = np.clip(np.rint(y * 65535), 0, 65535).astype(np.uint16)
         if progress:
             progress("read", k + 1, len(images))
-    if sphere is not None and lights is None:
+    lights_from = "given"
+    if lights is None:
+        lights_from = "sphere given" if sphere is not None else "sphere found"
+        if sphere is None:
+            sphere = find_sphere(lum)
+        if sphere is None:
+            raise InputError("no light directions were given and no shiny sphere was found in the photos (one small highlight "
+                             "per photo inside a round outline): give the directions (an .lp file, --lights) or the "
+                             "sphere's circle (--sphere X,Y,R)")
         # from the luminance already decoded: the photos are not read again, nor held all at once
         lights = sphere_lights((lum[k] * np.float32(1 / 65535) for k in range(len(images))), sphere)
-    if lights is None:
-        raise InputError("give the light directions (an .lp file) or the sphere whose highlight shows them (--sphere X,Y,R)")
+    else:
+        sphere = None
     L = _unit_lights(lights, "the light directions")
     if len(L) != len(images):
         raise InputError(f"{len(L)} light directions for {len(images)} photos")
@@ -353,4 +512,5 @@ def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> C
     midlevel = -zmin / scale if scale > 0 else 0.0  # z = scale (height - midlevel): the mean surface at 0
     return Capture(albedo=np.clip(albedo, 0, 1).astype(np.float32), normals=normals, height=height, height_scale=scale,
                    midlevel=float(midlevel), confidence=confidence, lights=L,
-                   residuals=np.sqrt(sq / np.maximum(kept, 1)), excluded=1.0 - kept / float(h * w), names=list(names))
+                   residuals=np.sqrt(sq / np.maximum(kept, 1)), excluded=1.0 - kept / float(h * w), names=list(names),
+                   sphere=None if sphere is None else tuple(float(v) for v in sphere), lights_from=lights_from)

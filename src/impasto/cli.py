@@ -251,9 +251,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("photos", metavar="PHOTOS", nargs="*", help="the photos (8-bit JPEG/PNG, 16-bit PNG/TIFF), or a folder of them; "
                    "default: the files the --lights file names")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="the painting folder to write (created if missing; its other files are kept)")
-    p.add_argument("--lights", metavar="FILE.lp", help="light directions, an .lp file: the count, then 'name x y z' per photo (towards the light, y up)")
+    p.add_argument("--lights", metavar="FILE.lp", help="light directions, an .lp file: the count, then 'name x y z' per photo "
+                   "(towards the light, y up); default: the one .lp file beside the photos, else a shiny sphere found in them")
     p.add_argument("--sphere", type=_arg(lambda t: parse_vector("--sphere", t, 3)), metavar="X,Y,R",
-                   help="a shiny sphere in the photos, its circle in pixels (x right, y down): the lights from its highlights")
+                   help="a shiny sphere in the photos, its circle in pixels (x right, y down): the lights from its highlights "
+                        "(without --lights or --sphere, impasto looks for the sphere itself)")
     p.add_argument("--lights-out", metavar="FILE.lp", help="also write the light directions used, as an .lp file")
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
                    help="the relief's height scale, object units (default: the one recovered, the painting 1 unit tall)")
@@ -487,6 +489,20 @@ def cmd_glsl(args) -> int:
     return 0
 
 
+def _lights_beside(given: list[str], photos: list[Path]) -> Path | None:
+    """The one ``.lp`` file in the folder the photos were given as, or that holds them all; None if there
+    is none (an :class:`InputError` if there are several: which one is meant is the user's to say)."""
+    folders = {Path(g) for g in given if Path(g).is_dir()} or {p.parent for p in photos}
+    if len(folders) != 1:
+        return None
+    folder = folders.pop()
+    found = sorted(q for q in folder.iterdir() if q.suffix.lower() == ".lp" and q.is_file())
+    if len(found) > 1:
+        raise InputError(f"{len(found)} lights files beside the photos in {str(folder)!r} ({', '.join(q.name for q in found)}): "
+                         "choose one with --lights")
+    return found[0] if found else None
+
+
 def cmd_capture(args) -> int:
     import json as _json
 
@@ -503,22 +519,24 @@ def cmd_capture(args) -> int:
         p = Path(item)
         photos += sorted(q for q in p.iterdir() if q.suffix.lower() in IMAGE_SUFFIXES) if p.is_dir() else [p]
     lights = None
-    if args.lights:
-        named, lp_lights = read_lp(args.lights)
+    lp_found = None
+    if not args.lights and args.sphere is None and photos:
+        lp_found = _lights_beside(args.photos, photos)
+    lights_file = args.lights or lp_found
+    if lights_file:
+        named, lp_lights = read_lp(lights_file)
         if not photos:
             photos, lights = named, lp_lights
         else:
             by_name = {n.name: d for n, d in zip(named, lp_lights)}
             missing = [p.name for p in photos if p.name not in by_name]
             if missing:
-                raise InputError(f"--lights {args.lights!r} gives no direction for {missing[0]!r}")
+                what = f"--lights {args.lights!r}" if args.lights else f"the lights file found beside the photos, {str(lp_found)!r},"
+                raise InputError(f"{what} gives no direction for {missing[0]!r}")
             lights = [by_name[p.name] for p in photos]
-    elif args.sphere is None:
-        raise InputError("give the light directions (--lights FILE.lp) or a shiny sphere in the photos (--sphere X,Y,R); "
-                         "impasto does not find a sphere by itself")
     if not photos:
         raise InputError("no photos: give PHOTOS (files or a folder) or a --lights file that names them")
-    inputs = {"photo": photos} | ({"lights file": [Path(args.lights)]} if args.lights else {})
+    inputs = {"photo": photos} | ({"lights file": [Path(lights_file)]} if lights_file else {})
     with Outputs(inputs=inputs) as out:
         folder = out.folder(args.output, owned=CAPTURE_FILES)
         if args.lights_out:
@@ -530,9 +548,17 @@ def cmd_capture(args) -> int:
                 end = "\n" if done == total or not sys.stderr.isatty() else ""
                 print(f"\r{stages[stage]} {done}/{total}".ljust(40), end=end, file=sys.stderr, flush=True)
 
-        how = "lights from " + (str(args.lights) if args.lights else f"the sphere at {_csv(args.sphere)}")
+        if lights_file:
+            how = f"lights from {lights_file}" + (" (found beside the photos)" if lp_found else "")
+        elif args.sphere is not None:
+            how = f"lights from the sphere at {_csv(args.sphere)}"
+        else:
+            how = "lights from a shiny sphere in the photos (none given: looking for one)"
         _say(f"impasto capture: {len(photos)} photos, {how}")
         c = capture(photos, lights, sphere=args.sphere, progress=progress)
+        if c.lights_from == "sphere found":
+            how = "lights from the shiny sphere found at " + ",".join(f"{v:.1f}" for v in c.sphere)
+            _say(f"impasto capture: {how} (x,y,r in pixels; if that is not the sphere, give --sphere X,Y,R or --lights)")
         scale = args.height_scale if args.height_scale is not None else c.height_scale
         painting = c.painting
         params = {"impasto": __version__, "source": "capture", "size": [painting.shape[1], painting.shape[0]],
@@ -540,6 +566,7 @@ def cmd_capture(args) -> int:
                   "method": "robust Lambertian photometric stereo (darkest 25 % and brightest 30 % of each pixel's samples "
                             "and saturated ones left out, once reweighted), Frankot-Chellappa integration with mirrored boundaries"}
         record = {"photos": [str(p) for p in photos], "lights": c.lights.tolist(), "lights_from": how,
+                  "sphere": None if c.sphere is None else [round(v, 3) for v in c.sphere],
                   "residuals": [round(float(r), 6) for r in c.residuals], "excluded": [round(float(e), 4) for e in c.excluded],
                   "low_confidence_pixels": int((c.confidence < 0.3).sum())}
         files = {"painting.png": png_bytes(painting), "height.png": height_png_bytes(c.height),
