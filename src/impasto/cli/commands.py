@@ -1,0 +1,449 @@
+"""The commands: each ``cmd_<name>(args)`` checks its outputs, calls the Python API and reports on
+stderr; what it wrote goes to stdout, one path a line."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..painter.params import PARAM_NAMES, PaintParams
+from ..scene import Material
+from .options import VIEW_DEFAULTS, _csv, _render_options
+
+
+def _say(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _inputs(args) -> dict:
+    """The files a command reads (painting, heightfield, settings, params), by role, for the outputs'
+    check that none of them is overwritten."""
+    from ..io import input_paths
+
+    roles = input_paths(getattr(args, "painting", None), getattr(args, "height", None))
+    for attr, role in (("settings", "settings file"), ("params", "params file"), ("photo", "photo")):
+        if getattr(args, attr, None):
+            roles[role] = [Path(getattr(args, attr))]
+    return roles
+
+
+def _warn(command: str, inputs) -> None:
+    for note in inputs.warnings:
+        _say(f"impasto {command}: warning: {note}")
+
+
+def _scale_note(settings, inputs, given: bool) -> str:
+    """``height scale S``, and where it came from when a painting folder's params.json gave it."""
+    note = f"height scale {settings.height_scale:g}"
+    if not given and inputs.height_scale_source and settings.height_scale == inputs.height_scale:
+        note += f" from {inputs.height_scale_source}"
+    return note
+
+
+def _settings(args, inputs):
+    """The settings a render, view or figures command asked for: a settings file (if any), then the
+    height scale a painting folder records (unless given), then the options on the command line."""
+    from ..folder import choose_height_scale
+    from ..render import build_settings
+    from ..settings_file import load_settings
+
+    base = load_settings(args.settings) if getattr(args, "settings", None) else None
+    options = _render_options(args)
+    if base is None:  # (a settings file brings its own height scale)
+        options["height_scale"] = choose_height_scale(options.get("height_scale"), inputs.height_scale)
+    return build_settings(base, **options)
+
+
+def cmd_render(args) -> int:
+    from ..gl import Renderer
+    from ..io import IMAGE_SUFFIXES, image_bytes, resolve_inputs
+    from ..outputs import Outputs
+    from ..settings_file import SETTINGS_SUFFIXES, settings_text
+
+    t = time.perf_counter()
+    with Outputs(inputs=_inputs(args)) as out:
+        target = out.file(args.output, kinds=IMAGE_SUFFIXES)
+        if args.save_settings:
+            saved = out.file(args.save_settings, kinds=SETTINGS_SUFFIXES, what="settings file")
+        inputs = resolve_inputs(args.painting, args.height)
+        _warn("render", inputs)
+        settings = _settings(args, inputs)
+        renderer = Renderer(inputs.painting, inputs.height)
+        try:
+            img = renderer.render(settings)
+            drawn = renderer.resolved(settings)  # what --save-settings records: it redraws this picture
+        finally:
+            renderer.release()
+        out.write(target, image_bytes(img, target.suffix))
+        if args.save_settings:
+            out.write(saved, settings_text(saved, drawn))
+    note = _scale_note(settings, inputs, args.height_scale is not None or bool(args.settings))
+    _say(f"wrote {target} ({img.shape[1]}x{img.shape[0]}, {note}, {time.perf_counter() - t:.2f} s)")
+    if args.save_settings:
+        _say(f"wrote {saved}")
+    return 0
+
+
+def cmd_view(args) -> int:
+    from ..io import resolve_inputs
+    from ..outputs import Outputs
+    from ..settings_file import SETTINGS_SUFFIXES
+    from ..viewer import Viewer
+
+    with Outputs(inputs=_inputs(args)) as out:
+        if args.screenshot:
+            out.file(args.screenshot, kinds=(".png",), what="screenshot")
+        if args.save_settings:
+            out.file(args.save_settings, kinds=SETTINGS_SUFFIXES, what="settings file")
+        inputs = resolve_inputs(args.painting, args.height)  # bad files end here, before any window opens
+        _warn("view", inputs)
+        if not args.settings:
+            for name, value in VIEW_DEFAULTS.items():
+                if getattr(args, name) is None:
+                    setattr(args, name, value)  # a viewer starts in 3D, and without llvmpipe's costly multisampling
+        settings = _settings(args, inputs)
+        viewer = Viewer(inputs.painting, inputs.height, settings, size=args.window, frames=args.frames,
+                        screenshot=args.screenshot, save_settings=args.save_settings, outputs=out, panel=not args.no_panel,
+                        drag_grid=args.drag_grid or None,
+                        title=f"impasto - {Path(args.painting).name}")
+        frames = viewer.run()
+    _say(f"impasto view: {frames} frames, {viewer.clock.frame_ms:.1f} ms a frame ({viewer.clock.fps:.1f} fps)")
+    for path in (args.screenshot, args.save_settings):
+        if path:
+            print(path)
+    return 0
+
+
+def cmd_export(args) -> int:
+    from ..export import export_gltf
+
+    t = time.perf_counter()
+    files = export_gltf(args.painting, args.height, args.output, grid=args.grid, height_scale=args.height_scale,
+                        midlevel=args.midlevel, size_cm=args.size_cm, flat=args.flat, mesh=args.mesh,
+                        normal_filter=args.normal_filter, material=Material(shininess=args.shininess), progress=_say)
+    size = sum(f.stat().st_size for f in files)
+    _say(f"wrote {len(files)} file(s), {size / 1e6:.1f} MB, in {time.perf_counter() - t:.2f} s")
+    for f in files:
+        print(f)
+    return 0
+
+
+def cmd_maps(args) -> int:
+    from ..export import export_maps
+
+    files = export_maps(args.painting, args.height, args.output, height_scale=args.height_scale, midlevel=args.midlevel,
+                        normal_filter=args.normal_filter)
+    for f in files:
+        print(f)
+    return 0
+
+
+def cmd_glsl(args) -> int:
+    from ..gl.programs import glsl_library
+    from ..outputs import write_file
+
+    text = glsl_library()
+    if not args.output:
+        print(text, end="")
+        return 0
+    print(write_file(args.output, text))
+    return 0
+
+
+def _lights_beside(given: list[str], photos: list[Path]) -> Path | None:
+    """The one ``.lp`` file in the folder the photos were given as, or that holds them all; None if there
+    is none (an :class:`InputError` if there are several: which one is meant is the user's to say)."""
+    folders = {Path(g) for g in given if Path(g).is_dir()} or {p.parent for p in photos}
+    if len(folders) != 1:
+        return None
+    folder = folders.pop()
+    found = sorted(q for q in folder.iterdir() if q.suffix.lower() == ".lp" and q.is_file())
+    if len(found) > 1:
+        raise InputError(f"{len(found)} lights files beside the photos in {str(folder)!r} ({', '.join(q.name for q in found)}): "
+                         "choose one with --lights")
+    return found[0] if found else None
+
+
+def cmd_capture(args) -> int:
+    import json as _json
+
+    from .. import __version__
+    from ..capture import CAPTURE_FILES, capture, read_lp, write_lp
+    from ..folder import preview_image
+    from ..heightfield import encode_normal_map
+    from ..io import IMAGE_SUFFIXES, height_png_bytes, png_bytes
+    from ..outputs import Outputs
+
+    t = time.perf_counter()
+    photos = []
+    for item in args.photos:
+        p = Path(item)
+        photos += sorted(q for q in p.iterdir() if q.suffix.lower() in IMAGE_SUFFIXES) if p.is_dir() else [p]
+    lights = None
+    lp_found = None
+    if not args.lights and args.sphere is None and photos:
+        lp_found = _lights_beside(args.photos, photos)
+    lights_file = args.lights or lp_found
+    if lights_file:
+        named, lp_lights = read_lp(lights_file)
+        if not photos:
+            photos, lights = named, lp_lights
+        else:
+            by_name = {n.name: d for n, d in zip(named, lp_lights)}
+            missing = [p.name for p in photos if p.name not in by_name]
+            if missing:
+                what = f"--lights {args.lights!r}" if args.lights else f"the lights file found beside the photos, {str(lp_found)!r},"
+                raise InputError(f"{what} gives no direction for {missing[0]!r}")
+            lights = [by_name[p.name] for p in photos]
+    if not photos:
+        raise InputError("no photos: give PHOTOS (files or a folder) or a --lights file that names them")
+    inputs = {"photo": photos} | ({"lights file": [Path(lights_file)]} if lights_file else {})
+    with Outputs(inputs=inputs) as out:
+        folder = out.folder(args.output, owned=CAPTURE_FILES)
+        if args.lights_out:
+            lights_out = out.file(args.lights_out, kinds=(".lp",), what="lights file")
+        stages = {"read": "reading", "fit": "fitting rows", "albedo": "albedo"}
+
+        def progress(stage, done, total):
+            if sys.stderr.isatty() or done == total:
+                end = "\n" if done == total or not sys.stderr.isatty() else ""
+                print(f"\r{stages[stage]} {done}/{total}".ljust(40), end=end, file=sys.stderr, flush=True)
+
+        if lights_file:
+            how = f"lights from {lights_file}" + (" (found beside the photos)" if lp_found else "")
+        elif args.sphere is not None:
+            how = f"lights from the sphere at {_csv(args.sphere)}"
+        else:
+            how = "lights from a shiny sphere in the photos (none given: looking for one)"
+        _say(f"impasto capture: {len(photos)} photos, {how}")
+        c = capture(photos, lights, sphere=args.sphere, progress=progress)
+        if c.lights_from == "sphere found":
+            how = "lights from the shiny sphere found at " + ",".join(f"{v:.1f}" for v in c.sphere)
+            _say(f"impasto capture: {how} (x,y,r in pixels; if that is not the sphere, give --sphere X,Y,R or --lights)")
+        scale = args.height_scale if args.height_scale is not None else c.height_scale
+        painting = c.painting
+        params = {"impasto": __version__, "source": "capture", "size": [painting.shape[1], painting.shape[0]],
+                  "height_scale": scale, "midlevel": c.midlevel, "recovered_height_scale": c.height_scale,
+                  "method": "robust Lambertian photometric stereo (darkest 25 % and brightest 30 % of each pixel's samples "
+                            "and saturated ones left out, once reweighted), Frankot-Chellappa integration with mirrored boundaries"}
+        record = {"photos": [str(p) for p in photos], "lights": c.lights.tolist(), "lights_from": how,
+                  "sphere": None if c.sphere is None else [round(v, 3) for v in c.sphere],
+                  "residuals": [round(float(r), 6) for r in c.residuals], "excluded": [round(float(e), 4) for e in c.excluded],
+                  "low_confidence_pixels": int((c.confidence < 0.3).sum())}
+        files = {"painting.png": png_bytes(painting), "height.png": height_png_bytes(c.height),
+                 "normal.png": png_bytes(encode_normal_map(c.normals, "opengl", 8)),
+                 "params.json": _json.dumps(params, indent=2), "capture.json": _json.dumps(record, indent=2),
+                 "confidence.png": png_bytes(np.clip(np.rint(c.confidence * 255), 0, 255).astype(np.uint8))}
+        files["preview.png"] = png_bytes(preview_image(painting, c.height, scale))
+        written = [out.write(folder / name, data) for name, data in files.items()]
+        if args.lights_out:
+            written.append(out.write(lights_out, write_lp(None, photos, c.lights)))
+    _say(f"captured {painting.shape[1]}x{painting.shape[0]} from {len(photos)} photos (height scale {scale:g}, "
+         f"{record['low_confidence_pixels']} low-confidence pixels) in {time.perf_counter() - t:.1f} s")
+    for f in written:
+        print(f)
+    return 0
+
+
+def cmd_normals(args) -> int:
+    from ..folder import choose_height_scale, recorded_height_scale
+    from ..heightfield import encode_normal_map, normals
+    from ..io import png_bytes, read_height
+    from ..outputs import Outputs
+
+    source = Path(args.height)
+    height_file = source / "height.png" if source.is_dir() else source
+    with Outputs(inputs={"heightfield": height_file}) as out:
+        target = out.file(args.output, kinds=(".png",))
+        if source.is_dir() and not height_file.exists():
+            raise InputError(f"folder {str(source)!r} is not an impasto painting folder: it lacks height.png")
+        recorded, where = recorded_height_scale(height_file)
+        scale = choose_height_scale(args.height_scale, recorded)
+        n = normals(read_height(height_file), scale, args.normal_filter, aspect=args.aspect)
+        out.write(target, png_bytes(encode_normal_map(n, args.convention, args.bits)))
+    note = f"height scale {scale:g}" + (f" from {where}" if args.height_scale is None and where else "")
+    _say(f"wrote {target} ({n.shape[1]}x{n.shape[0]}, {args.bits}-bit, {args.convention}, {note})")
+    return 0
+
+
+def cmd_animate(args) -> int:
+    from ..animate import film_length, film_size, output_kind, write_film
+    from ..io import resolve_inputs
+
+    t = time.perf_counter()
+    kind = output_kind(args.output)
+    count, fps = film_length(args.frames, args.fps, args.seconds)
+    inputs = resolve_inputs(args.painting, args.height)
+    _warn("animate", inputs)
+    if args.motion == "orbit" and args.camera is None and not args.settings:
+        args.camera = "oblique"  # a turntable of the straight-down view would only spin the picture
+    settings = _settings(args, inputs)
+    size = settings.size if settings.size is not None else (inputs.painting.shape[1], inputs.painting.shape[0])
+    if film_size(size, kind) != size:
+        _say(f"impasto animate: the size {size[0]}x{size[1]} is rounded to {film_size(size, kind)[0]}x"
+             f"{film_size(size, kind)[1]} (the video codec needs even sizes)")
+    bar = _FilmProgress(count)
+    files = write_film(inputs, settings, args.motion, count, fps, args.output, progress=bar)
+    bar.done()
+    _say(f"wrote {args.output} ({count} frames at {fps:g} fps, {args.motion}, {_scale_note(settings, inputs, args.height_scale is not None or bool(args.settings))}, "
+         f"{time.perf_counter() - t:.1f} s)")
+    for f in files[:1] if kind != "folder" else files[:1] + files[-1:]:
+        print(f)
+    return 0
+
+
+class _FilmProgress:
+    """``[####    ] frame k/N, T s left`` on stderr (on a terminal; else a line every tenth)."""
+
+    def __init__(self, total: int, width: int = 24):
+        self.total, self.width, self.tty, self.t0, self.last = total, width, sys.stderr.isatty(), time.perf_counter(), -1
+
+    def __call__(self, done: int, total: int) -> None:
+        spent = time.perf_counter() - self.t0
+        left = spent / done * (total - done) if done else 0.0
+        line = f"[{'#' * round(self.width * done / total):<{self.width}}] frame {done}/{total}, {left:.0f} s left"
+        if self.tty:
+            print("\r" + line.ljust(60), end="", file=sys.stderr, flush=True)
+        elif done * 10 // total != self.last:
+            self.last = done * 10 // total
+            _say(line)
+
+    def done(self) -> None:
+        if self.tty:
+            print(file=sys.stderr, flush=True)
+
+
+def cmd_batch(args) -> int:
+    from ..batch import MANIFEST, _main_progress, run
+
+    t = time.perf_counter()
+    rows = run(args.inputs, args.output, job=args.job, options=args.job_options, then=args.then, workers=args.workers,
+               scheduler=args.scheduler, retries=args.retries, progress=_main_progress())
+    counts = {s: sum(r["status"] == s for r in rows) for s in ("done", "failed", "skipped")}
+    _say(f"impasto batch: {counts['done']} done, {counts['failed']} failed, {counts['skipped']} skipped in "
+         f"{time.perf_counter() - t:.1f} s; see {Path(args.output) / MANIFEST}")
+    return 1 if counts["failed"] else 0
+
+
+def cmd_figures(args) -> int:
+    from ..figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
+    from ..io import png_bytes, resolve_inputs
+    from ..outputs import Outputs
+
+    with Outputs(inputs=_inputs(args)) as out:
+        folder = out.folder(args.output, owned=FIGURE_FILES)
+        inputs = resolve_inputs(args.painting, args.height)
+        _warn("figures", inputs)
+        if not getattr(args, "settings", None):
+            for name, value in FIGURE_DEFAULTS.items():
+                if getattr(args, name) is None:
+                    setattr(args, name, value)  # the paper's figures as the paper drew them
+        settings = _settings(args, inputs)
+        images = figure_images(inputs.painting, inputs.height, settings=settings, panel_width=args.panel_width,
+                               progress=lambda name: _say(f"rendering {name} ..."))
+        files = [out.write(folder / name, png_bytes(img)) for name, img in images.items()]
+    for f in files:
+        print(f)
+    return 0
+
+
+class _Progress:
+    """A one-line progress bar on stderr (a line per layer when stderr is not a terminal)."""
+
+    def __init__(self, total: int, width: int = 24):
+        self.total, self.width, self.tty = total, width, sys.stderr.isatty()
+
+    def __call__(self, event: str, info: dict) -> None:
+        layer, finished = info["layer"], event == "layer"
+        if not (finished or self.tty):
+            return  # a log gets one line per layer
+        bar = "#" * round(self.width * (layer - (0 if finished else 0.5)) / self.total)
+        line = f"[{bar:<{self.width}}] layer {layer}/{self.total}  R={info['radius']:g}px  {info['strokes']} strokes"
+        if finished:
+            line += f"  {info['seconds']:.2f} s"
+        if self.tty:
+            print("\r" + line.ljust(72), end="\n" if finished else "", file=sys.stderr, flush=True)
+        else:
+            _say(line)
+
+
+def _paint_params(args) -> PaintParams:
+    from ..folder import paint_params_file
+    from ..painter.params import style_params
+
+    given = {k: getattr(args, k) for k in PARAM_NAMES if k not in ("style",) and getattr(args, k, None) is not None}
+    if args.params:
+        return paint_params_file(args.params).replace(**given)
+    return style_params(args.style, **given)
+
+
+def cmd_paint(args) -> int:
+    from ..folder import FOLDER_FILES, folder_contents, preview_image
+    from ..outputs import Outputs
+    from ..painter import paint
+
+    params = _paint_params(args)
+    t = time.perf_counter()
+    with Outputs(inputs=_inputs(args)) as out:
+        folder = out.folder(args.output, owned=FOLDER_FILES)  # checked before the painting, not after
+        result = paint(args.photo, params=params, progress=_Progress(len(params.radii)))
+        painted = time.perf_counter() - t
+        contents = folder_contents(result, source=str(args.photo),
+                                   preview=None if args.no_preview else lambda: preview_image(result.painting, result.height, result.height_scale))
+        files = [out.write(folder / name, data) for name, data in contents.items()]
+    h, w = result.painting.shape[:2]
+    _say(f"painted {w}x{h} with {result.stroke_count} strokes ({params.style}, seed {params.seed}) in {painted:.2f} s; "
+         f"wrote {len(files)} files in {time.perf_counter() - t:.2f} s")
+    for f in files:
+        print(f)
+    return 0
+
+
+#: The demo's film: a light sweeping round the painting 20 degrees high.
+DEMO_SWEEP = "light_sweep.gif"
+
+
+def cmd_demo(args) -> int:
+    from ..animate import animate, gif_bytes
+    from ..figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
+    from ..folder import FOLDER_FILES, folder_contents, preview_image
+    from ..io import png_bytes
+    from ..outputs import Outputs
+    from ..painter import paint
+    from ..render import build_settings, render
+    from ..samples import demo_photo_path
+
+    photo = demo_photo_path()
+    with Outputs() as out:
+        folder = out.folder(args.output, owned=FOLDER_FILES + ("render_oblique.png",) + FIGURE_FILES + (DEMO_SWEEP,))
+        _say(f"painting {photo.name} (bundled, CC0) ...")
+        result = paint(photo, style="impressionist", seed=0, progress=_Progress(3))
+        contents = folder_contents(result, source=f"impasto/data/{photo.name}", preview=lambda: preview_image(result.painting, result.height, result.height_scale))
+        _say("rendering ...")
+        # from the arrays in memory: the folder's files hold the same painting and heights
+        contents["render_oblique.png"] = png_bytes(render(result.painting, result.height, camera="oblique", size=(960, 640),
+                                                          height_scale=result.height_scale))
+        images = figure_images(result.painting, result.height,
+                               settings=build_settings(height_scale=result.height_scale, **FIGURE_DEFAULTS),
+                               progress=lambda name: _say(f"rendering {name} ..."))
+        contents.update((name, png_bytes(img)) for name, img in images.items())
+        _say("rendering the light sweep ...")
+        contents[DEMO_SWEEP] = gif_bytes(animate(result.painting, result.height, motion="light", frames=24, fps=12,
+                                                 height_scale=result.height_scale, light_elevation=20.0, size=(360, 240)),
+                                         fps=12)
+        files = [out.write(folder / name, data) for name, data in contents.items()]
+    print(f"impasto demo painted {photo.name} with {result.stroke_count} strokes and wrote {len(files)} files to {folder.resolve()}:")
+    for f in files:
+        print(f"  {f}")
+    print(f"look at it in 3D: impasto view {folder}    (pip install 'impasto[viewer]')")
+    return 0
+
+
+#: The handler of each command.
+COMMANDS = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps,
+            "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "animate": cmd_animate,
+            "capture": cmd_capture, "batch": cmd_batch, "demo": cmd_demo}
