@@ -175,6 +175,8 @@ SPHERE_SEARCH_SIDE = 512
 EDGE_FLOOR = 0.004
 #: The most edge pixels that vote for the sphere's outline (the strongest).
 MAX_EDGE_PIXELS = 40_000
+#: The most cells (centres x radii) of the Hough accumulator, float32: about 64 MB, a few copies at once.
+MAX_HOUGH_CELLS = 16_000_000
 
 
 def _reduce(a: np.ndarray, f: int, combine) -> np.ndarray:
@@ -253,21 +255,22 @@ def find_sphere(luminance) -> tuple[float, float, float] | None:
         strong &= win >= np.partition(win[strong], -MAX_EDGE_PIXELS)[-MAX_EDGE_PIXELS]
     ey, ex = np.nonzero(strong)
     ux, uy = gx[y0:y1, x0:x1][strong] / win[strong], gy[y0:y1, x0:x1][strong] / win[strong]
-    radii = np.arange(r_lo, r_hi + 1)
     wy, wx = y1 - y0, x1 - x0
-    votes = np.zeros(wy * wx * len(radii))
+    step = max(1, math.ceil(wy * wx * (r_hi - r_lo + 1) / MAX_HOUGH_CELLS))  # memory: radii this far apart
+    radii = np.arange(r_lo, r_hi + 1, step)
+    votes = np.zeros(wy * wx * len(radii), np.float32)
     for sign in (1.0, -1.0):  # the centre lies along the gradient, on one side or the other
         cx = np.rint(ex[:, None] + 0.5 + sign * ux[:, None] * radii - 0.5).astype(np.int64)
         cy = np.rint(ey[:, None] + 0.5 + sign * uy[:, None] * radii - 0.5).astype(np.int64)
         ok = (cx >= 0) & (cx < wx) & (cy >= 0) & (cy < wy)
         idx = (cy * wx + cx) * len(radii) + np.arange(len(radii))[None, :]
-        votes += np.bincount(idx[ok], minlength=votes.size)
+        votes += np.bincount(idx[ok], minlength=votes.size).astype(np.float32)
     # the votes of one circle spread over neighbouring cells (gradient directions are a degree or so off):
     # each cell counts its 3 x 3 x 3 neighbourhood, per unit of circumference
     acc = np.pad(votes.reshape(wy, wx, len(radii)), 1)
     near = sum(acc[1 + dy:wy + 1 + dy, 1 + dx:wx + 1 + dx, 1 + dr:len(radii) + 1 + dr]
                for dy in (-1, 0, 1) for dx in (-1, 0, 1) for dr in (-1, 0, 1))
-    score = near / (2 * np.pi * radii)
+    score = near / (2 * np.pi * radii.astype(np.float32))
     found = None
     for i in np.argsort(score, axis=None)[::-1][:200]:
         cy, cx, ri = np.unravel_index(i, score.shape)
@@ -278,23 +281,25 @@ def find_sphere(luminance) -> tuple[float, float, float] | None:
             break
     if found is None:
         return None
-    return _refine_circle(lum, unit, found)
+    return _refine_circle(lum, unit, found, band=2.0 + f * step)  # the band: the search's resolution
 
 
-def _refine_circle(lum: np.ndarray, unit, circle) -> tuple[float, float, float]:
+def _refine_circle(lum: np.ndarray, unit, circle, band: float) -> tuple[float, float, float]:
     """The circle ``(x, y, r)`` fitted by least squares (Kasa's algebraic fit) to the edge pixels of the
-    photos' mean within a band about ``circle``, weighted by their edge strength; three times."""
+    photos' mean within ``band`` pixels of ``circle``, weighted by their edge strength; again with the
+    band narrowed, down to 1.5 pixels."""
     n, H, W = lum.shape
     cx, cy, r = circle
-    band = 2.0  # the Hough circle is within a pixel or so of the outline
     x0, x1 = int(max(0, cx - r - 2 * band)), int(min(W, cx + r + 2 * band + 1))
     y0, y1 = int(max(0, cy - r - 2 * band)), int(min(H, cy + r + 2 * band + 1))
     mean = sum(lum[k, y0:y1, x0:x1].astype(np.float32) for k in range(n)) * (unit / n)
     _, _, mag = _edges(np.sqrt(mean))
     yy, xx = np.mgrid[y0:y1, x0:x1] + 0.5
-    for _ in range(3):
+    for _ in range(3 + max(0, math.ceil(math.log(1.5 / band, 0.6)))):
         sel = np.abs(np.hypot(xx - cx, yy - cy) - r) <= band
         wgt = mag[sel] ** 2
+        if not wgt.sum() > 0:  # no outline left in the band: keep the circle as it is
+            break
         px, py = xx[sel], yy[sel]
         A = np.stack([px, py, np.ones_like(px)], axis=1) * np.sqrt(wgt)[:, None]
         b = -(px * px + py * py) * np.sqrt(wgt)
