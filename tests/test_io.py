@@ -1,3 +1,6 @@
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -107,3 +110,22 @@ def test_a_painting_without_its_heightfield_points_at_its_folder(tmp_path):
     Image.fromarray(np.zeros((4, 4), np.uint8)).save(tmp_path / "height.png")
     with pytest.raises(InputError, match="has a height.png: give the folder instead"):
         resolve_inputs(tmp_path / "painting.png")
+
+
+def test_the_encoders_that_run_on_worker_threads_import_nothing():
+    # a painting folder's files and an export's textures are encoded on worker threads: an import there
+    # (Pillow's plugins on first save, pypng) can deadlock on the import lock when a Ctrl-C lands in the
+    # main thread's own import, and the command hangs instead of stopping
+    code = """
+import sys
+import numpy as np
+import impasto.io as io
+from impasto.heightfield import encode_normal_map, normals
+before = set(sys.modules)
+h = np.linspace(0, 1, 12 * 16, dtype=np.float32).reshape(12, 16)
+io.png_bytes(np.zeros((12, 16, 3), np.uint8)), io.png_bytes(np.zeros((12, 16, 4), np.uint16)), io.height_png_bytes(h)
+io.png_bytes(encode_normal_map(normals(h, 0.05, "central"), "opengl", 8), compress_level=4)
+print(sorted(set(sys.modules) - before))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -21,11 +21,18 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import png  # pypng: the one light writer of 16-bit RGB(A) PNG
 from PIL import Image, UnidentifiedImageError
 
 from .errors import InputError
 from .outputs import Outputs, write_file
 from .validate import check_finite_array
+
+# Pillow imports its common format plugins on the first save, wherever that happens. The encoders here run
+# on worker threads (a painting folder's files, an export's textures): two of them importing at once while
+# a Ctrl-C lands in the main thread's own import can leave an import lock held, and the command hangs
+# instead of stopping. So the plugins are imported now, once, and an encoder imports nothing.
+Image.preinit()
 
 __all__ = [
     "read_painting",
@@ -381,8 +388,6 @@ def png_bytes(array: np.ndarray, name: str = "image", compress_level: int = 6) -
         raise InputError(f"{name} must be uint8 or uint16 to be written as PNG; got {arr.dtype}")
     buf = io.BytesIO()
     if arr.dtype == np.uint16 and arr.ndim == 3:
-        import png  # pypng: the one light writer of 16-bit RGB(A) PNG
-
         h, w, c = arr.shape
         png.Writer(width=w, height=h, bitdepth=16, greyscale=False, alpha=(c == 4),
                    compression=compress_level).write_array(buf, arr.reshape(-1))
