@@ -23,6 +23,15 @@ class _Terminated(KeyboardInterrupt):
         self.signum = signum
 
 
+def _interrupt_handled() -> None:
+    """Tell CPython the KeyboardInterrupt was handled. One that passed through ``exec`` of a string on its
+    way here (dataclasses build their methods so, when a module is imported mid-command) leaves the
+    interpreter's mark of an unhandled Ctrl-C set although this function caught it; under ``python -m`` or
+    ``-c`` the interpreter then kills itself with SIGINT at exit instead of exiting with main's status.
+    Evaluating a string clears the mark (CPython resets it before every such evaluation)."""
+    exec("pass")
+
+
 def _raise_terminated(signum, frame):
     raise _Terminated(signum)
 
@@ -69,9 +78,11 @@ def main(argv=None) -> int:
         print(f"impasto {args.command}: error: {_as_options(str(exc), parser, args.command, argv)}", file=sys.stderr)
         return 1
     except _Terminated as exc:
+        _interrupt_handled()
         print(f"impasto {args.command}: stopped by {signal.Signals(exc.signum).name}; nothing was written", file=sys.stderr)
         return 128 + exc.signum
     except KeyboardInterrupt:
+        _interrupt_handled()
         print(f"impasto {args.command}: interrupted; nothing was written", file=sys.stderr)
         return 130
     except MemoryError:
