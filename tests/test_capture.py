@@ -7,7 +7,7 @@ from PIL import Image
 
 from conftest import srgb_encode
 from impasto import Light, Material, RenderSettings
-from impasto.capture import _linear, _luminance, capture, find_sphere, read_lp, sphere_lights, write_lp
+from impasto.capture import _linear, _luminance, capture, find_sphere, integrate_normals, read_lp, sphere_lights, write_lp
 from impasto.cli import main
 from impasto.errors import InputError
 from impasto.heightfield import normals as np_normals
@@ -66,6 +66,34 @@ def test_a_rendered_capture_gives_back_the_normals_heights_and_colours(gl, specu
     if specular == 0:
         assert albedo <= 3.0 and c.height_scale == pytest.approx(scale, rel=0.02)
     assert c.confidence.mean() > 0.9 and c.residuals.shape == (16,)
+
+
+def test_a_few_spoilt_near_horizontal_normals_do_not_tilt_the_integrated_relief():
+    # three pixels of 12,288 whose fit went wrong at a shadow's edge (normals 89.9 degrees from the camera)
+    # carried slopes hundreds of times the paint's, and put the relief of the painted demo 100x too high
+    _, h = _surface()
+    s = 0.05
+    n = np_normals(h, s, "central").copy()
+    for r, c, (x, y) in [(20, 30, (1.0, 0.0)), (50, 90, (0.0, -1.0)), (70, 10, (0.7, 0.7))]:
+        n[r, c] = np.array([x, y, 0.001]) / np.linalg.norm([x, y, 0.001])
+    z = integrate_normals(n)
+    assert np.ptp(z) == pytest.approx(s * np.ptp(h), rel=0.03)
+    assert np.corrcoef(z.ravel(), h.ravel())[0, 1] >= 0.999
+
+
+def test_the_painted_demo_lit_with_shadows_comes_back_as_it_was_painted(gl):
+    # impasto's own painting of its bundled photo, in shadowed light: the case three spoilt pixels at
+    # shadow edges once put 100 times too high (height correlation 0.39)
+    import impasto
+    from impasto.samples import demo_photo_path
+
+    p = impasto.paint(np.asarray(Image.open(demo_photo_path()).convert("RGB")), seed=1)
+    photos, lights = _photos(gl, p.painting, p.height, p.height_scale, shadows=True)
+    c = capture(photos, lights)
+    z = c.height_scale * (c.height - c.midlevel)
+    assert np.corrcoef(z.ravel(), p.height.ravel())[0, 1] >= 0.99
+    assert c.height_scale == pytest.approx(p.height_scale * np.ptp(p.height), rel=0.05)
+    assert _angles(c.normals, np_normals(p.height, p.height_scale, "central"))[2:-2, 2:-2].mean() <= 1.0
 
 
 def _sphere_image(direction, size=96, radius=40.0):

@@ -44,6 +44,10 @@ TILE_VALUES = 24_000_000
 DARK_SHARE, BRIGHT_SHARE = 0.25, 0.3
 #: Linear values at and above this are saturated, and left out.
 SATURATED = 0.98
+#: Degrees from the camera's direction beyond which a normal is left out when the heights are integrated:
+#: a camera facing the painting sees a surface so steep badly, and a fit there is unsure; 3 spoilt pixels
+#: of 240,000 put the relief of the painted demo 100 times too high before.
+MAX_SLOPE_ANGLE = 75.0
 #: Decoded photos (bytes in all) kept in memory between the two passes; more are read again.
 KEEP_DECODED = 512_000_000
 
@@ -397,12 +401,19 @@ def integrate_normals(normals: np.ndarray, confidence: np.ndarray | None = None)
     """Heights z (H, W), object units (the image 1 unit tall), whose slopes best match the normals'
     ``dz/dx = -nx / nz``, ``dz/dy = -ny / nz`` in least squares: Frankot-Chellappa on the mirrored (even)
     extension of the slope field, which is the Poisson solve with Neumann boundaries. Rows run down
-    the image and y up, so ``dz/drow = -dz/dy``. The mean height is 0."""
+    the image and y up, so ``dz/drow = -dz/dy``. Pixels whose normal is further than
+    :data:`MAX_SLOPE_ANGLE` from the camera, or whose ``confidence`` is 0, pull no slope in. The mean
+    height is 0."""
     h, w = normals.shape[:2]
     nz = np.maximum(normals[..., 2], 1e-3)
     px = 1.0 / h  # object units per pixel
     zx = -normals[..., 0] / nz * px  # per pixel, along columns
     zr = normals[..., 1] / nz * px  # per pixel, along rows (down)
+    # a normal further than MAX_SLOPE_ANGLE from the camera pulls no slope in, as an unsure pixel does:
+    # a few such (fits spoilt at a shadow's edge) carry slopes hundreds of times the paint's and tilt the
+    # whole surface with them
+    steep = normals[..., 2] < math.cos(math.radians(MAX_SLOPE_ANGLE))
+    zx, zr = np.where(steep, 0.0, zx), np.where(steep, 0.0, zr)
     if confidence is not None:  # unreliable pixels pull no slope in
         zx, zr = zx * (confidence > 0), zr * (confidence > 0)
     # even extension: z mirrored; its x-slope mirrored with a sign change across the vertical mirror, etc.
