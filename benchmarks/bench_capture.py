@@ -76,6 +76,9 @@ def _run(args, w, h, work: Path) -> None:
     capture(names, np.array(lights))
     seconds = time.perf_counter() - t
     t = time.perf_counter()
+    capture(names, np.array(lights), dichromatic=False)
+    luminance = time.perf_counter() - t
+    t = time.perf_counter()
     found = capture(names)
     auto = time.perf_counter() - t
     err = np.degrees(np.arccos(np.clip((found.lights * np.array(lights)).sum(1), -1, 1))).max()
@@ -86,6 +89,7 @@ def _run(args, w, h, work: Path) -> None:
     print("|:---|---:|---:|")
     print(f"| reading the photos (floor) | {floor:.2f} | {mp / floor:.1f} |")
     print(f"| capture: normals, albedo, heights (each photo decoded once) | {seconds:.2f} | {mp / seconds:.1f} |")
+    print(f"| the same, every pixel fitted on luminance (dichromatic off) | {luminance:.2f} | {mp / luminance:.1f} |")
     print(f"| the same, the lights from the sphere it finds (worst light {err:.1f} degrees off) | {auto:.2f} | {mp / auto:.1f} |")
     print()
     print(f"sphere: true {cx:.1f},{cy:.1f},{radius:.1f}; found " + ",".join(f"{v:.1f}" for v in found.sphere))

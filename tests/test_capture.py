@@ -68,6 +68,21 @@ def test_a_rendered_capture_gives_back_the_normals_heights_and_colours(gl, specu
     assert c.confidence.mean() > 0.9 and c.residuals.shape == (16,)
 
 
+def test_coloured_paint_is_fitted_on_its_colour_which_highlights_leave_alone_and_grey_paint_on_luminance(gl):
+    painting, h = _surface()
+    photos, lights = _photos(gl, painting, h, 0.05, specular=0.25)
+    on, off = capture(photos, lights), capture(photos, lights, dichromatic=False)
+    ref = np_normals(h, 0.05, "central")
+    inner = (slice(2, -2), slice(2, -2))
+    assert on.colour_fitted > 0.95 and off.colour_fitted == 0.0
+    assert _angles(on.normals, ref)[inner].mean() <= 0.6 < 1.5 <= _angles(off.normals, ref)[inner].mean()
+    # grey paint has no colour to fit: the luminance fit, to the bit
+    grey = np.repeat(painting.mean(axis=2, keepdims=True).astype(np.uint8), 3, axis=2)
+    photos, lights = _photos(gl, grey, h, 0.05, specular=0.25)
+    on, off = capture(photos, lights), capture(photos, lights, dichromatic=False)
+    assert on.colour_fitted == 0.0 and np.array_equal(on.normals, off.normals)
+
+
 def test_a_few_spoilt_near_horizontal_normals_do_not_tilt_the_integrated_relief():
     # three pixels of 12,288 whose fit went wrong at a shadow's edge (normals 89.9 degrees from the camera)
     # carried slopes hundreds of times the paint's, and put the relief of the painted demo 100x too high
@@ -88,12 +103,20 @@ def test_the_painted_demo_lit_with_shadows_comes_back_as_it_was_painted(gl):
     from impasto.samples import demo_photo_path
 
     p = impasto.paint(np.asarray(Image.open(demo_photo_path()).convert("RGB")), seed=1)
+    ref = np_normals(p.height, p.height_scale, "central")
     photos, lights = _photos(gl, p.painting, p.height, p.height_scale, shadows=True)
     c = capture(photos, lights)
     z = c.height_scale * (c.height - c.midlevel)
     assert np.corrcoef(z.ravel(), p.height.ravel())[0, 1] >= 0.99
     assert c.height_scale == pytest.approx(p.height_scale * np.ptp(p.height), rel=0.05)
-    assert _angles(c.normals, np_normals(p.height, p.height_scale, "central"))[2:-2, 2:-2].mean() <= 1.0
+    assert _angles(c.normals, ref)[2:-2, 2:-2].mean() <= 1.0
+    # the default specular too: its dark paint is seen mostly through white highlights, which the fit on
+    # colour does not see (on luminance alone: 5.4 degrees on average, 17 where the paint is darkest)
+    photos, lights = _photos(gl, p.painting, p.height, p.height_scale, specular=0.25, shadows=True)
+    c = capture(photos, lights)
+    z = c.height_scale * (c.height - c.midlevel)
+    assert np.corrcoef(z.ravel(), p.height.ravel())[0, 1] >= 0.98 and c.colour_fitted > 0.9
+    assert _angles(c.normals, ref)[2:-2, 2:-2].mean() <= 1.0
 
 
 def _sphere_image(direction, size=96, radius=40.0):
@@ -197,6 +220,12 @@ def test_the_capture_command_writes_a_painting_folder_impasto_renders(gl, tmp_pa
         (tmp_path / n).rename(photos_dir / n)
     write_lp(photos_dir / "lights.lp", names, lights)
     assert main(["capture", str(photos_dir), "-o", str(tmp_path / "again"), "--lights", str(photos_dir / "lights.lp")]) == 0
+    assert json.loads((tmp_path / "again" / "capture.json").read_text())["colour_fitted"] > 0.9
+    assert main(["capture", str(photos_dir), "-o", str(tmp_path / "grey"), "--dichromatic", "off"]) == 0
+    assert json.loads((tmp_path / "grey" / "capture.json").read_text())["colour_fitted"] == 0.0
+    with pytest.raises(SystemExit) as stop:
+        main(["capture", str(photos_dir), "-o", str(tmp_path / "bad"), "--dichromatic", "maybe"])
+    assert stop.value.code == 2 and "--dichromatic must be on or off" in capsys.readouterr().err
 
 
 def test_without_lights_the_command_takes_the_lp_file_beside_the_photos_or_finds_the_sphere(gl, tmp_path, capsys):

@@ -11,14 +11,16 @@ direction points towards the light. Photos are decoded from sRGB to linear light
 2. Normals and albedo per pixel (:func:`photometric_stereo`): the Lambertian model ``I_k = rho max(0, n.l_k)``
    fitted by weighted least squares on each pixel's samples, leaving out the ones real captures spoil:
    dark ones (cast and attached shadows), the brightest (highlights on varnish) and saturated ones; then
-   reweighted by the residuals once. A pixel with fewer than 3 good samples, or whose lights are nearly
+   reweighted by the residuals once. A coloured pixel is fitted on its colour's distance from grey,
+   which white highlights leave unchanged (the dichromatic model: highlights on paint and varnish have
+   the light's colour), a grey one on its luminance. A pixel with fewer than 3 good samples, or whose lights are nearly
    coplanar, gets confidence 0 and the flat normal.
 3. Heights (:func:`integrate_normals`): the least-squares surface whose slopes are the normals'
    (Frankot-Chellappa on the even, mirrored extension of the slopes: a Poisson solve with Neumann
    boundaries, by FFT), in object units; normalised to [0, 1] with the height scale and midlevel kept.
 
 Processing runs in tiles of rows (at most :data:`TILE_VALUES` samples at a time), so memory stays about
-the size of one photo per image in 16 bits, not the photos in float.
+two 16-bit images per photo (luminance, distance from grey), not the photos in float.
 """
 
 from __future__ import annotations
@@ -42,6 +44,10 @@ CAPTURE_FILES = ("painting.png", "height.png", "normal.png", "params.json", "cap
 TILE_VALUES = 24_000_000
 #: The share of each pixel's samples left out as shadows (darkest) and as highlights (brightest).
 DARK_SHARE, BRIGHT_SHARE = 0.25, 0.3
+#: A pixel whose colour (its distance from grey, summed over the photos) is at least this share of its
+#: luminance is fitted on that colour, which white highlights do not change (the dichromatic model);
+#: greyer pixels are fitted on their luminance.
+CHROMA_SHARE = 0.1
 #: Linear values at and above this are saturated, and left out.
 SATURATED = 0.98
 #: Degrees from the camera's direction beyond which a normal is left out when the heights are integrated:
@@ -75,6 +81,8 @@ class Capture:
     sphere: tuple | None = None
     #: Where the lights came from: "given", "sphere given" or "sphere found".
     lights_from: str = "given"
+    #: The share of pixels fitted on their colour (the rest on luminance; 0 without ``dichromatic``).
+    colour_fitted: float = 0.0
 
     @property
     def painting(self) -> np.ndarray:
@@ -334,8 +342,12 @@ def _linear(img: np.ndarray) -> np.ndarray:
 _SRGB_TABLE = {bits: srgb_to_linear(np.arange(2 ** bits) / (2 ** bits - 1)).astype(np.float32) for bits in (8, 16)}
 
 
+#: Rec. 709 luminance of linear RGB.
+_LUMA = np.array([0.2126, 0.7152, 0.0722], np.float32)
+
+
 def _luminance(img: np.ndarray) -> np.ndarray:
-    return _linear(img) @ np.array([0.2126, 0.7152, 0.0722], np.float32)
+    return _linear(img) @ _LUMA
 
 
 def _read_photo(path) -> np.ndarray:
@@ -434,16 +446,20 @@ def integrate_normals(normals: np.ndarray, confidence: np.ndarray | None = None)
     return (z - z.mean()).astype(np.float64)
 
 
-def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> Capture:
+def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, progress=None) -> Capture:
     """Photometric stereo of ``images`` (paths or arrays, one camera, one size) under ``lights`` ((N, 3)
     towards the lights) or, with ``sphere`` = (x, y, r), the lights its highlight shows; with neither,
-    the lights of a shiny sphere :func:`find_sphere` finds in the photos (an :class:`InputError` if none)."""
+    the lights of a shiny sphere :func:`find_sphere` finds in the photos (an :class:`InputError` if none).
+
+    ``dichromatic``: fit each coloured pixel on its colour's distance from grey, which a white highlight
+    does not change (highlights on dielectric paint and varnish have the light's colour: the photos must be
+    white-balanced), and only grey pixels on their luminance; False fits every pixel on its luminance."""
     paths = [Path(i) for i in images] if all(isinstance(i, (str, os.PathLike)) for i in images) else None
     if len(images) < 3:
         raise InputError(f"photometric stereo needs at least 3 photos under different lights; got {len(images)}")
     shape = None
     names = names or ([p.name for p in paths] if paths else [f"image {k + 1}" for k in range(len(images))])
-    # pass 1: each photo decoded once into 16-bit linear luminance (memory: N x H x W x 2 bytes); the
+    # pass 1: each photo decoded once into 16-bit linear luminance and distance from grey (memory: N x H x W x 4 bytes); the
     # decoded photos are kept for the albedo pass while they are small, else read again there
     kept_photos: list = []
     kept_bytes = 0
@@ -455,13 +471,19 @@ def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> C
         if shape is None:
             shape = arr.shape[:2]
             lum = np.empty((len(images),) + shape, np.uint16)
+            chroma = np.empty_like(lum) if dichromatic else None
         elif arr.shape[:2] != shape:
             raise InputError(f"photos must all be the size of the first ({shape[1]}x{shape[0]}); {names[k]} is "
                              f"{arr.shape[1]}x{arr.shape[0]}")
-        y = _luminance(arr)
+        lin = _linear(arr)
+        y = lin @ _LUMA
         if float(y.max()) <= 0.0:
             raise InputError(f"photo {names[k]} is all black: it shows no light")
         lum[k] = np.clip(np.rint(y * 65535), 0, 65535).astype(np.uint16)
+        if dichromatic:  # the distance from grey: |c - mean(c)|^2 = |c|^2 - (sum c)^2 / 3
+            total = lin.sum(axis=2)
+            away = np.einsum("hwc,hwc->hw", lin, lin) - total * total * np.float32(1 / 3)
+            chroma[k] = np.rint(np.sqrt(np.clip(away, 0, 1)) * 65535).astype(np.uint16)
         if progress:
             progress("read", k + 1, len(images))
     lights_from = "given"
@@ -483,20 +505,29 @@ def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> C
     h, w = shape
     n_img = len(images)
     normals = np.zeros((h, w, 3), np.float32)
-    rho = np.zeros((h, w), np.float32)
     confidence = np.zeros((h, w), np.float32)
     sq = np.zeros(n_img)
     kept = np.zeros(n_img)
+    colour_pixels = 0
     rows = max(1, TILE_VALUES // max(1, n_img * w))
     for r0 in range(0, h, rows):
         r1 = min(h, r0 + rows)
-        s = lum[:, r0:r1].reshape(n_img, -1).astype(np.float32) * np.float32(1 / 65535.0)
-        g, keep, conf, resid = photometric_stereo(s, L)
+        y = lum[:, r0:r1].reshape(n_img, -1)
+        if chroma is None:
+            g, keep, conf, resid = photometric_stereo(y * np.float32(1 / 65535.0), L)
+        else:  # coloured pixels on their colour, free of white highlights; grey ones on their luminance
+            c = chroma[:, r0:r1].reshape(n_img, -1)
+            grey = c.sum(axis=0, dtype=np.uint32) < CHROMA_SHARE * y.sum(axis=0, dtype=np.uint32)
+            g, keep, conf, resid = photometric_stereo(c * np.float32(1 / 65535.0), L)
+            if grey.any():
+                fitted = photometric_stereo(y[:, grey] * np.float32(1 / 65535.0), L)
+                for whole, part in zip((g, keep.T, conf, resid.T), (fitted[0], fitted[1].T, fitted[2], fitted[3].T)):
+                    whole[grey] = part
+            colour_pixels += int((~grey).sum())
         length = np.linalg.norm(g, axis=1)
         nrm = np.where(length[:, None] > 1e-9, g / np.maximum(length, 1e-12)[:, None], [0.0, 0.0, 1.0])
         nrm[nrm[:, 2] < 0] *= -1  # facing the camera
         normals[r0:r1] = nrm.reshape(r1 - r0, w, 3)
-        rho[r0:r1] = length.reshape(r1 - r0, w)
         confidence[r0:r1] = conf.reshape(r1 - r0, w)
         sq += (resid ** 2).sum(axis=1)
         kept += keep.sum(axis=1)
@@ -529,4 +560,5 @@ def capture(images, lights=None, *, sphere=None, names=None, progress=None) -> C
     return Capture(albedo=np.clip(albedo, 0, 1).astype(np.float32), normals=normals, height=height, height_scale=scale,
                    midlevel=float(midlevel), confidence=confidence, lights=L,
                    residuals=np.sqrt(sq / np.maximum(kept, 1)), excluded=1.0 - kept / float(h * w), names=list(names),
-                   sphere=None if sphere is None else tuple(float(v) for v in sphere), lights_from=lights_from)
+                   sphere=None if sphere is None else tuple(float(v) for v in sphere), lights_from=lights_from,
+                   colour_fitted=colour_pixels / float(h * w))

@@ -220,7 +220,7 @@ def cmd_capture(args) -> int:
         else:
             how = "lights from a shiny sphere in the photos (none given: looking for one)"
         _say(f"impasto capture: {len(photos)} photos, {how}")
-        c = capture(photos, lights, sphere=args.sphere, progress=progress)
+        c = capture(photos, lights, sphere=args.sphere, dichromatic=args.dichromatic, progress=progress)
         if c.lights_from == "sphere found":
             how = "lights from the shiny sphere found at " + ",".join(f"{v:.1f}" for v in c.sphere)
             _say(f"impasto capture: {how} (x,y,r in pixels; if that is not the sphere, give --sphere X,Y,R or --lights)")
@@ -229,11 +229,14 @@ def cmd_capture(args) -> int:
         params = {"impasto": __version__, "source": "capture", "size": [painting.shape[1], painting.shape[0]],
                   "height_scale": scale, "midlevel": c.midlevel, "recovered_height_scale": c.height_scale,
                   "method": "robust Lambertian photometric stereo (darkest 25 % and brightest 30 % of each pixel's samples "
-                            "and saturated ones left out, once reweighted), Frankot-Chellappa integration with mirrored boundaries"}
+                            "and saturated ones left out, once reweighted)" + (", coloured pixels on their distance from grey "
+                            "(dichromatic: free of white highlights)" if args.dichromatic else "") + ", Frankot-Chellappa "
+                            "integration with mirrored boundaries (normals over 75 degrees from the camera left out)"}
         record = {"photos": [str(p) for p in photos], "lights": c.lights.tolist(), "lights_from": how,
                   "sphere": None if c.sphere is None else [round(v, 3) for v in c.sphere],
                   "residuals": [round(float(r), 6) for r in c.residuals], "excluded": [round(float(e), 4) for e in c.excluded],
-                  "low_confidence_pixels": int((c.confidence < 0.3).sum())}
+                  "low_confidence_pixels": int((c.confidence < 0.3).sum()),
+                  "colour_fitted": round(float(c.colour_fitted), 4)}
         files = {"painting.png": png_bytes(painting), "height.png": height_png_bytes(c.height),
                  "normal.png": png_bytes(encode_normal_map(c.normals, "opengl", 8)),
                  "params.json": _json.dumps(params, indent=2), "capture.json": _json.dumps(record, indent=2),

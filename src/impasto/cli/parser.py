@@ -13,7 +13,7 @@ from ..navigation import KEY_BINDINGS
 from ..painter.params import BRUSHES, STYLES, PaintParams
 from ..scene import DEFAULT_HEIGHT_SCALE, Material
 from ..validate import parse_size, parse_vector
-from .options import _add_painting, _arg, _int, _num, _param, _radii, _ranged, add_render_options
+from .options import _add_painting, _arg, _int, _num, _on_off, _param, _radii, _ranged, add_render_options
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -105,6 +105,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="a shiny sphere in the photos, its circle in pixels (x right, y down): the lights from its highlights "
                         "(without --lights or --sphere, impasto looks for the sphere itself)")
     p.add_argument("--lights-out", metavar="FILE.lp", help="also write the light directions used, as an .lp file")
+    p.add_argument("--dichromatic", type=_on_off("--dichromatic"), default=True, metavar="on|off",
+                   help="fit coloured pixels on their colour, which white highlights on paint and varnish leave "
+                        "unchanged, and grey ones on luminance (default on; the photos must be white-balanced); "
+                        "off: every pixel on luminance")
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
                    help="the relief's height scale, object units (default: the one recovered, the painting 1 unit tall)")
 
