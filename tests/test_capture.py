@@ -63,8 +63,9 @@ def test_a_rendered_capture_gives_back_the_normals_heights_and_colours(gl, specu
     c = capture(photos, lights)
     angle, corr, albedo = _errors(c, painting, h, scale)
     assert angle <= max_angle and corr >= 0.98, (angle, corr)
+    assert albedo <= 3.0  # with highlights too: the luminance albedo is a low share of Y / (n.l), not a fit
     if specular == 0:
-        assert albedo <= 3.0 and c.height_scale == pytest.approx(scale, rel=0.02)
+        assert c.height_scale == pytest.approx(scale, rel=0.02)
     assert c.confidence.mean() > 0.9 and c.residuals.shape == (16,)
 
 
@@ -117,6 +118,7 @@ def test_the_painted_demo_lit_with_shadows_comes_back_as_it_was_painted(gl):
     z = c.height_scale * (c.height - c.midlevel)
     assert np.corrcoef(z.ravel(), p.height.ravel())[0, 1] >= 0.98 and c.colour_fitted > 0.9
     assert _angles(c.normals, ref)[2:-2, 2:-2].mean() <= 1.0
+    assert _errors(c, p.painting, p.height, p.height_scale)[2] <= 3.0  # albedo, levels of 255 (10.5 on luminance)
 
 
 def _sphere_image(direction, size=96, radius=40.0):

@@ -409,6 +409,36 @@ def photometric_stereo(samples: np.ndarray, lights: np.ndarray) -> tuple[np.ndar
     return g, keep, confidence, resid
 
 
+#: The share of each pixel's ratios Y / (n.l) below its luminance albedo: shadows lower some ratios,
+#: highlights raise others (dichromatic albedo).
+ALBEDO_SHARE = 0.3
+
+
+def _luminance_albedo(lum: np.ndarray, normals: np.ndarray, lights: np.ndarray, rows: int) -> np.ndarray:
+    """Each pixel's luminance albedo (H, W): the :data:`ALBEDO_SHARE` quantile of its samples' ``Y / (n.l)``
+    (``lum`` (N, H, W) uint16) among those lit at more than 0.2 and not saturated, in tiles of ``rows``."""
+    n_img, h, w = lum.shape
+    out = np.zeros((h, w), np.float32)
+    for r0 in range(0, h, rows):
+        r1 = min(h, r0 + rows)
+        y = lum[:, r0:r1].reshape(n_img, -1)
+        shade = lights.astype(np.float32) @ normals[r0:r1].reshape(-1, 3).T  # (N, P)
+        ok = shade > 0.2
+        ok &= y < np.uint16(SATURATED * 65535)
+        ratio = y.astype(np.float32)
+        ratio *= np.float32(1 / 65535)
+        ratio /= np.maximum(shade, np.float32(0.2), out=shade)
+        ratio[~ok] = np.inf  # the unlit and saturated last
+        count = ok.sum(axis=0)
+        value = np.zeros(count.shape, np.float32)
+        for m in np.unique(count[count > 0]):  # one partition per number of lit samples, not a sort
+            kth = int(math.floor(ALBEDO_SHARE * (m - 1)))
+            sel = count == m
+            value[sel] = np.partition(ratio[:, sel], kth, axis=0)[kth]
+        out[r0:r1] = value.reshape(r1 - r0, w)
+    return out
+
+
 def integrate_normals(normals: np.ndarray, confidence: np.ndarray | None = None) -> np.ndarray:
     """Heights z (H, W), object units (the image 1 unit tall), whose slopes best match the normals'
     ``dz/dx = -nx / nz``, ``dz/dy = -ny / nz`` in least squares: Frankot-Chellappa on the mirrored (even)
@@ -533,12 +563,15 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
         kept += keep.sum(axis=1)
         if progress:
             progress("fit", r1, h)
-    # pass 2: colour albedo per channel, the normals fixed: rho_c = sum(w I_c (n.l)) / sum(w (n.l)^2)
+    # pass 2: colour albedo per channel, the normals fixed: rho_c = sum(w I_c (n.l)) / sum(w (n.l)^2); with
+    # dichromatic, only the colour's difference from luminance so (white highlights cancel in it) and
+    # the luminance albedo from the ratios Y / (n.l), of which highlights raise some and shadows lower some
+    rho_y = _luminance_albedo(lum, normals, L, rows) if dichromatic else None
     num = np.zeros((h, w, 3), np.float32)
     den = np.zeros((h, w), np.float32)
-    # each pixel's brightest samples (highlights) are left out here too: the largest one kept, per pixel
-    hi = n_img - int(math.floor(BRIGHT_SHARE * n_img))
-    upper = np.partition(lum, hi - 1, axis=0)[hi - 1]
+    if rho_y is None:  # each pixel's brightest samples (highlights) are left out here too: the largest one kept
+        hi = n_img - int(math.floor(BRIGHT_SHARE * n_img))
+        upper = np.partition(lum, hi - 1, axis=0)[hi - 1]
     for k, item in enumerate(images):
         if not paths:
             arr = np.asarray(item)
@@ -546,12 +579,18 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
             arr = kept_photos[k] if k < len(kept_photos) else _read_photo(item)
         c = _linear(arr)
         shade = np.clip(normals @ L[k].astype(np.float32), 0, None)
-        shade *= (lum[k] < np.uint16(SATURATED * 65535)) & (lum[k] <= upper) & (shade > 0.2)
+        if rho_y is None:
+            shade *= (lum[k] < np.uint16(SATURATED * 65535)) & (lum[k] <= upper) & (shade > 0.2)
+        else:
+            shade *= (lum[k] < np.uint16(SATURATED * 65535)) & (shade > 0.2)
+            c -= (lum[k] * np.float32(1 / 65535))[..., None]
         num += c * shade[..., None]
         den += shade * shade
         if progress:
             progress("albedo", k + 1, n_img)
     albedo = np.where(den[..., None] > 1e-9, num / np.maximum(den, 1e-12)[..., None], 0.0)
+    if rho_y is not None:
+        albedo += rho_y[..., None]
     z = integrate_normals(normals, confidence)
     zmin, zmax = float(z.min()), float(z.max())
     scale = max(zmax - zmin, 0.0)
