@@ -385,7 +385,7 @@ def photometric_stereo(samples: np.ndarray, lights: np.ndarray) -> tuple[np.ndar
     lights32 = np.asarray(lights, np.float32)
     n, p = samples.shape
     lo, hi = int(math.floor(DARK_SHARE * n)), n - int(math.floor(BRIGHT_SHARE * n))
-    ordered = np.partition(samples, sorted({lo, hi - 1}), axis=0)
+    ordered = np.sort(samples, axis=0)  # for N of a few dozen, twice as fast as np.partition along axis 0
     keep = (samples >= ordered[lo]) & (samples <= ordered[hi - 1]) & (samples < SATURATED) & (samples > 1e-4)
     outer = np.stack([lights[:, 0] * lights[:, 0], lights[:, 0] * lights[:, 1], lights[:, 0] * lights[:, 2],
                       lights[:, 1] * lights[:, 1], lights[:, 1] * lights[:, 2], lights[:, 2] * lights[:, 2]], axis=1)
@@ -430,12 +430,10 @@ def _luminance_albedo(lum: np.ndarray, normals: np.ndarray, lights: np.ndarray, 
         ratio /= np.maximum(shade, np.float32(0.2), out=shade)
         ratio[~ok] = np.inf  # the unlit and saturated last
         count = ok.sum(axis=0)
-        value = np.zeros(count.shape, np.float32)
-        for m in np.unique(count[count > 0]):  # one partition per number of lit samples, not a sort
-            kth = int(math.floor(ALBEDO_SHARE * (m - 1)))
-            sel = count == m
-            value[sel] = np.partition(ratio[:, sel], kth, axis=0)[kth]
-        out[r0:r1] = value.reshape(r1 - r0, w)
+        ratio.sort(axis=0)  # (np.sort along axis 0 beats np.partition there several times over)
+        pick = np.floor(ALBEDO_SHARE * np.maximum(count - 1, 0)).astype(np.int64)
+        value = np.take_along_axis(ratio, pick[None, :], axis=0)[0]
+        out[r0:r1] = np.where(count > 0, value, 0.0).reshape(r1 - r0, w)
     return out
 
 
@@ -571,7 +569,7 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
     den = np.zeros((h, w), np.float32)
     if rho_y is None:  # each pixel's brightest samples (highlights) are left out here too: the largest one kept
         hi = n_img - int(math.floor(BRIGHT_SHARE * n_img))
-        upper = np.partition(lum, hi - 1, axis=0)[hi - 1]
+        upper = np.sort(lum, axis=0)[hi - 1]
     for k, item in enumerate(images):
         if not paths:
             arr = np.asarray(item)
