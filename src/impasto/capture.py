@@ -385,7 +385,7 @@ def photometric_stereo(samples: np.ndarray, lights: np.ndarray) -> tuple[np.ndar
     lights32 = np.asarray(lights, np.float32)
     n, p = samples.shape
     lo, hi = int(math.floor(DARK_SHARE * n)), n - int(math.floor(BRIGHT_SHARE * n))
-    ordered = np.sort(samples, axis=0)  # for N of a few dozen, twice as fast as np.partition along axis 0
+    ordered = np.sort(samples, axis=0)  # for N of a few dozen, several times faster than np.partition on axis 0
     keep = (samples >= ordered[lo]) & (samples <= ordered[hi - 1]) & (samples < SATURATED) & (samples > 1e-4)
     outer = np.stack([lights[:, 0] * lights[:, 0], lights[:, 0] * lights[:, 1], lights[:, 0] * lights[:, 2],
                       lights[:, 1] * lights[:, 1], lights[:, 1] * lights[:, 2], lights[:, 2] * lights[:, 2]], axis=1)

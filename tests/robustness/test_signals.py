@@ -91,24 +91,24 @@ def test_kill_at_random_moments_never_breaks_the_folder_and_the_next_run_cleans_
     tally("SIGKILL at random moments of a paint", kills, f"old {outcomes['old']}, new {outcomes['new']}, never mixed")
 
 
-@pytest.mark.parametrize("error, code", [("KeyboardInterrupt", 130), ("_Terminated(15)", 143)])
-def test_a_stop_that_passed_through_exec_still_exits_with_the_commands_status(tmp_path, error, code):
-    """A Ctrl-C or SIGTERM that lands while a module is imported mid-command passes through dataclasses'
-    exec() of a string, which leaves CPython's mark of an unhandled Ctrl-C set: under ``python -m`` the
-    process then killed itself with SIGINT at exit (-2) instead of exiting with 130 or 143."""
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_stop_that_lands_inside_exec_still_exits_with_the_commands_status(tmp_path, sig, code):
+    """A Ctrl-C or SIGTERM that lands while a module is imported mid-command lands inside dataclasses'
+    exec() of a string. Raised there as a plain KeyboardInterrupt, it left CPython's mark of an unhandled
+    Ctrl-C set: under ``python -m`` the process then killed itself with SIGINT at exit (-2) instead of
+    exiting with 130."""
     pkg = tmp_path / "runs_impasto"
     pkg.mkdir()
     (pkg / "__init__.py").write_text("")
     (pkg / "__main__.py").write_text(
         "import runpy\n"
-        "from impasto.cli import _Terminated\n"
         "from impasto.cli.commands import COMMANDS\n"
         "def stopped(args):\n"
-        f"    exec('raise {error}', {{'_Terminated': _Terminated}})\n"
+        f"    exec('import signal; signal.raise_signal({int(sig)})')\n"
         "COMMANDS['maps'] = stopped\n"
         "runpy.run_module('impasto.cli', run_name='__main__', alter_sys=True)\n")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]))
     proc = subprocess.run([sys.executable, "-m", "runs_impasto", "maps", "p.png", "-o", str(tmp_path / "o")],
                           capture_output=True, text=True, env=env, timeout=60)
     assert proc.returncode == code, (proc.returncode, proc.stderr)
-    assert "nothing was written" in proc.stderr
+    assert "nothing was written" in proc.stderr and "Traceback" not in proc.stderr

@@ -16,20 +16,16 @@ __all__ = ["main", "build_parser"]
 
 
 class _Terminated(KeyboardInterrupt):
-    """SIGTERM or SIGHUP, raised where the process is so that every output is cleaned up as for Ctrl-C."""
+    """SIGINT, SIGTERM or SIGHUP, raised where the process is so that every output is cleaned up.
+
+    A subclass, not KeyboardInterrupt itself: CPython marks a plain KeyboardInterrupt that passes through
+    ``exec`` of a string (dataclasses build their methods so, when a module is imported mid-command) as
+    unhandled even once ``main`` has caught it, and under ``python -m`` the interpreter then killed
+    itself with SIGINT at exit instead of exiting 130. The mark is set for that exact type only."""
 
     def __init__(self, signum: int):
         super().__init__(signum)
         self.signum = signum
-
-
-def _interrupt_handled() -> None:
-    """Tell CPython the KeyboardInterrupt was handled. One that passed through ``exec`` of a string on its
-    way here (dataclasses build their methods so, when a module is imported mid-command) leaves the
-    interpreter's mark of an unhandled Ctrl-C set although this function caught it; under ``python -m`` or
-    ``-c`` the interpreter then kills itself with SIGINT at exit instead of exiting with main's status.
-    Evaluating a string clears the mark (CPython resets it before every such evaluation)."""
-    exec("pass")
 
 
 def _raise_terminated(signum, frame):
@@ -38,12 +34,12 @@ def _raise_terminated(signum, frame):
 
 @contextlib.contextmanager
 def _signals_interrupt():
-    """SIGTERM and SIGHUP interrupt the command like Ctrl-C (outputs cleaned up); restored afterwards."""
+    """SIGINT, SIGTERM and SIGHUP stop the command (outputs cleaned up); the handlers before, restored afterwards."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     previous = {}
-    for name in ("SIGTERM", "SIGHUP"):
+    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
         sig = getattr(signal, name, None)
         if sig is not None:
             previous[sig] = signal.signal(sig, _raise_terminated)
@@ -52,8 +48,6 @@ def _signals_interrupt():
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-
-
 
 
 def main(argv=None) -> int:
@@ -77,14 +71,11 @@ def main(argv=None) -> int:
     except ImpastoError as exc:
         print(f"impasto {args.command}: error: {_as_options(str(exc), parser, args.command, argv)}", file=sys.stderr)
         return 1
-    except _Terminated as exc:
-        _interrupt_handled()
-        print(f"impasto {args.command}: stopped by {signal.Signals(exc.signum).name}; nothing was written", file=sys.stderr)
-        return 128 + exc.signum
-    except KeyboardInterrupt:
-        _interrupt_handled()
-        print(f"impasto {args.command}: interrupted; nothing was written", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # _Terminated from a stop signal; a plain one off the main thread
+        signum = getattr(exc, "signum", signal.SIGINT)
+        how = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
+        print(f"impasto {args.command}: {how}; nothing was written", file=sys.stderr)
+        return 128 + signum
     except MemoryError:
         print(f"impasto {args.command}: error: out of memory; try a smaller image (paint: --max-side)", file=sys.stderr)
         return 1
