@@ -11,8 +11,14 @@ of the photo.
 The photo is the bundled one (600 x 400) resized with Lanczos; the 8-megapixel photo is therefore
 an upscaled, smoother image than a real 8-megapixel photo, with fewer fine strokes.
 
-    python benchmarks/bench_paint.py                   # 0.25, 1 and 8 megapixels, every style
-    python benchmarks/bench_paint.py --sizes 0.25 --styles impressionist --repeat 5
+Then the whole command on a phone photo: ``impasto paint`` of a 4000 x 3000 JPEG (4:2:0 chroma, as
+phones save them; the bundled photo upscaled with sensor noise) with the defaults, every output
+written, as a fresh process: its wall time and peak memory (target: 60 s and 2 GB on two cores),
+beside the floor of a process that reads that photo, makes and reads back a canvas of its size and
+writes it as a PNG.
+
+    python benchmarks/bench_paint.py                   # 0.25, 1 and 8 megapixels, every style; the phone photo
+    python benchmarks/bench_paint.py --sizes 0.25 --styles impressionist --repeat 5 --no-phone
 """
 
 from __future__ import annotations
@@ -23,7 +29,9 @@ import os
 import resource
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 SIZES = {"0.25": (600, 400), "1": (1224, 816), "8": (3464, 2309)}
 
@@ -71,11 +79,61 @@ def _one(size: str, style: str, repeat: int) -> dict:
     }
 
 
+_PHONE_FLOOR = """
+import sys, numpy as np
+from PIL import Image
+from impasto.gl.canvas import StrokeCanvas
+from impasto.io import png_bytes, read_painting
+from impasto.painter.brush import brush_textures
+img = read_painting(sys.argv[1])
+c = StrokeCanvas((img.shape[1], img.shape[0]), brush_textures())
+rgba = c.read_color()
+c.release()
+open(sys.argv[2], "wb").write(png_bytes(np.clip(rgba[..., :3] * 255, 0, 255).astype(np.uint8)))
+"""
+
+
+def _timed(argv) -> tuple[float, float, int]:
+    """Wall seconds, peak memory (MB) and exit status of one process."""
+    t = time.perf_counter()
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(proc.pid, 0)
+    return time.perf_counter() - t, usage.ru_maxrss / 1024, os.waitstatus_to_exitcode(status)
+
+
+def phone(repeat: int = 1) -> None:
+    """The whole ``impasto paint`` of a 4000x3000 phone JPEG, beside its floor, as a table."""
+    import numpy as np
+    from PIL import Image
+
+    from impasto.samples import demo_photo
+
+    with tempfile.TemporaryDirectory(prefix="impasto-bench-") as tmp:
+        tmp = Path(tmp)
+        big = np.asarray(Image.fromarray(demo_photo()).resize((4000, 3000), Image.LANCZOS)).astype(np.float32)
+        big += np.random.default_rng(0).normal(0, 3, big.shape).astype(np.float32)
+        Image.fromarray(np.clip(big, 0, 255).astype(np.uint8)).save(tmp / "phone.jpg", quality=90, subsampling=2)
+        del big
+        print("| 4000x3000 JPEG, defaults | seconds | peak MB | x floor (s) |")
+        print("|---|---:|---:|---:|")
+        floor = min(_timed([sys.executable, "-c", _PHONE_FLOOR, str(tmp / "phone.jpg"), str(tmp / "floor.png")])[:2]
+                    for _ in range(max(1, repeat)))
+        print(f"| floor: read, canvas made and read back, PNG written | {floor[0]:.1f} | {floor[1]:.0f} | 1.00 |", flush=True)
+        for k in range(max(1, repeat)):
+            s, mb, code = _timed([sys.executable, "-m", "impasto.cli", "paint", str(tmp / "phone.jpg"), "-o", str(tmp / f"out{k}")])
+            note = "" if code == 0 else f" (exit {code})"
+            print(f"| `impasto paint phone.jpg -o out/`{note} | {s:.1f} | {mb:.0f} | {s / floor[0]:.1f} |", flush=True)
+    print()
+    print("target: at most 60 s and 2 GB on two cores.")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", default="0.25,1,8", help="megapixels: any of " + ", ".join(SIZES))
     ap.add_argument("--styles", default="impressionist,expressionist,colorist-wash,pointillist")
     ap.add_argument("--repeat", type=int, default=3, help="paintings per size and style (best is reported; 8 MP runs once)")
+    ap.add_argument("--no-phone", action="store_true", help="skip the 4000x3000 phone photo's whole command")
+    ap.add_argument("--only-phone", action="store_true", help="only the phone photo's whole command")
     ap.add_argument("--one", nargs=2, metavar=("SIZE", "STYLE"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.one:
@@ -87,6 +145,9 @@ def main(argv=None) -> int:
     info = get_context().info
     print(f"renderer: {info['GL_RENDERER']}; CPU cores: {os.cpu_count()}")
     print()
+    if args.only_phone:
+        phone()
+        return 0
     print("| photo | style | strokes | per layer (R: strokes, s) | floor s | cold s | warm s | strokes/s | peak MB |")
     print("|---|---|---:|---|---:|---:|---:|---:|---:|")
     for size in args.sizes.split(","):
@@ -104,6 +165,9 @@ def main(argv=None) -> int:
     print()
     print("cold: the first full-size painting in a fresh process after a 64x64 warm-up; warm: best of the rest.")
     print("floor: GPU canvas made and read back + one blur and gradient of the photo (paid by any painting of that size).")
+    if not args.no_phone:
+        print()
+        phone()
     return 0
 
 

@@ -65,3 +65,14 @@ def test_bad_inputs():
         normals(np.zeros((4, 4)), normal_filter="laplace")
     with pytest.raises(InputError, match="channels that differ"):
         normals(np.random.default_rng(0).random((4, 4, 3)))
+
+
+@pytest.mark.parametrize("normal_filter", ["central", "sobel", "scharr", "paper"])
+def test_normal_map_in_bands_equals_the_whole_map(monkeypatch, normal_filter):
+    import impasto.heightfield as hf
+
+    monkeypatch.setattr(hf, "_NORMAL_MAP_ROWS", 7)  # bands of 7 rows over 50: every seam is crossed
+    h = np.random.default_rng(1).random((50, 33)).astype(np.float32)
+    for convention, bits in (("opengl", 8), ("directx", 16)):
+        whole = hf.encode_normal_map(hf.normals(h, 0.3, normal_filter), convention, bits)
+        assert np.array_equal(hf.normal_map(h, 0.3, normal_filter, convention, bits), whole)

@@ -14,6 +14,7 @@ from impasto.painter import STYLES, PaintParams, paint, style_params
 from impasto.painter.brush import brush_textures
 from impasto.folder import FOLDER_FILES
 from impasto.painter.layers import CANVAS_COLOR
+from impasto.painter.params import REFERENCE_SIDE
 from impasto.painter.strokes import StrokeLayer, bspline_beziers, bspline_samples, jitter_colors, place_strokes, trace_strokes
 
 
@@ -22,6 +23,11 @@ def ramp(w=96, h=64, axis=1):
     t = np.linspace(20, 230, w if axis == 1 else h)
     g = np.broadcast_to(t[None, :] if axis == 1 else t[:, None], (h, w))
     return np.repeat(np.rint(g)[..., None], 3, axis=2).astype(np.uint8)
+
+
+def paper_px(style):
+    """The style's radii in pixels as the paper gives them (its relative radii on a 400-pixel side)."""
+    return tuple(r * REFERENCE_SIDE / 100 for r in STYLES[style]["radii"])
 
 
 def shapes(w=120, h=80, seed=3):
@@ -322,14 +328,15 @@ def test_colour_error_falls_from_layer_to_layer(gl):
 
 def test_styles_differ_as_the_paper_says(gl):
     photo = shapes(160, 100)
-    imp = paint(photo, style="impressionist")
-    exp = paint(photo, style="expressionist")
-    poi = paint(photo, style="pointillist")
+    # at the paper's radii in pixels (the presets' relative radii on a 400-pixel side): this photo is small
+    imp = paint(photo, style="impressionist", radii=paper_px("impressionist"))
+    exp = paint(photo, style="expressionist", radii=paper_px("expressionist"))
+    poi = paint(photo, style="pointillist", radii=paper_px("pointillist"))
     mean_len = lambda r: np.mean(np.concatenate([b.count for b in r.layers]))
     assert mean_len(exp) > mean_len(imp) + 2
     assert all(np.all(b.count == 1) for b in poi.layers)  # dots
     assert {b.radius for b in poi.layers} == {4.0, 2.0}
-    wash = paint(photo, style="colorist-wash")
+    wash = paint(photo, style="colorist-wash", radii=paper_px("colorist-wash"))
     assert wash.stats[-1].strokes < imp.stats[-1].strokes  # T 200 vs 100: fewer cells repainted in the last layer
     # a wash is translucent (alpha 0.5): the canvas shows through where an opaque style covers
     assert np.quantile(wash.coverage, 0.05) < 0.95 and imp.coverage.min() > 0.999
@@ -439,6 +446,9 @@ def test_paint_command_writes_the_folder_and_reproduces(gl, tmp_path, capsys):
     [
         (["--min-length", "12", "--max-length", "4"], "--min-length must not exceed --max-length"),
         (["--radii", "8,-4"], "--radii must be at least 0.5"),
+        (["--radii", "8,2%"], "--radii must be all pixels or all percent"),
+        (["--radii", "0.001%"], "--radii must be at least 0.01"),
+        (["--radii", "60%"], "--radii must be at most 50"),
         (["--alpha", "1.5"], "--alpha must be at most 1"),
         (["--style", "cubist"], "invalid choice"),
     ],
@@ -508,7 +518,7 @@ def test_a_small_stroke_on_a_thick_one_sits_on_top(gl):
 def test_paint_never_engraves_and_hidden_paint_does_not_pile_up(gl):
     from impasto.painter import layers
 
-    r = paint(shapes(), seed=1)
+    r = paint(shapes(), seed=1, radii=paper_px("impressionist"))
     assert all(s.lowered <= 0.05 for s in r.stats[1:]), [s.lowered for s in r.stats]
     # the same, measured outside the painter: a painting of the first two layers only paints the same
     # strokes (the stream of random numbers is the same), so the third layer's effect is the difference
@@ -528,7 +538,7 @@ def test_paint_never_engraves_and_hidden_paint_does_not_pile_up(gl):
     height_px = r.height * r.height_scale * r.painting.shape[0]
     assert height_px.max() <= sum(per_layer) + 1e-3
     # painting the same photo again with four times the strokes per layer (a finer grid) does not raise it
-    dense = paint(shapes(), seed=1, grid=0.5)
+    dense = paint(shapes(), seed=1, grid=0.5, radii=r.params.radii)
     assert dense.stroke_count > 1.5 * r.stroke_count
     dense_px = dense.height * dense.height_scale * dense.painting.shape[0]
     assert dense_px.max() <= sum(per_layer) + 1e-3
@@ -646,3 +656,96 @@ def test_strokes_json_is_written_as_json_dumps_writes_it(gl):
     for decimals in (1, 2):
         expected = [repr(float(v)) for v in np.round(hard, decimals)]
         assert _decimal_strings(hard, decimals).tolist() == expected, decimals
+
+
+# ---------------------------------------------------------------- brush sizes relative to the picture
+def test_radii_are_relative_to_the_shorter_side_by_default():
+    p = style_params("impressionist")
+    assert p.radii_unit == "%" and p.pixel_radii((400, 600)) == (8.0, 4.0, 2.0)  # the paper's on a 400-pixel side
+    assert p.pixel_radii((3000, 4000)) == (60.0, 30.0, 15.0) and p.pixel_radii((4000, 3000)) == (60.0, 30.0, 15.0)
+    assert p.pixel_radii((48, 64)) == (1.0,)  # raised to a pixel, once each
+    assert style_params("pointillist").pixel_radii((800, 1200)) == (8.0, 4.0)
+    given = style_params("impressionist", radii=(16, 8))  # radii given in Python are pixels
+    assert given.radii_unit == "px" and given.pixel_radii((3000, 4000)) == (16.0, 8.0)
+    # a params.json written before radii could be relative held pixels
+    old = PaintParams().to_dict()
+    old.pop("radii_unit")
+    old["radii"] = [8, 4, 2]
+    assert PaintParams.from_dict(old).pixel_radii((3000, 4000)) == (8.0, 4.0, 2.0)
+    with pytest.raises(InputError, match="radii_unit must be one of"):
+        PaintParams(radii_unit="cm")
+
+
+def test_radii_on_the_command_line_take_pixels_or_percent(gl, tmp_path):
+    photo = tmp_path / "p.png"
+    Image.fromarray(shapes(120, 80)).save(photo)
+    assert main(["paint", str(photo), "-o", str(tmp_path / "pc"), "--radii", "10%,5%", "--no-preview"]) == 0
+    params = json.loads((tmp_path / "pc" / "params.json").read_text())
+    assert params["params"]["radii"] == [10.0, 5.0] and params["params"]["radii_unit"] == "%"
+    assert [layer["radius"] for layer in params["layers"]] == [8.0, 4.0]
+    assert main(["paint", str(photo), "-o", str(tmp_path / "px"), "--radii", "6,3", "--no-preview"]) == 0
+    params = json.loads((tmp_path / "px" / "params.json").read_text())
+    assert params["params"]["radii_unit"] == "px" and [layer["radius"] for layer in params["layers"]] == [6.0, 3.0]
+    # repainting from a params.json keeps its unit: the relative painting of a larger photo has larger brushes
+    big = tmp_path / "big.png"
+    Image.fromarray(np.asarray(Image.fromarray(shapes(120, 80)).resize((240, 160)))).save(big)
+    assert main(["paint", str(big), "-o", str(tmp_path / "again"), "--params", str(tmp_path / "pc" / "params.json"),
+                 "--no-preview"]) == 0
+    assert [layer["radius"] for layer in json.loads((tmp_path / "again" / "params.json").read_text())["layers"]] == [16.0, 8.0]
+
+
+def test_a_photo_four_times_larger_gives_the_same_painting(gl):
+    # the bundled photo at 600x400 and at 2400x1600 (Lanczos), the defaults: the large painting scaled
+    # back down is nearer the small one than two seeds of the small one are to each other
+    from impasto.samples import demo_photo
+
+    small = demo_photo()
+    big = np.asarray(Image.fromarray(small).resize((2400, 1600), Image.LANCZOS))
+    a, b = paint(small), paint(big)
+    again = paint(small, seed=1)
+    down = np.asarray(Image.fromarray(b.painting).resize((600, 400), Image.LANCZOS)).astype(float)
+    dist = lambda x, y: float(np.linalg.norm(np.asarray(x, float) - np.asarray(y, float), axis=2).mean())
+    assert dist(down, a.painting) < 0.9 * dist(again.painting, a.painting), (dist(down, a.painting), dist(again.painting, a.painting))
+    assert abs(dist(down, small) - dist(a.painting, small)) < 0.1 * dist(a.painting, small)  # as close to the photo
+    assert 1 / 1.5 < b.stroke_count / a.stroke_count < 1.5, (a.stroke_count, b.stroke_count)
+    assert [s.radius for s in b.stats] == [4 * s.radius for s in a.stats]
+
+
+def test_the_direction_field_looked_up_equals_the_whole_field():
+    from impasto.painter.strokes import DirectionField, blurred, luminance_gradient
+
+    rng = np.random.default_rng(4)
+    photo = np.asarray(Image.fromarray(shapes(150, 110)).resize((600, 440), Image.BICUBIC)).astype(np.float32)
+    photo += rng.normal(0, 2, photo.shape).astype(np.float32)
+    pts = rng.uniform((-3, -3), (603, 443), (5000, 2)).astype(np.float32)
+    for radius in (5.0, 12.0, 20.0):  # a full-size field, and two kept on coarse grids
+        field = DirectionField(luminance_gradient(blurred(photo, 0.5 * radius)), radius)
+        assert (field.grids is None) == (radius < 12)
+        whole = field.array()
+        c = np.clip(pts[:, 0].astype(int), 0, 599)
+        r = np.clip(pts[:, 1].astype(int), 0, 439)
+        assert np.array_equal(field.at(pts), whole[r, c])
+        assert np.allclose(np.linalg.norm(whole, axis=2), 1.0, atol=1e-5)
+
+
+def test_progress_reaches_a_log_every_few_seconds(gl, monkeypatch):
+    import io
+    import time as time_module
+
+    from impasto.cli.commands import _Progress
+    from impasto.painter.strokes import DirectionField
+
+    slow = DirectionField.__init__
+
+    def slower(self, *a):  # a layer whose preparation takes 1.5 s, as a phone photo's does
+        time_module.sleep(1.5)
+        slow(self, *a)
+
+    monkeypatch.setattr(DirectionField, "__init__", slower)
+    log = io.StringIO()
+    with _Progress(every=0.4, stream=log) as bar:
+        paint(shapes(), radii=(8,), progress=bar)
+    lines = log.getvalue().splitlines()
+    assert any("layer 1/1" in line and "blurring and finding directions" in line for line in lines), lines
+    assert len([line for line in lines if "blurring" in line]) >= 2, lines  # again while it lasts
+    assert "layer 1/1" in lines[-1] and "strokes" in lines[-1] and lines[-1].count(" s") >= 2

@@ -2,7 +2,8 @@
 
 Files: ``painting.png`` (sRGB), ``height.png`` (16-bit grey, h in [0, 1]), ``normal.png`` (OpenGL
 convention, at the painting's own height scale), ``strokes.json``, ``strokes.svg``, ``params.json``
-and ``preview.png`` (the painting rendered by impasto's renderer under a raking light).
+and ``preview.png`` (the painting rendered by impasto's renderer under a raking light, at most
+:data:`PREVIEW_MAX_SIDE` pixels on its longer side).
 
 Its one rule for readers: a folder gives its height scale. The ``params.json`` beside a
 ``height.png`` records the relief it was painted with, and every command that takes the folder (or
@@ -36,6 +37,8 @@ FOLDER_FILES = ("painting.png", "height.png", "normal.png", "strokes.json", "str
 PARAMS_FILE = "params.json"
 #: Raking light of the preview: azimuth and elevation in degrees.
 PREVIEW_LIGHT = (135.0, 25.0)
+#: The longest side of ``preview.png``, pixels: larger paintings are previewed scaled down.
+PREVIEW_MAX_SIDE = 2048
 
 
 # ---------------------------------------------------------------------- reading
@@ -235,9 +238,19 @@ def _params_json(p: "Painting", source: str) -> dict:
 def preview_image(painting: np.ndarray, height: np.ndarray, height_scale: float) -> np.ndarray:
     """``preview.png``'s picture: ``painting`` (H, W, 3) with ``height`` at ``height_scale`` rendered by
     impasto's renderer from the top, ``both`` mode, under the raking light :data:`PREVIEW_LIGHT`; (H, W, 3)
-    uint8 sRGB. (A painted or a captured painting: whatever a folder holds.)"""
+    uint8 sRGB, or at most :data:`PREVIEW_MAX_SIDE` on the longer side for larger paintings (both maps
+    scaled down first: a preview is for a screen, and its shadows at 12 MP cost seconds). A painted or a
+    captured painting: whatever a folder holds."""
+    from PIL import Image
+
     from .render import render
 
+    h, w = height.shape[:2]
+    if max(h, w) > PREVIEW_MAX_SIDE:
+        k = PREVIEW_MAX_SIDE / max(h, w)
+        size = (max(1, round(w * k)), max(1, round(h * k)))
+        painting = np.asarray(Image.fromarray(np.ascontiguousarray(painting)).resize(size, Image.LANCZOS))
+        height = np.asarray(Image.fromarray(np.asarray(height, np.float32), mode="F").resize(size, Image.BOX))
     az, el = PREVIEW_LIGHT
     return render(painting, height, height_scale=height_scale, camera="top", mode="both",
                   light_azimuth=az, light_elevation=el)
@@ -254,11 +267,11 @@ def folder_contents(p: "Painting", *, source: str = "array",
     """
     import concurrent.futures
 
-    from .heightfield import encode_normal_map, normals
+    from .heightfield import normal_map
     from .io import height_png_bytes, png_bytes
 
     def normal_png():
-        return png_bytes(encode_normal_map(normals(p.height, max(p.height_scale, 0.0), "central"), "opengl", 8))
+        return png_bytes(normal_map(p.height, max(p.height_scale, 0.0), "central", "opengl", 8))
 
     # zlib releases the GIL, and llvmpipe's draw of a preview leaves time for the strokes' formatting
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:

@@ -30,6 +30,7 @@ __all__ = [
     "paper_normals",
     "normals",
     "encode_normal_map",
+    "normal_map",
     "slopes_from_normals",
     "decode_normal_map",
 ]
@@ -187,6 +188,37 @@ def encode_normal_map(n: np.ndarray, convention: str = "opengl", bits: int = 8) 
     top = 255 if bits == 8 else 65535
     out = np.rint((n * 0.5 + 0.5) * top)
     return np.clip(out, 0, top).astype(np.uint8 if bits == 8 else np.uint16)
+
+
+#: Rows of a heightfield :func:`normal_map` takes at a time.
+_NORMAL_MAP_ROWS = 512
+
+
+def normal_map(height, height_scale: float = DEFAULT_HEIGHT_SCALE, normal_filter: str = "central",
+               convention: str = "opengl", bits: int = 8) -> np.ndarray:
+    """``encode_normal_map(normals(height, height_scale, normal_filter), convention, bits)``, the same
+    numbers, made a band of rows at a time so that a phone photo's map needs no float image of it.
+
+    Returns ``uint8`` or ``uint16`` of shape (H, W, 3).
+    """
+    h = as_height(height)
+    check_choice("normal_filter", normal_filter, NORMAL_FILTERS)
+    if normal_filter == "paper":
+        return encode_normal_map(paper_normals(h), convention, bits)
+    s = check_number("height_scale", height_scale)
+    rows, cols = h.shape
+    out = np.empty((rows, cols, 3), np.uint8 if bits == 8 else np.uint16)
+    kx = _KERNELS[normal_filter]
+    for r0 in range(0, rows, _NORMAL_MAP_ROWS):
+        r1 = min(rows, r0 + _NORMAL_MAP_ROWS)
+        lo, hi = max(0, r0 - 1), min(rows, r1 + 1)  # a row either side: the 3x3 stencils see their neighbours
+        band = h[lo:hi].astype(np.float64)
+        keep = slice(r0 - lo, r0 - lo + r1 - r0)
+        du = _correlate3(band, kx)[keep] * cols
+        dv = -_correlate3(band, kx.T)[keep] * rows
+        n = np.stack([-s * du / (cols / rows), -s * dv, np.ones(du.shape)], axis=-1)
+        out[r0:r1] = encode_normal_map(n / np.linalg.norm(n, axis=-1, keepdims=True), convention, bits)
+    return out
 
 
 def decode_normal_map(image: np.ndarray, convention: str = "opengl") -> np.ndarray:

@@ -4,6 +4,7 @@ stderr; what it wrote goes to stdout, one path a line."""
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -355,30 +356,69 @@ def cmd_figures(args) -> int:
 
 
 class _Progress:
-    """A one-line progress bar on stderr (a line per layer when stderr is not a terminal)."""
+    """The painting's progress on stderr: one line redrawn on a terminal; elsewhere (a log, a pipe) a line
+    per layer and, while a layer takes long, a line every :attr:`every` seconds saying where it is."""
 
-    def __init__(self, total: int, width: int = 24):
-        self.total, self.width, self.tty = total, width, sys.stderr.isatty()
+    STAGES = {"prepare": "blurring and finding directions", "trace": "tracing strokes", "strokes": "painting strokes",
+              "layer": "done"}
+
+    def __init__(self, width: int = 24, every: float = 5.0, stream=None):
+        self.width, self.every = width, every
+        self.stream = stream or sys.stderr
+        self.tty = self.stream.isatty()
+        self.t0 = self.last = time.perf_counter()
+        self.state: tuple[str, dict] | None = None
+        self.lock = threading.Lock()
+        self.stop = threading.Event()
+        self.beat = None if self.tty else threading.Thread(target=self._heartbeat, daemon=True)
+        if self.beat is not None:
+            self.beat.start()
+
+    def _line(self, event: str, info: dict) -> str:
+        layer, total, finished = info["layer"], info["layers"], event == "layer"
+        bar = "#" * round(self.width * (layer - (0 if finished else 0.5)) / total)
+        line = f"[{bar:<{self.width}}] layer {layer}/{total}  R={info['radius']:.3g}px  {info['strokes']} strokes"
+        if finished:
+            return line + f"  {info['seconds']:.2f} s"
+        return line + f"  {self.STAGES[event]}"
 
     def __call__(self, event: str, info: dict) -> None:
-        layer, finished = info["layer"], event == "layer"
-        if not (finished or self.tty):
-            return  # a log gets one line per layer
-        bar = "#" * round(self.width * (layer - (0 if finished else 0.5)) / self.total)
-        line = f"[{bar:<{self.width}}] layer {layer}/{self.total}  R={info['radius']:g}px  {info['strokes']} strokes"
-        if finished:
-            line += f"  {info['seconds']:.2f} s"
-        if self.tty:
-            print("\r" + line.ljust(72), end="\n" if finished else "", file=sys.stderr, flush=True)
-        else:
-            _say(line)
+        with self.lock:
+            self.state = (event, info)
+            line = self._line(event, info)
+            if self.tty:
+                print("\r" + line.ljust(80), end="\n" if event == "layer" else "", file=self.stream, flush=True)
+            elif event == "layer":
+                self._print(line)
+
+    def _print(self, line: str) -> None:
+        self.last = time.perf_counter()
+        print(line + f"  ({self.last - self.t0:.0f} s in all)", file=self.stream, flush=True)
+
+    def _heartbeat(self) -> None:
+        while not self.stop.wait(0.5):
+            with self.lock:
+                if self.state is not None and time.perf_counter() - self.last >= self.every:
+                    self._print(self._line(*self.state))
+
+    def close(self) -> None:
+        self.stop.set()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
 
 
 def _paint_params(args) -> PaintParams:
     from ..folder import paint_params_file
     from ..painter.params import style_params
 
-    given = {k: getattr(args, k) for k in PARAM_NAMES if k not in ("style",) and getattr(args, k, None) is not None}
+    given = {k: getattr(args, k) for k in PARAM_NAMES if k not in ("style", "radii") and getattr(args, k, None) is not None}
+    if args.radii is not None:
+        given.update(args.radii)  # radii and their unit
     if args.params:
         return paint_params_file(args.params).replace(**given)
     return style_params(args.style, **given)
@@ -393,7 +433,8 @@ def cmd_paint(args) -> int:
     t = time.perf_counter()
     with Outputs(inputs=_inputs(args)) as out:
         folder = out.folder(args.output, owned=FOLDER_FILES)  # checked before the painting, not after
-        result = paint(args.photo, params=params, progress=_Progress(len(params.radii)))
+        with _Progress() as bar:
+            result = paint(args.photo, params=params, progress=bar)
         painted = time.perf_counter() - t
         contents = folder_contents(result, source=str(args.photo),
                                    preview=None if args.no_preview else lambda: preview_image(result.painting, result.height, result.height_scale))
@@ -424,7 +465,8 @@ def cmd_demo(args) -> int:
     with Outputs() as out:
         folder = out.folder(args.output, owned=FOLDER_FILES + ("render_oblique.png",) + FIGURE_FILES + (DEMO_SWEEP,))
         _say(f"painting {photo.name} (bundled, CC0) ...")
-        result = paint(photo, style="impressionist", seed=0, progress=_Progress(3))
+        with _Progress() as bar:
+            result = paint(photo, style="impressionist", seed=0, progress=bar)
         contents = folder_contents(result, source=f"impasto/data/{photo.name}", preview=lambda: preview_image(result.painting, result.height, result.height_scale))
         _say("rendering ...")
         # from the arrays in memory: the folder's files hold the same painting and heights

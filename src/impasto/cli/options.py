@@ -71,11 +71,20 @@ def _ranged_vector(option: str, key: str, length: int = 3):
     return _arg(lambda t: parse_vector(option, t, length, **{k: v for k, v in RANGES[key].items() if k in ("minimum", "maximum")}))
 
 
-def _radii(text: str) -> tuple[float, ...]:
+def _radii(text: str) -> dict:
+    """``--radii``: pixels (``8,4,2``) or percent of the photo's shorter side (``2%,1%,0.5%``), as the
+    parameters ``radii`` and ``radii_unit``."""
     parts = [t for t in str(text).replace(" ", "").split(",") if t]
+    example = "8,4,2 (pixels) or 2%,1%,0.5% (of the photo's shorter side)"
     if not parts:
-        raise InputError(f"--radii must be brush radii in pixels, e.g. 8,4,2; got {text!r}")
-    return tuple(check_number("--radii", t, text=True, **PARAM_RANGES["radius"]) for t in parts)
+        raise InputError(f"--radii must be brush radii, e.g. {example}; got {text!r}")
+    percent = [t.endswith("%") for t in parts]
+    if any(percent) and not all(percent):
+        raise InputError(f"--radii must be all pixels or all percent, e.g. {example}; got {text!r}")
+    if all(percent):
+        return {"radii": tuple(check_number("--radii", t[:-1], text=True, **PARAM_RANGES["radius_percent"]) for t in parts),
+                "radii_unit": "%"}
+    return {"radii": tuple(check_number("--radii", t, text=True, **PARAM_RANGES["radius"]) for t in parts), "radii_unit": "px"}
 
 
 def _param(option: str, key: str | None = None):

@@ -38,7 +38,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-side", type=_param("--max-side"), metavar="PX", help="scale larger photos down to this longest side first (memory grows ~0.3 GB per megapixel)")
     g = p.add_argument_group("strokes (default: the style's)")
     g.add_argument("--threshold", type=_param("--threshold"), metavar="T", help="area error that starts a stroke (RGB distance 0..441)")
-    g.add_argument("--radii", type=_arg(_radii), metavar="R1,R2,...", help="brush radii in pixels, painted largest first")
+    g.add_argument("--radii", type=_arg(_radii), metavar="R1,R2,...",
+                   help="brush radii, painted largest first: percent of the photo's shorter side (2%%,1%%,0.5%%: the same "
+                        "painting at any resolution; the default) or pixels (8,4,2)")
     g.add_argument("--curvature", type=_param("--curvature"), metavar="FC", help="curvature filter f_c, 0..1")
     g.add_argument("--blur", type=_param("--blur"), metavar="FS", help="blur factor f_sigma: reference blurred by FS * R")
     g.add_argument("--alpha", type=_param("--alpha"), metavar="A", help="stroke opacity")

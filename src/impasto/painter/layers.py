@@ -3,7 +3,7 @@
 For each brush radius R, largest first:
 
 1. the reference is the photo blurred (in float) with sigma = ``blur * R``; strokes follow its edges
-   through a smoothed orientation field (:func:`~impasto.painter.strokes.stroke_directions`), so flat
+   through a smoothed orientation field (:class:`~impasto.painter.strokes.DirectionField`), so flat
    areas get long, calm strokes that follow the nearest forms instead of the noise;
 2. over a grid of step g = ``grid * R``, every cell whose mean colour error against the canvas exceeds
    the layer's threshold (:func:`layer_threshold`: T as Hertzmann's code applies it, stricter for finer
@@ -39,8 +39,8 @@ from ..errors import InputError
 from ..io import as_painting, read_painting
 from .brush import brush_textures
 from .params import MAX_PAINT_PIXELS, PaintParams, style_params
-from .strokes import (StrokeLayer, blurred, jitter_colors, luminance_gradient, path_colors, place_strokes,
-                      stroke_directions, trace_strokes)
+from .strokes import (DirectionField, StrokeLayer, blurred, jitter_colors, luminance_gradient, path_colors,
+                      place_strokes, trace_strokes)
 
 __all__ = ["paint", "Painting", "LayerStats", "MIN_PAINT_SIDE", "layer_threshold"]
 
@@ -78,10 +78,40 @@ def layer_threshold(threshold: float, step: int) -> float:
     Hertzmann's own painter sums the error over the ``n x n`` pixels centred on a grid point and compares
     the sum with ``T step^2``; this is that rule as a mean, so ``T`` means what it means there (for
     T = 100 and steps 8, 4, 2: 79, 64, 44; odd steps keep T). Finer layers are held to a stricter
-    threshold, and fine detail is kept.
+    threshold, and fine detail is kept. With relative radii the painter takes the step a layer has on a
+    400-pixel side (:meth:`~impasto.painter.params.PaintParams.reference_radius`), so that the rule does
+    not change with the photo's size.
     """
     n = 2 * (int(step) // 2) + 1
     return float(threshold) * (step / n) ** 2
+
+
+#: Rows of the photo a layer's statistics take at a time (their temporaries stay small on a phone photo).
+_STATS_ROWS = 256
+
+
+def _distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The colour distance ``|a - b|`` of two (H, W, 3) images, (H, W) float32, a band of rows at a time."""
+    out = np.empty(a.shape[:2], np.float32)
+    for r0 in range(0, a.shape[0], _STATS_ROWS):
+        rows = slice(r0, r0 + _STATS_ROWS)
+        out[rows] = np.linalg.norm(a[rows] - b[rows], axis=2)
+    return out
+
+
+def _layer_errors(photo, rgba, height, before_rgba, before_height) -> tuple[float, float]:
+    """A layer's :class:`LayerStats` ``error`` and ``lowered``: the mean colour distance between the canvas
+    ``rgba`` (H, W, 4, 0..1) and ``photo`` (H, W, 3) uint8, and of the pixels the layer changed, the share
+    it left lower than ``before_height`` (0 for the first layer, ``before_rgba`` None)."""
+    total, covered, lowered = 0.0, 0, 0
+    for r0 in range(0, photo.shape[0], _STATS_ROWS):
+        rows = slice(r0, r0 + _STATS_ROWS)
+        total += float(np.linalg.norm(photo[rows].astype(np.float32) - rgba[rows, :, :3] * 255.0, axis=2).sum(dtype=np.float64))
+        if before_rgba is not None:
+            changed = (np.abs(rgba[rows] - before_rgba[rows]).max(axis=2) > 1e-6) | (np.abs(height[rows] - before_height[rows]) > 1e-6)
+            covered += np.count_nonzero(changed)
+            lowered += np.count_nonzero(changed & (height[rows] < before_height[rows] - 1e-4))
+    return total / (photo.shape[0] * photo.shape[1]), lowered / max(1, covered)
 
 
 class _LayerTrace(NamedTuple):
@@ -89,7 +119,7 @@ class _LayerTrace(NamedTuple):
 
     ref: np.ndarray  # (H, W, 3) float32, the blurred photo, sRGB 0..255
     canvas: np.ndarray | None  # (H, W, 3) the canvas before the layer, sRGB 0..255; None: bare
-    directions: np.ndarray | None  # (H, W, 2) stroke_directions; None for dots
+    directions: DirectionField | None  # where strokes go; None for dots
     threshold: float  # the layer's threshold (layer_threshold)
 
 
@@ -160,9 +190,10 @@ def paint(photo, style: str = "impressionist", seed: int | None = None, *, param
     params : PaintParams, optional
         Every parameter at once (then ``style``, ``seed`` and ``overrides`` must be left out).
     progress : callable(event, info), optional
-        Called with ``("strokes", info)`` as strokes are sent to the canvas and ``("layer", info)`` after
-        each layer; ``info`` has ``layer`` (1-based), ``layers``, ``radius``, ``strokes`` (so far in this
-        layer) and, for ``"layer"``, ``seconds``.
+        Called with ``("prepare", info)`` as a layer's reference is made, ``("trace", info)`` as its strokes
+        are traced, ``("strokes", info)`` as strokes are sent to the canvas and ``("layer", info)`` after
+        each layer; ``info`` has ``layer`` (1-based), ``layers``, ``radius`` (pixels), ``strokes`` (so far
+        in this layer) and, for ``"layer"``, ``seconds``.
     **overrides
         Any :class:`PaintParams` field, e.g. ``radii=(16, 8, 4)``, ``threshold=50``, ``relief=0.8``.
 
@@ -187,11 +218,12 @@ class _Painter:
 
         self.img, self.params, self.progress = img, params, progress
         h, w = img.shape[:2]
+        self.radii = params.pixel_radii(img.shape)
         self.rng = np.random.default_rng(params.seed)
         # each layer's reference and direction field are the photo's alone: they are made on a worker
         # thread one layer ahead (numpy releases the GIL), the first while the brush and canvas are made
         self.pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
-        self.jobs = [self.pool.submit(self._prepare, params.radii[0])]
+        self.jobs = [self.pool.submit(self._prepare, self.radii[0])]
         # ahead by one layer only where it costs little memory: making a direction field takes ~80 bytes a
         # pixel, which on a large photo would raise the painting's peak memory while a layer paints
         self.ahead = h * w <= _LOOKAHEAD_PIXELS
@@ -200,7 +232,7 @@ class _Painter:
         except BaseException:
             self.pool.shutdown(wait=False, cancel_futures=True)
             raise
-        self.layers = len(params.radii)
+        self.layers = len(self.radii)
         self.batches_max = self.layers + _FILL_ROUNDS
         self.result = Painting(np.empty(0), np.empty(0), 0.0, np.empty(0), [], [], params)
 
@@ -217,35 +249,38 @@ class _Painter:
         params = self.params
         ref = blurred(self.img, params.blur * radius)
         # (dots never move: no directions needed)
-        directions = stroke_directions(luminance_gradient(ref), radius) if params.max_length > 0 else None
+        directions = DirectionField(luminance_gradient(ref), radius) if params.max_length > 0 else None
         return ref, directions
 
     def _report(self, event: str, layer: int, strokes: int, **extra) -> None:
         if self.progress is not None:
-            self.progress(event, {"layer": layer + 1, "layers": self.layers, "radius": self.params.radii[layer],
+            self.progress(event, {"layer": layer + 1, "layers": self.layers, "radius": self.radii[layer],
                                   "strokes": strokes, **extra})
 
     def run(self) -> Painting:
         params, canvas, rng, result = self.params, self.canvas, self.rng, self.result
         img = self.img
-        h, w = img.shape[:2]
-        photo_f = img.astype(np.float32)
+        h, w = h_w = img.shape[:2]
         rgba = None
         height = np.zeros((h, w), np.float32)
         jobs = self.jobs
-        for li, radius in enumerate(params.radii):
+        for li, radius in enumerate(self.radii):
             t0 = time.perf_counter()
+            self._report("prepare", li, 0)
             ref, directions = jobs[li].result() if jobs[li] is not None else self._prepare(radius)
-            if li + 1 < len(params.radii):  # one layer ahead, no more: its arrays are the size of the photo
-                jobs.append(self.pool.submit(self._prepare, params.radii[li + 1]) if self.ahead else None)
+            self._report("trace", li, 0)
+            if li + 1 < len(self.radii):  # one layer ahead, no more: its arrays are the size of the photo
+                jobs.append(self.pool.submit(self._prepare, self.radii[li + 1]) if self.ahead else None)
             step = max(1, int(round(params.grid * radius)))
-            threshold = layer_threshold(params.threshold, step)
+            # the threshold of the grid this layer has at the size its radii are given for (relative radii:
+            # a 400-pixel side), so a phone photo is held to what its 600x400 copy is
+            threshold = layer_threshold(params.threshold, max(1, int(round(params.grid * params.reference_radius(radius, h_w)))))
             if li == 0:
                 canvas_rgb = None
                 starts = place_strokes(None, step, threshold, rng, shape=(h, w))
             else:
                 canvas_rgb = rgba[..., :3] * 255.0
-                starts = place_strokes(np.linalg.norm(ref - canvas_rgb, axis=2), step, threshold, rng)
+                starts = place_strokes(_distance(ref, canvas_rgb), step, threshold, rng)
                 # the layer below has dried: new paint lies on it, bridging its valleys narrower than the brush
                 canvas.set_below(np.maximum(height, blurred(height, 0.5 * radius)))
             trace = _LayerTrace(ref, canvas_rgb, directions, threshold)
@@ -259,11 +294,8 @@ class _Painter:
                 count += self._batch(li, starts, radius, trace, count, fill=True)
             before_rgba, before_height = rgba, height
             rgba, height = canvas.read_color(), canvas.read_height()
-            lowered = 0.0
-            if before_rgba is not None:
-                covered = (np.abs(rgba - before_rgba).max(axis=2) > 1e-6) | (np.abs(height - before_height) > 1e-6)
-                lowered = float(np.count_nonzero(covered & (height < before_height - 1e-4)) / max(1, np.count_nonzero(covered)))
-            err = float(np.linalg.norm(photo_f - rgba[..., :3] * 255.0, axis=2).mean())
+            err, lowered = _layer_errors(img, rgba, height, before_rgba, before_height)
+            del before_rgba, before_height, canvas_rgb, trace, ref, directions  # a phone photo's canvas is 200 MB a copy
             result.stats.append(LayerStats(radius, count, time.perf_counter() - t0, err, lowered))
             self._report("layer", li, count, seconds=result.stats[-1].seconds)
             jobs[li] = None  # this layer's reference is done with

@@ -1,6 +1,6 @@
 """The painter's parameters and Hertzmann's (1998) style presets.
 
-Names follow the paper: ``threshold`` T, ``radii`` R1..Rn (pixels), ``curvature`` f_c, ``blur`` f_sigma,
+Names follow the paper: ``threshold`` T, ``radii`` R1..Rn, ``curvature`` f_c, ``blur`` f_sigma,
 ``alpha``, ``grid`` f_g, ``min_length``/``max_length`` (control points after the first), and the colour
 jitters j_h, j_s, j_v, j_r, j_g, j_b. Heights (Hertzmann 2002) add ``brush``, ``relief`` and ``buildup``.
 
@@ -10,6 +10,11 @@ each of R, G, B in units of their full range (0..1), then clipped. Added, not mu
 dark colours as much as light ones. The expressionist preset jitters *value* as the paper lists it
 (Hertzmann's code sets saturation in its preset but passes the arguments swapped, so value is what it
 jitters too).
+
+Brush sizes are relative to the picture by default: ``radii`` in ``radii_unit = "%"`` are percent of the
+photo's shorter side, so the same photo at 600x400 and at 4000x3000 gives the same painting, only sharper
+(the presets' 2, 1, 0.5 % are Hertzmann's 8, 4, 2 px on a 400-pixel side). ``radii_unit = "px"`` takes
+them as pixels whatever the size, as the paper does. :meth:`PaintParams.pixel_radii` resolves them.
 """
 
 from __future__ import annotations
@@ -20,10 +25,17 @@ from dataclasses import dataclass
 from ..errors import InputError
 from ..validate import check_choice, check_number
 
-__all__ = ["PaintParams", "STYLES", "BRUSHES", "MAX_PAINT_PIXELS", "style_params"]
+__all__ = ["PaintParams", "STYLES", "BRUSHES", "RADII_UNITS", "MAX_PAINT_PIXELS", "style_params"]
 
 #: Brush textures impasto makes (see :mod:`impasto.painter.brush`).
 BRUSHES = ("bristle", "round", "knife")
+
+#: How ``radii`` are given: percent of the photo's shorter side, or pixels.
+RADII_UNITS = ("%", "px")
+#: The shorter side (pixels) at which relative radii are the paper's: the presets' 2, 1, 0.5 % are 8, 4, 2 px.
+REFERENCE_SIDE = 400
+#: The smallest brush radius a painting gets, pixels (relative radii on a small photo are raised to it).
+MIN_PIXEL_RADIUS = 1.0
 
 #: The largest photo ``impasto paint`` takes (width x height), stated in every refusal.
 MAX_PAINT_PIXELS = 36_000_000
@@ -40,7 +52,8 @@ PARAM_RANGES = {
     "relief": dict(minimum=0, maximum=100),
     "buildup": dict(minimum=0, maximum=100),
     **{f"jitter_{c}": dict(minimum=0, maximum=4) for c in ("hue", "saturation", "value", "red", "green", "blue")},
-    "radius": dict(minimum=0.5, maximum=256),
+    "radius": dict(minimum=0.5, maximum=256),  # pixels
+    "radius_percent": dict(minimum=0.01, maximum=50),  # percent of the shorter side
     "min_length": dict(minimum=0, maximum=1000, integer=True),
     "max_length": dict(minimum=0, maximum=1000, integer=True),
     "seed": dict(minimum=0, maximum=2**63 - 1, integer=True),
@@ -54,12 +67,14 @@ _FLOAT_PARAMS = ("threshold", "curvature", "blur", "alpha", "grid", "relief", "b
 class PaintParams:
     """Everything that decides a painting; written to ``params.json`` and read back from it.
 
-    Lengths are pixels of the photo; colours are sRGB values 0..255 as in the paper.
+    Brush radii are in ``radii_unit`` (percent of the photo's shorter side by default; see the module's
+    notes), other lengths in brush radii or control points; colours are sRGB values 0..255 as in the paper.
     """
 
     style: str = "impressionist"
     threshold: float = 100.0  # T: area error (RGB distance, 0..441) above which a cell is repainted (see layer_threshold)
-    radii: tuple[float, ...] = (8.0, 4.0, 2.0)  # brush radii, painted largest first
+    radii: tuple[float, ...] = (2.0, 1.0, 0.5)  # brush radii, painted largest first, in radii_unit
+    radii_unit: str = "%"  # "%": percent of the photo's shorter side; "px": pixels
     curvature: float = 1.0  # f_c: 1 follows the gradient normal fully, 0 goes straight
     blur: float = 0.5  # f_sigma: reference blurred with sigma = blur * R
     alpha: float = 1.0  # stroke opacity
@@ -85,7 +100,9 @@ class PaintParams:
         try:
             if isinstance(radii, (str, bytes, dict)):
                 raise TypeError
-            radii = tuple(float(check_number("radius", r, **PARAM_RANGES["radius"])) for r in radii)
+            check_choice("radii_unit", self.radii_unit, RADII_UNITS)
+            bounds = PARAM_RANGES["radius" if self.radii_unit == "px" else "radius_percent"]
+            radii = tuple(float(check_number("radius", r, **bounds)) for r in radii)
             if len(radii) > 16:
                 raise InputError(f"radii must name at most 16 brush radii; got {len(radii)}")
         except TypeError:
@@ -101,11 +118,30 @@ class PaintParams:
             raise InputError(f"min_length must not exceed max_length; got min_length {lo} > max_length {hi}")
         object.__setattr__(self, "min_length", lo)
         object.__setattr__(self, "max_length", hi)
+        check_choice("radii_unit", self.radii_unit, RADII_UNITS)
         check_choice("brush", self.brush, BRUSHES)
         check_choice("style", self.style, STYLES)
         object.__setattr__(self, "seed", check_number("seed", self.seed, **PARAM_RANGES["seed"]))
         if self.max_side is not None:
             object.__setattr__(self, "max_side", check_number("max_side", self.max_side, **PARAM_RANGES["max_side"]))
+
+    def pixel_radii(self, shape: tuple[int, ...]) -> tuple[float, ...]:
+        """The brush radii in pixels for a photo of ``shape`` (rows, cols[, ...]), largest first, once each.
+
+        Relative radii are ``radius / 100 * min(rows, cols)``, at least :data:`MIN_PIXEL_RADIUS`.
+        """
+        if self.radii_unit == "px":
+            return self.radii
+        side = min(int(shape[0]), int(shape[1]))
+        return tuple(sorted({max(MIN_PIXEL_RADIUS, r * side / 100.0) for r in self.radii}, reverse=True))
+
+    def reference_radius(self, radius: float, shape: tuple[int, ...]) -> float:
+        """What the pixel radius ``radius`` of a photo of ``shape`` is on a :data:`REFERENCE_SIDE` side:
+        itself for radii in pixels. The painter's thresholds go by it, so relative radii give the same
+        painting at any size (see :func:`impasto.painter.layers.layer_threshold`)."""
+        if self.radii_unit == "px":
+            return radius
+        return radius * REFERENCE_SIDE / min(int(shape[0]), int(shape[1]))
 
     def replace(self, **changes) -> "PaintParams":
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
@@ -126,6 +162,8 @@ class PaintParams:
         if unknown:
             raise InputError(f"unknown paint parameter(s) {', '.join(unknown)}; known: {', '.join(PARAM_NAMES)}")
         d = dict(data)
+        if "radii" in d and "radii_unit" not in d:
+            d["radii_unit"] = "px"  # written before radii could be relative: they were pixels
         if "radii" in d and isinstance(d["radii"], list):
             d["radii"] = tuple(d["radii"])
         return cls(**d)
@@ -133,22 +171,29 @@ class PaintParams:
 
 PARAM_NAMES = tuple(f.name for f in dataclasses.fields(PaintParams))
 
-#: Hertzmann (1998), section 4, table of styles. The unnamed parameters keep the impressionist values.
+#: Hertzmann (1998), section 4, table of styles (radii in percent of the shorter side: the paper's 8, 4, 2 px
+#: on a 400-pixel side). The unnamed parameters keep the impressionist values.
 STYLES: dict[str, dict] = {
-    "impressionist": dict(threshold=100, radii=(8, 4, 2), curvature=1, blur=0.5, alpha=1, grid=1, min_length=4, max_length=16),
-    "expressionist": dict(threshold=50, radii=(8, 4, 2), curvature=0.25, blur=0.5, alpha=0.7, grid=1, min_length=10, max_length=16,
+    "impressionist": dict(threshold=100, radii=(2, 1, 0.5), curvature=1, blur=0.5, alpha=1, grid=1, min_length=4, max_length=16),
+    "expressionist": dict(threshold=50, radii=(2, 1, 0.5), curvature=0.25, blur=0.5, alpha=0.7, grid=1, min_length=10, max_length=16,
                           jitter_value=0.5),
-    "colorist-wash": dict(threshold=200, radii=(8, 4, 2), curvature=1, blur=0.5, alpha=0.5, grid=1, min_length=4, max_length=16,
+    "colorist-wash": dict(threshold=200, radii=(2, 1, 0.5), curvature=1, blur=0.5, alpha=0.5, grid=1, min_length=4, max_length=16,
                           jitter_red=0.3, jitter_green=0.3, jitter_blue=0.3),
-    "pointillist": dict(threshold=100, radii=(4, 2), curvature=1, blur=0.5, alpha=1, grid=0.5, min_length=0, max_length=0,
+    "pointillist": dict(threshold=100, radii=(1, 0.5), curvature=1, blur=0.5, alpha=1, grid=0.5, min_length=0, max_length=0,
                         jitter_hue=0.3, jitter_value=1.0, brush="round"),
 }
 
 
 def style_params(style: str = "impressionist", **overrides) -> PaintParams:
-    """The preset ``style`` with ``overrides`` (parameters left None keep the preset's value)."""
+    """The preset ``style`` with ``overrides`` (parameters left None keep the preset's value).
+
+    ``radii`` given without ``radii_unit`` are pixels (``radii=(16, 8, 4)``); the presets' are relative.
+    """
     check_choice("style", style, STYLES)
-    values = {**STYLES[style], **{k: v for k, v in overrides.items() if v is not None}}
+    given = {k: v for k, v in overrides.items() if v is not None}
+    if "radii" in given:
+        given.setdefault("radii_unit", "px")
+    values = {**STYLES[style], **given}
     values["style"] = style
     unknown = sorted(set(values) - set(PARAM_NAMES))
     if unknown:

@@ -20,6 +20,7 @@ __all__ = [
     "blurred",
     "luminance_gradient",
     "stroke_directions",
+    "DirectionField",
     "place_strokes",
     "trace_strokes",
     "jitter_colors",
@@ -109,14 +110,16 @@ def _gaussian(a: np.ndarray, sigma: tuple) -> np.ndarray:
 def blurred(photo: np.ndarray, sigma: float) -> np.ndarray:
     """The reference image of a layer: ``photo`` (uint8 or float, (H, W, 3), or any (H, W[, C])) blurred
     by a Gaussian of std ``sigma`` px across rows and columns, in float (an 8-bit blur would leave smooth
-    areas with steps and exactly zero gradient).
+    areas with steps and exactly zero gradient); wide blurs go through a coarser grid (:func:`_smooth`).
 
     Returns float32 of the same shape, in the input's units; edges are mirrored.
     """
     img = np.asarray(photo, dtype=np.float32)
     if sigma <= 0:
         return img.copy()
-    return _gaussian(img, (sigma, sigma) + (0,) * (img.ndim - 2))
+    if img.ndim == 2:
+        return _smooth(img[..., None], sigma)[..., 0]
+    return _smooth(img, sigma)
 
 
 def luminance_gradient(ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -148,49 +151,130 @@ def stroke_directions(gradient: tuple[np.ndarray, np.ndarray], radius: float) ->
     The eigenvector of the smaller eigenvalue runs along the edges, as the paper's gradient normal does;
     its sign is arbitrary (a stroke keeps its own).
     """
-    gx, gy = (np.asarray(g, np.float32) for g in gradient)
-    j = np.stack([gx * gx, gx * gy, gy * gy], axis=2)
-    total = np.zeros_like(j)
-    for sigma, weight in ((radius, 1.0), (4.0 * radius, 0.5)):
-        js = _smooth(j, sigma)
-        total += weight * js / (js[..., :1] + js[..., 2:] + _GRADIENT_FLOOR**2)
-    a, b, c = total[..., 0], total[..., 1], total[..., 2]
-    theta = 0.5 * np.arctan2(2.0 * b, a - c) + 0.5 * np.pi  # the major axis (the gradient), turned a quarter
-    theta = np.where(np.hypot(a - c, 2.0 * b) <= 1e-6, 0.0, theta)  # no orientation at all: horizontal
-    return np.stack([np.cos(theta), np.sin(theta)], axis=2).astype(np.float32)
+    return DirectionField(gradient, radius).array()
+
+
+class DirectionField:
+    """:func:`stroke_directions` of ``gradient`` at ``radius``, looked up where strokes go (:meth:`at`).
+
+    Where both of its blurs are wide (:data:`_COARSE_SIGMA`) the smoothed tensors are kept on their
+    coarse grids and each lookup interpolates them at its pixel, with the same arithmetic as the whole
+    field: a phone photo's field is never made at full size (seconds and about 60 bytes a pixel),
+    since its strokes look it up at a few tens of thousands of points.
+    """
+
+    _SCALES = ((1.0, 1.0), (4.0, 0.5))  # (blur in radii, weight)
+
+    def __init__(self, gradient: tuple[np.ndarray, np.ndarray], radius: float):
+        gx, gy = (np.asarray(g, np.float32) for g in gradient)
+        self.shape = gx.shape
+        j = np.stack([gx * gx, gx * gy, gy * gy], axis=2)
+        self.grids = None
+        if all(k * radius >= _COARSE_SIGMA for k, _ in self._SCALES):
+            self.grids = [(weight, f, _coarse(j, sigma, f)) for k, weight in self._SCALES
+                          for sigma, f in [(k * radius, int(k * radius // 4))]]
+            self.field = None
+        else:
+            total = np.zeros_like(j)
+            for k, weight in self._SCALES:
+                total += self._normalised(_smooth(j, k * radius), weight)
+            self.field = self._directions(total)
+
+    @staticmethod
+    def _normalised(js: np.ndarray, weight: float) -> np.ndarray:
+        return weight * js / (js[..., :1] + js[..., 2:] + _GRADIENT_FLOOR**2)
+
+    @staticmethod
+    def _directions(total: np.ndarray) -> np.ndarray:
+        a, b, c = total[..., 0], total[..., 1], total[..., 2]
+        theta = 0.5 * np.arctan2(2.0 * b, a - c) + 0.5 * np.pi  # the major axis (the gradient), turned a quarter
+        theta = np.where(np.hypot(a - c, 2.0 * b) <= 1e-6, 0.0, theta)  # no orientation at all: horizontal
+        return np.stack([np.cos(theta), np.sin(theta)], axis=-1).astype(np.float32)
+
+    @classmethod
+    def given(cls, field: np.ndarray) -> "DirectionField":
+        """A field given whole, (H, W, 2) unit (x, y)."""
+        self = cls.__new__(cls)
+        self.field = np.asarray(field, np.float32)
+        self.shape, self.grids = self.field.shape[:2], None
+        return self
+
+    def array(self) -> np.ndarray:
+        """The whole field, (H, W, 2) float32 unit (x, y)."""
+        if self.field is not None:
+            return self.field
+        h, w = self.shape
+        total = sum(self._normalised(_upsample(small, f, h, w), weight) for weight, f, small in self.grids)
+        return self._directions(total)
+
+    def at(self, points: np.ndarray) -> np.ndarray:
+        """The direction at the pixels holding ``points`` (N, 2) (x, y), clamped to the image: (N, 2)."""
+        if self.field is not None:
+            return _sample(self.field, points)
+        h, w = self.shape
+        c = np.clip(points[:, 0].astype(np.int64), 0, w - 1)
+        r = np.clip(points[:, 1].astype(np.int64), 0, h - 1)
+        total = 0
+        for weight, f, small in self.grids:
+            y0, y1, wy = _bilinear_axis(r, f, small.shape[0])
+            x0, x1, wx = _bilinear_axis(c, f, small.shape[1])
+            left = small[y0, x0] * (1 - wy)[:, None] + small[y1, x0] * wy[:, None]
+            right = small[y0, x1] * (1 - wy)[:, None] + small[y1, x1] * wy[:, None]
+            total = total + self._normalised(left * (1 - wx)[:, None] + right * wx[:, None], weight)
+        return self._directions(total)
+
+
+#: Blurs of at least this std (px) are done on a coarser grid (:func:`_smooth`); below it, exactly.
+_COARSE_SIGMA = 12.0
 
 
 def _smooth(a: np.ndarray, sigma: float) -> np.ndarray:
     """A Gaussian blur of std ``sigma`` px of ``a`` (H, W, C).
 
-    From sigma = 16 px (where a direct 6-sigma kernel over every pixel starts to cost more than the rest
-    of a layer) it is done on a grid ``sigma / 4`` times coarser: block means, the rest of the blur, and
-    bilinear back. The result is smooth at that scale, so this changes it by well under 1 % of its range.
+    From sigma = :data:`_COARSE_SIGMA` (where a direct 6-sigma kernel over every pixel starts to cost more
+    than the rest of a layer: seconds on a phone photo) it is done on a grid ``floor(sigma / 4)`` times
+    coarser: block means, the rest of the blur, and bilinear back. The result is smooth at that scale, so
+    this changes it by well under 1 % of its range.
     """
-    f = int(sigma // 4)
-    if f < 4:
+    if sigma < _COARSE_SIGMA:
         return _gaussian(a, (sigma, sigma, 0))
+    f = int(sigma // 4)
+    return _upsample(_coarse(a, sigma, f), f, a.shape[0], a.shape[1])
+
+
+def _coarse(a: np.ndarray, sigma: float, f: int) -> np.ndarray:
+    """``a`` (H, W, C) blurred by ``sigma`` px on a grid of ``f`` px blocks: (ceil(H / f), ceil(W / f), C)."""
     h, w, c = a.shape
     hc, wc = -(-h // f), -(-w // f)
     padded = np.pad(a, ((0, hc * f - h), (0, wc * f - w), (0, 0)), mode="edge")
     small = padded.reshape(hc, f, wc, f, c).mean(axis=(1, 3))
     # a block mean is a box of variance (f^2 - 1) / 12 px^2: the Gaussian adds the rest
     rest = np.sqrt(max(sigma * sigma - (f * f - 1) / 12.0, 0.0)) / f
-    small = _gaussian(small, (rest, rest, 0))
-    return _upsample(small, f, h, w)
+    return _gaussian(small, (rest, rest, 0))
+
+
+#: Rows :func:`_upsample` makes at a time.
+_UPSAMPLE_ROWS = 256
+
+
+def _bilinear_axis(index: np.ndarray, f: int, m: int):
+    """Pixels ``index`` along an axis, on a grid of ``f`` px blocks of ``m`` blocks (block centres at
+    ``f k + (f - 1) / 2``): the blocks either side and the weight of the second."""
+    t = np.clip((index - (f - 1) / 2.0) / f, 0, m - 1)
+    i0 = np.minimum(t.astype(np.int64), m - 1)
+    return i0, np.minimum(i0 + 1, m - 1), (t - i0).astype(np.float32)
 
 
 def _upsample(small: np.ndarray, f: int, h: int, w: int) -> np.ndarray:
     """Bilinear from a grid of ``f`` px blocks (block centres at ``f k + (f - 1) / 2``) back to (h, w, C)."""
-    def axis(n, m):
-        t = np.clip((np.arange(n) - (f - 1) / 2.0) / f, 0, m - 1)
-        i0 = np.minimum(t.astype(np.int64), m - 1)
-        return i0, np.minimum(i0 + 1, m - 1), (t - i0).astype(np.float32)
-
-    y0, y1, wy = axis(h, small.shape[0])
-    x0, x1, wx = axis(w, small.shape[1])
-    rows = small[y0] * (1 - wy)[:, None, None] + small[y1] * wy[:, None, None]
-    return rows[:, x0] * (1 - wx)[None, :, None] + rows[:, x1] * wx[None, :, None]
+    y0, y1, wy = _bilinear_axis(np.arange(h), f, small.shape[0])
+    x0, x1, wx = _bilinear_axis(np.arange(w), f, small.shape[1])
+    out = np.empty((h, w) + small.shape[2:], np.result_type(small, wy))
+    for r0 in range(0, h, _UPSAMPLE_ROWS):  # a band at a time: its temporaries stay small on a phone photo
+        b = slice(r0, r0 + _UPSAMPLE_ROWS)
+        rows = small[y0[b]] * (1 - wy[b])[:, None, None] + small[y1[b]] * wy[b][:, None, None]
+        out[b] = rows[:, x0] * (1 - wx)[None, :, None] + rows[:, x1] * wx[None, :, None]
+    return out
 
 
 def _cells(a: np.ndarray, step: int, fill) -> np.ndarray:
@@ -253,11 +337,12 @@ def _sample(img: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.ndarray, canvas: np.ndarray | None,
-                  directions: np.ndarray | None, *, curvature: float, min_length: int, max_length: int,
+                  directions: "DirectionField | None", *, curvature: float, min_length: int, max_length: int,
                   departure: float | None = None, max_turn: float | None = None) -> StrokeLayer:
     """Grow curved strokes from ``starts`` (the paper's ``makeSplineStroke``, for all at once).
 
-    Each step moves a stroke ``radius`` px along ``directions`` (H, W, 2) (:func:`stroke_directions`;
+    Each step moves a stroke ``radius`` px along ``directions`` (a :class:`DirectionField` or the
+    (H, W, 2) array of one;
     the sign that keeps the stroke's direction), filtered by ``curvature``. A stroke stops after
     ``max_length`` steps or where the next point would leave the image. After ``min_length`` steps it
     also stops where the canvas already matches the reference better than the stroke's colour (the
@@ -273,6 +358,8 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
     h, w = ref.shape[:2]
     if max_length > 0 and directions is None:
         raise ValueError("trace_strokes needs directions for strokes longer than a dot")
+    if isinstance(directions, np.ndarray):
+        directions = DirectionField.given(directions)
     pts = np.empty((s, max_length + 1, 2), dtype=np.float32)
     pts[:, 0] = starts
     count = np.ones(s, dtype=np.int32)
@@ -288,7 +375,7 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
             done = np.linalg.norm(r - _sample(canvas, p), axis=1) < np.linalg.norm(r - color[active], axis=1)
             keep = ~done
             active, p = active[keep], p[keep]
-        d = _sample(directions, p)
+        d = directions.at(p)
         lp = last[active]
         d = np.where((np.sum(lp * d, axis=1) < 0)[:, None], -d, d)
         first = ~np.any(lp != 0, axis=1)  # the first step has no direction to filter against
