@@ -75,15 +75,25 @@ def test_a_killed_worker_loses_no_item(client, tmp_path):
 
     photos = _photos(tmp_path / "in", n=4, size=(300, 200))
     pids = list(client.run(os.getpid).values())
-    result = {}
-    thread = threading.Thread(target=lambda: result.update(rows=run([str(p) for p in photos], tmp_path / "out", client=client)))
+    result, arrived = {}, {}
+
+    def progress(event, info):
+        if event == "item":
+            arrived[info["name"]] = time.monotonic()
+
+    thread = threading.Thread(target=lambda: result.update(rows=run([str(p) for p in photos], tmp_path / "out", client=client,
+                                                                     progress=progress)))
     thread.start()
     time.sleep(1.5)  # the first items are running
     assert thread.is_alive()  # the batch is not over: the kill lands mid-batch
+    killed = time.monotonic()
     os.kill(pids[0], signal.SIGKILL)
     thread.join(timeout=240)
     assert [r["status"] for r in result["rows"]] == ["done"] * 4
-    assert not any(r["worker"].endswith(f":{pids[0]}") for r in result["rows"])  # its items were done elsewhere
+    # what the killed worker finished, it finished before the kill; the rest was done elsewhere
+    by_killed = [r["name"] for r in result["rows"] if r["worker"].endswith(f":{pids[0]}")]
+    assert all(arrived[name] < killed for name in by_killed), (by_killed, arrived, killed)
+    assert any(t > killed for t in arrived.values())
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["manifest.jsonl", "p0", "p1", "p2", "p3"]
 
 
@@ -99,6 +109,7 @@ def test_the_command_line_and_its_errors(tmp_path, capsys, monkeypatch):
     assert "--then must be one of" in capsys.readouterr().err
     assert main(["batch", str(photos[0]), "-o", str(tmp_path / "y"), "--scheduler", "tcp://127.0.0.1:9"]) == 1
     assert "no Dask scheduler at tcp://127.0.0.1:9" in capsys.readouterr().err
+    assert not (tmp_path / "y").exists()  # a batch that could not start leaves no OUT
     import importlib
 
     batch = importlib.import_module("impasto.batch")
@@ -109,3 +120,54 @@ def test_the_command_line_and_its_errors(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(batch, "_dask", missing)
     assert main(["batch", str(photos[0]), "-o", str(tmp_path / "z")]) == 1
     assert "pip install 'impasto[batch]'" in capsys.readouterr().err
+
+
+def test_a_batch_over_an_earlier_batch_ignores_what_is_not_a_painting(client, tmp_path, capsys):
+    from impasto.batch import run
+
+    _photos(tmp_path / "in", n=2)
+    (tmp_path / "in" / "notes.txt").write_text("a photo's notes")
+    first = run([str(tmp_path / "in" / "*")], tmp_path / "out", client=client)
+    assert [(r["input"].split("/")[-1], r["status"]) for r in first] == [("p0.png", "done"), ("p1.png", "done"),
+                                                                          ("notes.txt", "ignored")]
+    assert first[-1]["note"] == "not an image" and not (tmp_path / "out" / "notes").exists()
+    # every entry of the earlier batch's folder: its manifest is no painting
+    assert main(["batch", str(tmp_path / "out" / "*"), "-o", str(tmp_path / "renders"), "--job", "render", "--workers", "1"]) == 0
+    err = capsys.readouterr().err
+    assert f"ignoring {tmp_path / 'out' / 'manifest.jsonl'}: not a painting folder" in err and "1 ignored" in err
+    rows = [json.loads(line) for line in (tmp_path / "renders" / "manifest.jsonl").read_text().splitlines()]
+    assert [r["status"] for r in rows] == ["done", "done", "ignored"]
+    assert (tmp_path / "renders" / "p0" / "render.png").is_file()
+
+
+class _Stop:
+    """A progress callback that raises KeyboardInterrupt (a Ctrl-C) at the given event."""
+
+    def __init__(self, at):
+        self.at = at
+
+    def __call__(self, event, info):
+        if event == self.at:
+            raise KeyboardInterrupt
+
+
+def test_a_stopped_batch_leaves_out_as_it_was_or_its_finished_items(client, tmp_path):
+    from impasto.batch import run
+
+    photos = [str(p) for p in _photos(tmp_path / "in", n=3)]
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt) as stopped:  # before any item finished: OUT was not there, and is not
+        run(photos, out, client=client, progress=_Stop("start"))
+    assert not out.exists() and stopped.value.__notes__ == ["nothing was written"]
+    # after the first item, on its own cluster (as the command line runs), whose workers stop with it
+    with pytest.raises(KeyboardInterrupt) as stopped:  # the finished item, and a manifest to resume from
+        run(photos, out, workers=1, progress=_Stop("item"))
+    names = sorted(p.name for p in out.iterdir())
+    kept = [n for n in names if n != "manifest.jsonl"]
+    assert "manifest.jsonl" in names and 1 <= len(kept) <= 2, names  # no staging folders, no half-made items
+    assert all((out / name / "batch.json").is_file() and (out / name / "painting.png").is_file() for name in kept)
+    rows = [json.loads(line) for line in (out / "manifest.jsonl").read_text().splitlines()]
+    assert sorted(r["status"] for r in rows) == ["done"] * len(kept) + ["not run"] * (3 - len(kept))
+    assert f"{len(kept)} finished item(s) kept in" in stopped.value.__notes__[-1]
+    again = run(photos, out, client=client)  # the same batch again does the rest
+    assert sorted(r["status"] for r in again) == ["done"] * (3 - len(kept)) + ["skipped"] * len(kept)

@@ -63,7 +63,11 @@ def _options(extra: dict) -> list[str]:
 
 def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
     """The batch's items: photos, folders, globs, or ``.csv`` / ``.jsonl`` manifests (a ``path`` column or
-    key, and per-item options). Each item: its input, a unique and stable name, and the argv of its job."""
+    key, and per-item options). Each item: its input, a unique and stable name, and the argv of its job.
+
+    Inputs that are not the job's (a file that is no image for ``paint``, anything but a painting folder
+    for the others: an earlier batch's ``manifest.jsonl`` in ``OUT/*``) come last, as rows of status
+    ``ignored`` with a ``note`` saying why, and are not run."""
     from .io import IMAGE_SUFFIXES
 
     if job not in JOBS:
@@ -73,6 +77,15 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
         if kind not in _STEPS or not arg:
             raise InputError(f"--then must be one of {', '.join(_STEPS.values())}; got {step!r}")
     found: list[tuple[Path, dict]] = []
+    ignored: list[dict] = []
+
+    def take(path: Path) -> None:
+        why = _not_an_input(path, job, IMAGE_SUFFIXES)
+        if why:
+            ignored.append({"input": str(path), "status": "ignored", "note": why})
+        else:
+            found.append((path, {}))
+
     for raw in inputs:
         text = str(raw)
         path = Path(text)
@@ -80,7 +93,8 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
             matches = sorted(Path(m) for m in glob.glob(text))
             if not matches:
                 raise InputError(f"{text!r} matches no file")
-            found += [(m, {}) for m in matches]
+            for m in matches:
+                take(m)
         elif path.suffix.lower() == ".jsonl":
             for k, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
                 if line.strip():
@@ -96,8 +110,10 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
                     found.append((path.parent / row.pop("path"), row))
         elif path.is_dir() and job == "paint":
             found += [(p, {}) for p in sorted(path.iterdir()) if p.suffix.lower() in IMAGE_SUFFIXES]
+        elif path.exists():
+            take(path)
         else:
-            found.append((path, {}))
+            found.append((path, {}))  # a name that is not there: its item fails and says so
     stems: dict[str, int] = {}
     for p, _ in found:
         stems[p.stem] = stems.get(p.stem, 0) + 1
@@ -106,7 +122,19 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
         name = p.stem if stems[p.stem] == 1 else f"{p.stem}-{hashlib.sha1(str(p.resolve()).encode()).hexdigest()[:6]}"
         argv = [job, str(p)] + _options(extra) + [str(o) for o in options]
         items.append({"input": str(p), "name": name, "argv": argv, "then": [str(t) for t in then]})
-    return items
+    return items + ignored
+
+
+def _not_an_input(path: Path, job: str, image_suffixes) -> str | None:
+    """Why ``path`` (which exists) is no input of ``job``, or None: ``paint`` takes images, the other
+    jobs painting folders (an earlier batch's ``OUT/*`` holds its manifest and such beside them)."""
+    if job == "paint":
+        if path.is_dir():
+            return "a folder, not a photo (name the folder itself to paint the photos in it)"
+        return None if path.suffix.lower() in image_suffixes else "not an image"
+    if path.is_dir():
+        return None if (path / "painting.png").is_file() and (path / "height.png").is_file() else "not a painting folder"
+    return "not a painting folder"
 
 
 def _step_argv(step: str, folder: Path) -> list[str]:
@@ -182,15 +210,12 @@ def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, wo
     """
     distributed = _dask()
     out = Path(out)
-    items = items_from(inputs, job, options, then)
-    out.mkdir(parents=True, exist_ok=True)
-    for leftover in out.glob(".impasto-batch-*"):
-        shutil.rmtree(leftover, ignore_errors=True)  # items stopped by a lost worker or Ctrl-C
-    todo = [i for i in items if not _complete(i, out)]
-    rows = {i["name"]: {"input": i["input"], "name": i["name"], "status": "skipped"} for i in items if i not in todo}
+    listed = items_from(inputs, job, options, then)
+    items = [i for i in listed if i.get("status") != "ignored"]
+    ignored = [i for i in listed if i.get("status") == "ignored"]
     own = client is None
     cluster = None
-    if own:
+    if own:  # before OUT is made: a scheduler that does not answer leaves nothing behind
         if scheduler:
             try:
                 client = distributed.Client(scheduler, timeout="20s")
@@ -200,40 +225,89 @@ def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, wo
             cluster = distributed.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                                processes=True, dashboard_address=":0", silence_logs=50)
             client = distributed.Client(cluster)
+    made = not out.exists()
+    rows: dict[str, dict] = {}
+    pending: dict = {}  # future: (item, tries)
     try:
+        out.mkdir(parents=True, exist_ok=True)
+        _remove_staging(out)  # items stopped by a lost worker or Ctrl-C
+        todo = [i for i in items if not _complete(i, out)]
+        rows.update((i["name"], {"input": i["input"], "name": i["name"], "status": "skipped"}) for i in items if i not in todo)
         if progress:
-            progress("start", {"total": len(items), "skipped": len(rows), "dashboard": getattr(client, "dashboard_link", None)})
-        pending = {client.submit(run_item, i, str(out), key=f"impasto-{i['name']}-{time.time_ns()}", pure=False): (i, 0)
-                   for i in todo}
-        queue = distributed.as_completed(list(pending))
-        for future in queue:
-            item, tries = pending.pop(future)
-            try:
-                row = future.result()
-            except Exception as exc:  # the task itself was lost (a worker died too often)
-                row = {"input": item["input"], "name": item["name"], "status": "failed", "error": f"{type(exc).__name__}: {exc}"}
-            if row["status"] == "failed" and tries < retries:
-                again = client.submit(run_item, item, str(out), key=f"impasto-{item['name']}-{time.time_ns()}", pure=False)
-                pending[again] = (item, tries + 1)
-                queue.add(again)
-                continue
-            row["tries"] = tries + 1
-            rows[item["name"]] = row
-            if progress:
-                progress("item", row)
+            progress("start", {"total": len(items), "skipped": len(rows), "ignored": ignored,
+                               "dashboard": getattr(client, "dashboard_link", None)})
+        _run_items(distributed, client, todo, out, retries, rows, pending, progress)
+    except BaseException as exc:
+        if own:  # its workers end with it, mid-item or not
+            _close(client, cluster)
+        else:  # a client of the caller's: what is queued is cancelled; items already running finish, whole
+            client.cancel(list(pending), force=True)
+        own = False
+        _remove_staging(out)
+        for i in items:  # finished on a worker while the batch stopped, or not run
+            if i["name"] not in rows:
+                rows[i["name"]] = {"input": i["input"], "name": i["name"], "status": "done" if _complete(i, out) else "not run"}
+        kept = [r for r in rows.values() if r["status"] in ("done", "skipped")]
+        if made and not kept:
+            shutil.rmtree(out, ignore_errors=True)  # OUT is as it was: not there
+            exc.add_note("nothing was written")
+        else:  # resumable: the finished items stay, and the manifest says what was not run
+            _write_manifest(out, [rows[i["name"]] for i in items] + ignored)
+            rest = sum(r["status"] != "done" and r["status"] != "skipped" for r in rows.values())
+            exc.add_note(f"{len(kept)} finished item(s) kept in {out} ({MANIFEST})"
+                         + ("; the same command again does the rest" if rest else ""))
+        raise
     finally:
         if own:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    for leftover in out.glob(".impasto-batch-*"):
-        shutil.rmtree(leftover, ignore_errors=True)  # a lost worker's half-made item (it was run again elsewhere)
-    ordered = [rows[i["name"]] for i in items]
-    text = "".join(json.dumps(r) + "\n" for r in ordered)
-    tmp = out / f".{MANIFEST}.tmp"
-    tmp.write_text(text)
-    os.replace(tmp, out / MANIFEST)
+            _close(client, cluster)
+    _remove_staging(out)  # a lost worker's half-made item (it was run again elsewhere)
+    ordered = [rows[i["name"]] for i in items] + ignored
+    _write_manifest(out, ordered)
     return ordered
+
+
+def _run_items(distributed, client, todo, out: Path, retries: int, rows: dict, pending: dict, progress) -> None:
+    """Submit ``todo`` and fill ``rows`` (by name) as items finish; failed items are tried ``retries`` more
+    times. ``pending`` holds the futures not yet done, for the caller to cancel if the batch is stopped."""
+    pending.update((client.submit(run_item, i, str(out), key=f"impasto-{i['name']}-{time.time_ns()}", pure=False), (i, 0))
+                   for i in todo)
+    queue = distributed.as_completed(list(pending))
+    for future in queue:
+        item, tries = pending.pop(future)
+        try:
+            row = future.result()
+        except Exception as exc:  # the task itself was lost (a worker died too often)
+            row = {"input": item["input"], "name": item["name"], "status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+        if row["status"] == "failed" and tries < retries:
+            again = client.submit(run_item, item, str(out), key=f"impasto-{item['name']}-{time.time_ns()}", pure=False)
+            pending[again] = (item, tries + 1)
+            queue.add(again)
+            continue
+        row["tries"] = tries + 1
+        rows[item["name"]] = row
+        if progress:
+            progress("item", row)
+
+
+def _close(client, cluster) -> None:
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+def _remove_staging(out: Path) -> None:
+    """Items' staging folders, and the staging files of the workers' commands that are gone."""
+    from .outputs import clean_leftovers
+
+    for leftover in out.glob(".impasto-batch-*"):
+        shutil.rmtree(leftover, ignore_errors=True)
+    clean_leftovers(out)
+
+
+def _write_manifest(out: Path, rows: list[dict]) -> None:
+    tmp = out / f".{MANIFEST}.tmp"
+    tmp.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    os.replace(tmp, out / MANIFEST)
 
 
 def _main_progress():
@@ -243,6 +317,8 @@ def _main_progress():
     def report(event, info):
         if event == "start":
             state.update(total=info["total"], skipped=info["skipped"])
+            for row in info.get("ignored", ()):
+                print(f"impasto batch: ignoring {row['input']}: {row['note']}", file=sys.stderr, flush=True)
             if info.get("dashboard"):
                 print(f"impasto batch: Dask dashboard at {info['dashboard']}", file=sys.stderr, flush=True)
             return

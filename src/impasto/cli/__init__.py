@@ -74,7 +74,8 @@ def main(argv=None) -> int:
     except KeyboardInterrupt as exc:  # _Terminated from a stop signal; a plain one off the main thread
         signum = getattr(exc, "signum", signal.SIGINT)
         how = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
-        print(f"impasto {args.command}: {how}; nothing was written", file=sys.stderr)
+        kept = (getattr(exc, "__notes__", None) or ["nothing was written"])[-1]  # a batch keeps its finished items
+        print(f"impasto {args.command}: {how}; {kept}", file=sys.stderr)
         return 128 + signum
     except MemoryError:
         print(f"impasto {args.command}: error: out of memory; try a smaller image (paint: --max-side)", file=sys.stderr)

@@ -327,8 +327,9 @@ def cmd_batch(args) -> int:
     t = time.perf_counter()
     rows = run(args.inputs, args.output, job=args.job, options=args.job_options, then=args.then, workers=args.workers,
                scheduler=args.scheduler, retries=args.retries, progress=_main_progress())
-    counts = {s: sum(r["status"] == s for r in rows) for s in ("done", "failed", "skipped")}
-    _say(f"impasto batch: {counts['done']} done, {counts['failed']} failed, {counts['skipped']} skipped in "
+    counts = {s: sum(r["status"] == s for r in rows) for s in ("done", "failed", "skipped", "ignored")}
+    ignored = f", {counts['ignored']} ignored (not inputs of {args.job})" if counts["ignored"] else ""
+    _say(f"impasto batch: {counts['done']} done, {counts['failed']} failed, {counts['skipped']} skipped{ignored} in "
          f"{time.perf_counter() - t:.1f} s; see {Path(args.output) / MANIFEST}")
     return 1 if counts["failed"] else 0
 
