@@ -1,6 +1,8 @@
 """Photometric stereo in a closed loop with impasto's own renderer, light from a sphere's highlight, the
 capture command's folder, and bad captures."""
 
+import re
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -26,12 +28,12 @@ def _lights(n=16):
     return [Light.raking(360.0 * k / n, 15.0 + 45.0 * ((k * 7) % n) / (n - 1)) for k in range(n)]
 
 
-def _photos(gl, painting, h, s, *, specular=0.0, shadows=False, n=16):
+def _photos(gl, painting, h, s, *, specular=0.0, shadows=False, n=16, lights=None):
     from impasto.gl import Renderer
 
     r = Renderer(painting, h)
     try:
-        lights = _lights(n)
+        lights = _lights(n) if lights is None else lights
         material = Material(ambient=0.0, specular=(specular,) * 3)
         photos = [r.render(RenderSettings(mode="normal", height_scale=s, samples=1, shadows=shadows, occlusion=False,
                                           light=L, material=material)) for L in lights]
@@ -274,8 +276,8 @@ def test_bad_captures_are_refused_by_name(tmp_path):
         capture([img(), img()], good[:2])
     with pytest.raises(InputError, match="size of the first"):
         capture([img(), img(), img((21, 30)), img()], good)
-    with pytest.raises(InputError, match="all the same or in one plane"):
-        capture([img() for _ in range(4)], np.array([[1.0, 0, 0], [0, 1.0, 0], [-1.0, 0, 0], [0, -1.0, 0]]))  # all in z = 0
+    with pytest.raises(InputError, match="all the same or in one plane"):  # all in the plane x = 0
+        capture([img() for _ in range(4)], np.array([[0, 0.6, 0.8], [0, 0.0, 1.0], [0, -0.6, 0.8], [0, 0.8, 0.6]]))
     with pytest.raises(InputError, match="all the same or in one plane"):
         capture([img() for _ in range(4)], np.repeat(good[:1], 4, axis=0))
     with pytest.raises(InputError, match="zero or not finite"):
@@ -292,3 +294,50 @@ def test_bad_captures_are_refused_by_name(tmp_path):
         read_lp(tmp_path / "b.lp")
     assert main(["capture", str(tmp_path), "-o", str(tmp_path / "out")]) == 1  # a folder with no photos
     assert not (tmp_path / "out").exists()
+
+
+def test_a_light_below_the_painting_is_refused_naming_its_photo(tmp_path):
+    lights = np.array([L.direction for L in _lights(6)])
+    lights[3] = (0.6, 0.0, -0.8)
+    photos = [np.full((8, 8, 3), 128, np.uint8)] * 6
+    with pytest.raises(InputError, match=r"the light of image 4 is below the painting's plane \(direction 0.600, 0.000, -0.800"):
+        capture(photos, lights)
+    names = [f"p{k}.png" for k in range(6)]
+    lp = tmp_path / "lights.lp"
+    write_lp(lp, names, lights)
+    for n in names:
+        Image.fromarray(photos[0]).save(tmp_path / n)
+    with pytest.raises(InputError, match=r"lights file .* the light of p3.png is below the painting's plane"):
+        read_lp(lp)
+    lights[3] = (1.0, 0.0, 0.0)  # at the horizon: it lights no painting either
+    with pytest.raises(InputError, match="the light of image 4 is in the painting's plane"):
+        capture(photos, lights)
+
+
+def test_a_circle_that_is_not_the_sphere_is_refused_naming_the_photo(gl, tmp_path, capsys):
+    painting, h = _surface()
+    photos, lights = _photos(gl, painting, h, 0.05, n=12)
+    shots = _with_sphere(photos, lights, (128 + 44, 48), 40.0, ground=128)
+    names = [f"p{k:02d}.png" for k in range(len(shots))]
+    for n, shot in zip(names, shots):
+        Image.fromarray(shot).save(tmp_path / n)
+    # the right circle works; a circle on the painting, or one beside the sphere, says what is wrong
+    assert main(["capture", str(tmp_path), "-o", str(tmp_path / "ok"), "--sphere", "172,48,40"]) == 0
+    capsys.readouterr()
+    for circle, message in (("64,48,40", "shows no highlight in that circle"),  # over the paint
+                            ("160,48,40", "no highlight in that circle|below the painting's plane")):  # off the sphere's centre
+        out = tmp_path / f"bad-{circle}"
+        assert main(["capture", str(tmp_path), "-o", str(out), "--sphere", circle]) == 1
+        err = capsys.readouterr().err
+        assert re.search(message, err) and re.search(r"p\d\d\.png", err), err  # the photo is named
+        assert not out.exists()
+
+
+def test_lights_nearly_in_one_plane_are_warned_about(gl, tmp_path, capsys):
+    painting, h = _surface(48, 64)
+    # twelve lights from the left and the right only, a few degrees off the x-z plane
+    lights = [Light.raking(az + off, el) for az, off, el in
+              zip([0, 180] * 6, [2, -2, 1, -1, 3, -3, 0, 2, -2, 1, -1, 0], [20, 30, 40, 50, 60, 70, 25, 35, 45, 55, 65, 75])]
+    c = capture(*_photos(gl, painting, h, 0.05, lights=lights))
+    assert len(c.warnings) == 1 and "nearly in one plane" in c.warnings[0], c.warnings
+    assert capture(*_photos(gl, painting, h, 0.05, n=12)).warnings == []  # lights all round: nothing to say

@@ -83,6 +83,8 @@ class Capture:
     lights_from: str = "given"
     #: The share of pixels fitted on their colour (the rest on luminance; 0 without ``dichromatic``).
     colour_fitted: float = 0.0
+    #: What the caller should be told: a capture that was made but may be poor (lights nearly in a plane).
+    warnings: list = field(default_factory=list)
 
     @property
     def painting(self) -> np.ndarray:
@@ -93,7 +95,17 @@ class Capture:
 # ---------------------------------------------------------------------- lights
 
 
-def _unit_lights(lights, where: str) -> np.ndarray:
+#: The least height of a light above the painting's plane, as the z of its unit direction (sin 2 degrees):
+#: lower, it lights nothing but the relief's tops, and a direction below the plane is a mistake.
+MIN_LIGHT_Z = 0.035
+#: Below this, the smallest singular value of the unit light directions over the largest says they are
+#: nearly in one plane: the normals come back noisy along the plane's normal, and a warning says so.
+FLAT_LIGHTS = 0.05
+
+
+def _unit_lights(lights, where: str, names=None) -> np.ndarray:
+    """``lights`` (N, 3) as unit directions, or an :class:`InputError` naming the photo whose light cannot be
+    a capture's: zero, not unit, below (or in) the painting's plane; all of them in one plane."""
     L = np.asarray(lights, np.float64)
     if L.ndim != 2 or L.shape[1] != 3:
         raise InputError(f"{where} must be one direction x,y,z per image; got an array of shape {L.shape}")
@@ -105,6 +117,14 @@ def _unit_lights(lights, where: str) -> np.ndarray:
         k = int(np.argmax(np.abs(n - 1)))
         raise InputError(f"{where}: light directions must be unit vectors; image {k + 1}'s has length {n[k]:.3g}")
     L = L / n[:, None]
+    low = np.nonzero(L[:, 2] < MIN_LIGHT_Z)[0]
+    if len(low):
+        k = int(low[0])
+        photo = names[k] if names is not None else f"image {k + 1}"
+        elevation = math.degrees(math.asin(max(-1.0, min(1.0, L[k, 2]))))
+        raise InputError(f"{where}: the light of {photo} is {'below' if L[k, 2] < 0 else 'in'} the painting's plane "
+                         f"(direction {', '.join(f'{v:.3f}' for v in L[k])}, {elevation:.1f} degrees high; z is towards the "
+                         f"camera): lights must shine on the painting from at least {math.degrees(math.asin(MIN_LIGHT_Z)):.0f} degrees")
     if np.linalg.matrix_rank(L, tol=0.05) < 3:
         raise InputError(f"{where}: the light directions are all the same or in one plane (rank "
                          f"{np.linalg.matrix_rank(L, tol=0.05)}); photometric stereo needs lights from three independent directions")
@@ -133,7 +153,7 @@ def read_lp(path) -> tuple[list[Path], np.ndarray]:
     missing = [str(n) for n in names if not n.is_file()]
     if missing:
         raise InputError(f"lights file {str(path)!r} names {len(missing)} missing image(s), e.g. {missing[0]!r}")
-    return names, _unit_lights(L, f"lights file {str(path)!r}")
+    return names, _unit_lights(L, f"lights file {str(path)!r}", [n.name for n in names])
 
 
 def write_lp(path, names, lights) -> str:
@@ -144,7 +164,12 @@ def write_lp(path, names, lights) -> str:
     return text
 
 
-def sphere_lights(images, sphere) -> np.ndarray:
+#: A sphere's highlight is a small spot: its brightest pixels (within 95 % of the peak) lie within this
+#: share of the radius of their centroid, or the circle is taken for no shiny sphere's.
+HIGHLIGHT_SPREAD = 0.3
+
+
+def sphere_lights(images, sphere, names=None) -> np.ndarray:
     """Light directions from the highlight on a shiny sphere seen in each image (orthographic camera;
     images as photos, or as linear luminance (H, W) float):
     ``sphere`` = (x, y, r), its circle in pixels (x right, y down from the top-left). The highlight is the
@@ -169,11 +194,17 @@ def sphere_lights(images, sphere) -> np.ndarray:
         weights = grey[spot]
         hx = float((xx[spot] + 0.5) @ weights / weights.sum())
         hy = float((yy[spot] + 0.5) @ weights / weights.sum())
+        spread = float(np.sqrt((xx[spot] + 0.5 - hx) ** 2 + (yy[spot] + 0.5 - hy) ** 2).max()) / r
+        if spread > HIGHLIGHT_SPREAD:
+            photo = names[k] if names is not None else f"image {k + 1}"
+            raise InputError(f"--sphere {cx:g},{cy:g},{r:g}: {photo} shows no highlight in that circle (its brightest pixels "
+                             f"spread over {spread:.2f} of the radius; a shiny sphere's highlight is one small spot): is the "
+                             "circle the sphere's? (x,y the centre and r the radius, in pixels from the top-left)")
         nx, ny = (hx - cx) / r, -(hy - cy) / r
         nz = math.sqrt(max(0.0, 1.0 - nx * nx - ny * ny))
         n = np.array([nx, ny, nz])
         out.append(2 * n[2] * n - np.array([0.0, 0.0, 1.0]))
-    return _unit_lights(np.array(out), "the sphere's highlights")
+    return _unit_lights(np.array(out), f"the lights from the sphere at {cx:g},{cy:g},{r:g}", names)
 
 
 #: A photo's pixel is a sphere's highlight candidate where it is this many times its median over the
@@ -524,12 +555,17 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
                              "per photo inside a round outline): give the directions (an .lp file, --lights) or the "
                              "sphere's circle (--sphere X,Y,R)")
         # from the luminance already decoded: the photos are not read again, nor held all at once
-        lights = sphere_lights((lum[k] * np.float32(1 / 65535) for k in range(len(images))), sphere)
+        lights = sphere_lights((lum[k] * np.float32(1 / 65535) for k in range(len(images))), sphere, names)
     else:
         sphere = None
-    L = _unit_lights(lights, "the light directions")
+    L = _unit_lights(lights, "the light directions", names)
     if len(L) != len(images):
         raise InputError(f"{len(L)} light directions for {len(images)} photos")
+    warnings = []
+    sv = np.linalg.svd(L, compute_uv=False)
+    if sv[-1] < FLAT_LIGHTS * sv[0]:
+        warnings.append(f"the lights lie nearly in one plane (smallest spread {sv[-1] / sv[0]:.3f} of the largest, "
+                        f"under {FLAT_LIGHTS:g}): the normals will be noisy across it; light the painting from more sides")
     h, w = shape
     n_img = len(images)
     normals = np.zeros((h, w, 3), np.float32)
@@ -598,4 +634,4 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
                    midlevel=float(midlevel), confidence=confidence, lights=L,
                    residuals=np.sqrt(sq / np.maximum(kept, 1)), excluded=1.0 - kept / float(h * w), names=list(names),
                    sphere=None if sphere is None else tuple(float(v) for v in sphere), lights_from=lights_from,
-                   colour_fitted=colour_pixels / float(h * w))
+                   colour_fitted=colour_pixels / float(h * w), warnings=warnings)

@@ -222,6 +222,8 @@ def cmd_capture(args) -> int:
             how = "lights from a shiny sphere in the photos (none given: looking for one)"
         _say(f"impasto capture: {len(photos)} photos, {how}")
         c = capture(photos, lights, sphere=args.sphere, dichromatic=args.dichromatic, progress=progress)
+        for note in c.warnings:
+            _say(f"impasto capture: warning: {note}")
         if c.lights_from == "sphere found":
             how = "lights from the shiny sphere found at " + ",".join(f"{v:.1f}" for v in c.sphere)
             _say(f"impasto capture: {how} (x,y,r in pixels; if that is not the sphere, give --sphere X,Y,R or --lights)")
@@ -237,7 +239,7 @@ def cmd_capture(args) -> int:
                   "sphere": None if c.sphere is None else [round(v, 3) for v in c.sphere],
                   "residuals": [round(float(r), 6) for r in c.residuals], "excluded": [round(float(e), 4) for e in c.excluded],
                   "low_confidence_pixels": int((c.confidence < 0.3).sum()),
-                  "colour_fitted": round(float(c.colour_fitted), 4)}
+                  "colour_fitted": round(float(c.colour_fitted), 4), "warnings": c.warnings}
         files = {"painting.png": png_bytes(painting), "height.png": height_png_bytes(c.height),
                  "normal.png": png_bytes(encode_normal_map(c.normals, "opengl", 8)),
                  "params.json": _json.dumps(params, indent=2), "capture.json": _json.dumps(record, indent=2),
