@@ -67,6 +67,8 @@ def test_an_mp4_decodes_to_the_frames_within_the_codec_loss(gl, folder, tmp_path
     reader = imageio_ffmpeg.read_frames(str(out))
     meta = reader.__next__()
     assert tuple(meta["size"]) == (80, 54) and meta["fps"] == pytest.approx(12)
+    # tagged, so that players do not guess: limited range, BT.709 matrix and primaries, the sRGB curve
+    assert "yuv420p(tv, bt709/bt709/iec61966-2-1" in meta["pix_fmt"], meta
     decoded = [np.frombuffer(f, np.uint8).reshape(54, 80, 3) for f in reader]
     assert len(decoded) == 12
     base = impasto.build_settings(height_scale=0.04, samples=1, size=(80, 54))
@@ -141,3 +143,17 @@ def test_the_python_api_yields_frames_or_writes(gl, folder, tmp_path):
     files = impasto.animate(folder, motion="light", frames=3, samples=1, out=tmp_path / "f.gif")
     with Image.open(files[0]) as im:
         assert files == [tmp_path / "f.gif"] and im.n_frames == 3
+
+
+def test_a_gif_at_24_frames_a_second_plays_at_24(gl, folder, tmp_path):
+    # a GIF counts in hundredths: 41.67 ms frames are 40 and 50 ms in turn, a second for every 24 frames
+    out = tmp_path / "sweep.gif"
+    assert main(["animate", str(folder), "-o", str(out), "--frames", "48", "--fps", "24", "--samples", "1",
+                 "--size", "30x20"]) == 0
+    with Image.open(out) as im:
+        delays = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            delays.append(im.info["duration"])
+    assert len(delays) == 48 and set(delays) == {40, 50} and sum(delays[:24]) == sum(delays[24:]) == 1000
+    assert all(abs(sum(delays[:k]) - 1000 * k / 24) <= 5 for k in range(49))  # every frame within 5 ms of its time

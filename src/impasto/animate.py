@@ -33,10 +33,13 @@ from .scene import Light, RenderSettings, light_angles
 from .validate import check_choice, check_number
 
 __all__ = ["MOTIONS", "VIDEO_SUFFIXES", "frame_settings", "film_length", "animate", "render_film", "film_size",
-           "write_film", "gif_bytes", "output_kind"]
+           "write_film", "gif_bytes", "gif_durations", "output_kind", "VIDEO_COLOUR_TAGS"]
 
 MOTIONS = ("light", "orbit", "height")
 VIDEO_SUFFIXES = (".mp4", ".webm", ".gif")
+#: The colour tags of every video impasto writes: BT.709 matrix and primaries (those of sRGB), limited range,
+#: the sRGB transfer curve.
+VIDEO_COLOUR_TAGS = ("-colorspace", "bt709", "-color_primaries", "bt709", "-color_trc", "iec61966-2-1", "-color_range", "tv")
 _CODECS = {".mp4": ("libx264", "yuv420p"), ".webm": ("libvpx-vp9", "yuv420p")}
 _FRAME = "frame_{:04d}.png"
 _FRAME_NAME = re.compile(r"^frame_\d{4,}\.png$")
@@ -216,7 +219,10 @@ def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:
     codec, pix_fmt = _CODECS[kind]
     target = outputs.staging(out)
     target.parent.mkdir(parents=True, exist_ok=True)
-    params = ["-f", "mp4" if kind == ".mp4" else "webm"]
+    # frames are sRGB: converted to YUV by the BT.709 matrix in limited range, and tagged so (matrix, range,
+    # primaries, transfer), so that players do not guess (ffmpeg's default is BT.601, untagged)
+    params = ["-f", "mp4" if kind == ".mp4" else "webm", "-vf", "scale=out_color_matrix=bt709:out_range=tv,setparams="
+              "colorspace=bt709:color_primaries=bt709:color_trc=iec61966-2-1:range=tv", *VIDEO_COLOUR_TAGS]
     if kind == ".mp4":
         params += ["-movflags", "+faststart", "-preset", "superfast"]
     writer = ffmpeg.write_frames(str(target), size, fps=fps, codec=codec, pix_fmt_out=pix_fmt, quality=None,
@@ -255,5 +261,13 @@ def gif_bytes(films, fps: float, count: int | None = None, tick=None) -> bytes:
     images = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
     buf = io.BytesIO()
     images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], loop=0,
-                   duration=int(round(1000.0 / fps)), optimize=False, disposal=1)
+                   duration=gif_durations(len(images), fps), optimize=False, disposal=1)
     return buf.getvalue()
+
+
+def gif_durations(count: int, fps: float) -> list[int]:
+    """Each frame's delay in milliseconds, whole hundredths of a second (all a GIF can say), chosen so that
+    frame k starts at the hundredth nearest ``k / fps``: 24 frames/s alternate 40 and 50 ms and play at 24,
+    where 40 ms each would play at 25."""
+    starts = [round(100.0 * k / fps) for k in range(count + 1)]
+    return [10 * (b - a) for a, b in zip(starts, starts[1:])]
