@@ -26,14 +26,16 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3)
     args = ap.parse_args()
     w, h = map(int, args.size.split("x"))
+    with tempfile.TemporaryDirectory(prefix="impasto-bench-animate-") as tmp:  # its paintings and films go with it
+        _run(args, Path(tmp), w, h)
 
+
+def _run(args, work: Path, w: int, h: int) -> None:
     import impasto
     from impasto.animate import frame_settings, render_film, write_film
     from impasto.gl import Renderer
     from impasto.io import resolve_inputs
     from impasto.samples import demo_photo_path
-
-    work = Path(tempfile.mkdtemp(prefix="impasto-bench-animate-"))
     from impasto.cli import main as cli
 
     cli(["paint", str(demo_photo_path()), "-o", str(work / "painted"), "--no-preview"])

@@ -239,3 +239,14 @@ def test_shadow_options(gl, tmp_path, capsys):
     from impasto.cli import build_parser
 
     assert "(default off)" in build_parser()._subparsers._group_actions[0].choices["figures"].format_help()
+
+
+def test_options_are_taken_only_as_written(tmp_path, capsys):
+    # argparse would take --radi for --radii, and --height for --height-scale
+    for argv in (["paint", "photo.png", "-o", str(tmp_path / "o"), "--radi", "8"],
+                 ["render", "p.png", "h.png", "-o", str(tmp_path / "r.png"), "--height", "0.1"]):
+        with pytest.raises(SystemExit) as stop:
+            main(argv)
+        assert stop.value.code == 2
+        assert f"unrecognized arguments: {argv[-2]} {argv[-1]}" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())

@@ -261,3 +261,21 @@ def test_build_then_serialise_without_files(tmp_path, monkeypatch):
             ExportSettings(**bad)
     with pytest.raises(InputError, match="needs settings with a height_scale"):
         build_gltf(painting, height, ExportSettings())
+
+
+def test_a_real_size_of_another_shape_is_refused_and_a_width_alone_keeps_the_shape(inputs, tmp_path, capsys):
+    p, h, painting, height = inputs
+    rows, cols = painting.shape[:2]
+    assert main(["export", str(p), str(h), "-o", str(tmp_path / "sq.glb"), "--grid", "8", "--size-cm", f"60,{60 * 1.3 * rows / cols:g}"]) == 1
+    err = capsys.readouterr().err
+    assert "would be stretched" in err and f"({cols}x{rows})" in err and not (tmp_path / "sq.glb").exists()
+    assert main(["export", str(p), str(h), "-o", str(tmp_path / "w.glb"), "--grid", "8", "--height-scale", "0", "--size-cm", "60"]) == 0
+    lo, hi = load(tmp_path / "w.glb").vertices.min(0), load(tmp_path / "w.glb").vertices.max(0)
+    assert hi[0] - lo[0] == pytest.approx(0.6, abs=1e-6) and hi[1] - lo[1] == pytest.approx(0.6 * rows / cols, abs=1e-6)
+
+
+def test_maps_into_a_file_name_is_refused(inputs, tmp_path, capsys):
+    p, h, _, _ = inputs
+    assert main(["maps", str(p), str(h), "-o", str(tmp_path / "maps.zip")]) == 1
+    err = capsys.readouterr().err
+    assert "names a .zip file, but a folder is written here" in err and not (tmp_path / "maps.zip").exists()

@@ -136,11 +136,18 @@ class _Buffer:
         return other
 
 
-def normal_aspect_for(size_cm, aspect: float, mesh: str) -> float:
-    """The width / height the normal map's slopes are measured in: the real one for a plane of ``size_cm``."""
-    if size_cm is not None and mesh == "plane":
-        return float(size_cm[0]) / float(size_cm[1])
-    return aspect
+def real_size_cm(size_cm, aspect: float, shape) -> tuple[float, float]:
+    """``size_cm`` as (width, height) in cm for a painting of ``aspect`` (width / height) and ``shape``
+    (rows, cols): a width alone gives the height that keeps the painting's shape; a width and height of
+    another shape are refused, for they would stretch it."""
+    if len(size_cm) == 1:
+        return float(size_cm[0]), float(size_cm[0]) / aspect
+    wcm, hcm = (float(v) for v in size_cm)
+    if abs(wcm / hcm / aspect - 1.0) > 0.01:
+        raise InputError(f"size_cm {wcm:g},{hcm:g} is {wcm / hcm:.3g}:1 but the painting ({shape[1]}x{shape[0]}) is "
+                         f"{aspect:.3g}:1, and would be stretched: give its width alone ({wcm:g}) or a size of its shape "
+                         f"({wcm:g},{wcm / aspect:.4g})")
+    return wcm, hcm
 
 
 @dataclass(frozen=True)
@@ -170,9 +177,10 @@ class ExportSettings:
             object.__setattr__(self, "height_scale", check_range("height_scale", self.height_scale))
         object.__setattr__(self, "midlevel", check_range("midlevel", self.midlevel))
         if self.size_cm is not None:
+            given = (self.size_cm,) if isinstance(self.size_cm, (int, float)) else tuple(self.size_cm)
             object.__setattr__(self, "size_cm", tuple(
                 check_number("size_cm", v, minimum=0, exclusive_minimum=True, maximum=1e7)
-                for v in check_vector("size_cm", self.size_cm, 2)))
+                for v in (check_vector("size_cm", given, 1) if len(given) == 1 else check_vector("size_cm", given, 2))))
         if not isinstance(self.flat, (bool, np.bool_)):
             raise InputError(f"flat must be True or False; got {self.flat!r}")
         object.__setattr__(self, "flat", bool(self.flat))
@@ -203,6 +211,7 @@ def build_gltf(painting: np.ndarray, height: np.ndarray, settings: ExportSetting
     s, mid, mesh, flat, size_cm = settings.height_scale, settings.midlevel, settings.mesh, settings.flat, settings.size_cm
     ph, pw = painting.shape[:2]
     aspect = pw / ph
+    size_cm = None if size_cm is None else real_size_cm(size_cm, aspect, painting.shape[:2])
     rows = settings.grid
     if rows is None:  # a flat plane needs no grid: two triangles carry the normal map
         rows = 1 if flat and mesh == "plane" else max(1, min(height.shape[0], 256))
@@ -211,7 +220,9 @@ def build_gltf(painting: np.ndarray, height: np.ndarray, settings: ExportSetting
         raise InputError(f"grid {rows} makes {count:,} vertices, over the export limit of {MAX_VERTICES:,}; choose a smaller grid")
 
     t0 = time.perf_counter()
-    nmap = encode_normal_map(normals(height, s, settings.normal_filter, aspect=normal_aspect_for(size_cm, aspect, mesh)), "opengl", 8)
+    # the slopes as on the plane of the real size (its shape, within 1 %)
+    normal_aspect = size_cm[0] / size_cm[1] if size_cm is not None and mesh == "plane" else aspect
+    nmap = encode_normal_map(normals(height, s, settings.normal_filter, aspect=normal_aspect), "opengl", 8)
     # the two PNGs encode on worker threads (Pillow releases the GIL) while the mesh is built
     pool = concurrent.futures.ThreadPoolExecutor(max_workers=2)
     pngs = {"basecolor": pool.submit(png_bytes, painting, compress_level=4),

@@ -37,6 +37,9 @@ __all__ = ["Outputs", "write_file", "clean_leftovers", "STAGING_PREFIX"]
 
 #: Hidden staging files and folders are named ``.impasto-<pid>-<random>[suffix]``.
 STAGING_PREFIX = ".impasto-"
+#: Suffixes of files, never of a folder: an output folder so named is a mistake (``maps -o maps.zip``).
+FILE_SUFFIXES = (".zip", ".tar", ".gz", ".tgz", ".7z", ".json", ".toml", ".glb", ".gltf", ".bin", ".mp4", ".webm",
+                 ".gif", ".npy", ".obj", ".ply", ".lp", ".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".exr", ".html")
 _STAGING = re.compile(r"^\.impasto-(\d+)-")
 _RENAME_EXCHANGE = 2
 
@@ -269,6 +272,9 @@ class Outputs:
         self._check_name(path, what)
         if path.exists() and not path.is_dir():
             raise InputError(f"{what} {str(path)!r} exists and is not a folder")
+        if not path.exists() and path.suffix.lower() in FILE_SUFFIXES:
+            raise InputError(f"{what} {str(path)!r} names a {path.suffix} file, but a folder is written here (its files "
+                             f"inside it): give a folder's name, such as {str(path.with_suffix(''))!r}")
         self._refuse_input(path, what, owned)
         parent = self._prepare_parent(path)
         if path.is_dir():

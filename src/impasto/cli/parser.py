@@ -4,6 +4,7 @@ errors between the user's words (options) and the library's (parameters)."""
 from __future__ import annotations
 
 import argparse
+import functools
 import re
 
 from ..folder import FOLDER_FILES
@@ -20,13 +21,15 @@ def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
 
     parser = argparse.ArgumentParser(
-        prog="impasto",
+        prog="impasto", allow_abbrev=False,
         description="Paintings that stand out of the screen: a painting and its paint relief rendered as a lit 3D surface.",
     )
     parser.add_argument("--version", action="version", version=f"impasto {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    # options are taken only as written: --radi is no --radii (argparse's prefix matching is off)
+    command = functools.partial(sub.add_parser, allow_abbrev=False)
 
-    p = sub.add_parser("paint", help="paint a photo with brush strokes and record their relief",
+    p = command("paint", help="paint a photo with brush strokes and record their relief",
                        description="Paint PHOTO with curved brush strokes (Hertzmann 1998) and record the height each stroke "
                                    "leaves (Hertzmann 2002). Writes " + ", ".join(FOLDER_FILES) + " to DIR.")
     p.add_argument("photo", metavar="PHOTO", help="any image Pillow reads (grey and RGBA are fine)")
@@ -55,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--buildup", type=_param("--buildup"), metavar="B",
                    help=f"how far a layer's later strokes rise above its earlier ones (each layer lies on the one below), in units of their relief (default {PaintParams().buildup:g})")
 
-    p = sub.add_parser("render", help="render a painting and its heightfield to an image",
+    p = command("render", help="render a painting and its heightfield to an image",
                        description="Render PAINTING with the relief HEIGHT (or an 'impasto paint' folder) to OUT.")
     _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output image (.png, .jpg, .tif)")
@@ -63,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--save-settings", metavar="FILE", help="also write the settings this render used (.json or .toml)")
     add_render_options(p)
 
-    p = sub.add_parser("view", help="open the painting in a window: orbit, zoom, move the light, change every setting",
+    p = command("view", help="open the painting in a window: orbit, zoom, move the light, change every setting",
                        description="The painting in real time, through the same renderer as 'impasto render'. "
                                    "Keys: " + ", ".join(f"{k} {t.split(':')[0]}" for k, (_, t) in KEY_BINDINGS.items()) + ".")
     _add_painting(p)
@@ -77,7 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="grid drawn, at half resolution, while a mouse button is held, so dragging keeps up; 0: always the full view (default 64)")
     add_render_options(p, view=True)
 
-    p = sub.add_parser("animate", help="a film of the painting: a light sweep, a turntable or growing relief",
+    p = command("animate", help="a film of the painting: a light sweep, a turntable or growing relief",
                        description="Render a film of PAINTING with HEIGHT (or an 'impasto paint' folder): the light's azimuth "
                                    "turning a full circle (light), the camera turning round the painting (orbit), or the "
                                    "height scale growing from 0 and back (height). The render options set the view the "
@@ -93,7 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--settings", metavar="FILE", help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
     add_render_options(p)
 
-    p = sub.add_parser("capture", help="a real painting's relief and colour from photos under moving light (photometric stereo)",
+    p = command("capture", help="a real painting's relief and colour from photos under moving light (photometric stereo)",
                        description="Photos of one painting from one fixed camera, each under a light from another direction "
                                    "(an RTI capture), become a painting folder: the albedo as painting.png, the relief as "
                                    "height.png, normal.png, params.json, capture.json (lights, residuals), confidence.png and "
@@ -114,7 +117,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
                    help="the relief's height scale, object units (default: the one recovered, the painting 1 unit tall)")
 
-    p = sub.add_parser("batch", help="run a command over many inputs on Dask workers (this machine or a cluster)",
+    p = command("batch", help="run a command over many inputs on Dask workers (this machine or a cluster)",
                        description="Run 'impasto JOB' for every input on Dask workers, each into OUT/<name>/ (the folder appears "
                                    "whole), then the --then steps on it; OUT/manifest.jsonl lists every item. A rerun skips "
                                    "finished items. Options not listed here go to each item's command (e.g. --style "
@@ -131,14 +134,14 @@ def build_parser() -> argparse.ArgumentParser:
                    "its workers need impasto installed")
     p.add_argument("--retries", type=_int("--retries", minimum=0, maximum=100), default=0, metavar="K", help="tries again for failed items (default 0)")
 
-    p = sub.add_parser("figures", help="remake the paper's figures on a painting",
+    p = command("figures", help="remake the paper's figures on a painting",
                        description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
     _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the figures (created if missing; its other files are kept)")
     p.add_argument("--panel-width", type=_int("--panel-width", minimum=16, maximum=4096), default=480, metavar="PX", help="width of each panel in pixels (default 480)")
     add_render_options(p, figures=True)
 
-    p = sub.add_parser("normals", help="write the normal map of a heightfield",
+    p = command("normals", help="write the normal map of a heightfield",
                        description="The normal map the renderer shades with, as an RGB PNG.")
     p.add_argument("height", metavar="HEIGHT", help="the heightfield, or a folder written by 'impasto paint' (then its height scale is the default)")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output .png")
@@ -149,7 +152,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--aspect", type=_num("--aspect", minimum=0, exclusive_minimum=True), metavar="A",
                    help="width/height of the surface in object units (default: the heightfield's)")
 
-    p = sub.add_parser("export", help="write the painting as a glTF 2.0 asset (.glb or .gltf) for engines and 3D tools",
+    p = command("export", help="write the painting as a glTF 2.0 asset (.glb or .gltf) for engines and 3D tools",
                        description="The displaced mesh (positions, normals, tangents, UVs), the painting as baseColorTexture and "
                                    "the heightfield's normal map as normalTexture, lit the way impasto's 'both' mode lights it.")
     _add_painting(p)
@@ -157,13 +160,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--grid", type=_ranged("--grid", "export_grid"), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256; --flat: 1)")
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
     p.add_argument("--midlevel", type=_ranged("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
-    p.add_argument("--size-cm", type=_arg(lambda t: parse_vector("--size-cm", t, 2, minimum=0)), metavar="W,H", help="real size of the painting in centimetres (glTF is in metres; default: 1 unit = 1 m)")
+    p.add_argument("--size-cm", type=_arg(lambda t: parse_vector("--size-cm", t, 2 if "," in t else 1, minimum=0)), metavar="W[,H]",
+                   help="real size of the painting in centimetres: its width (the height follows its shape) or width,height "
+                        "of its shape (glTF is in metres; default: 1 unit = 1 m)")
     p.add_argument("--flat", action="store_true", help="an undisplaced surface that the normal map alone lights (a plane: 4 vertices)")
     p.add_argument("--mesh", default="plane", metavar="|".join(BUILTIN_MESHES) + "|FILE", help="surface to paint on (default plane)")
     p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central", help="central | sobel | scharr (default central)")
     p.add_argument("--shininess", type=_ranged("--shininess"), default=Material().shininess, metavar="N", help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
 
-    p = sub.add_parser("maps", help="write the texture set engines expect: base colour, normal (OpenGL, DirectX), height, AO",
+    p = command("maps", help="write the texture set engines expect: base colour, normal (OpenGL, DirectX), height, AO",
                        description="basecolor.png, normal_opengl.png, normal_directx.png, 16-bit height.png, ao.png, maps.json "
                                    "(scale, midlevel) and README.txt (Blender, three.js, Unity, Unreal).")
     _add_painting(p)
@@ -172,11 +177,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--midlevel", type=_ranged("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
     p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central", help="central | sobel | scharr (default central)")
 
-    p = sub.add_parser("glsl", help="write impasto.glsl: the paper's displacement, normal-from-height and Blinn-Phong for your own shaders",
+    p = command("glsl", help="write impasto.glsl: the paper's displacement, normal-from-height and Blinn-Phong for your own shaders",
                        description="The standalone GLSL library impasto's renderer is built from (functions only, GLSL 3.30+).")
     p.add_argument("-o", "--output", metavar="FILE", help="where to write it (default: print it)")
 
-    p = sub.add_parser("demo", help="paint the bundled photo and write a gallery of the paper's figures",
+    p = command("demo", help="paint the bundled photo and write a gallery of the paper's figures",
                        description="Paints the photo that ships with impasto (as 'impasto paint' does), then renders it "
                                    "and remakes the paper's figures on it.")
     p.add_argument("-o", "--output", default="impasto-demo", metavar="DIR", help="folder to write (default ./impasto-demo)")
