@@ -352,6 +352,9 @@ class Viewer:
             imgui.same_line()
         if imgui.button("reset"):
             nav.reset()
+        imgui.same_line()
+        if imgui.button("help"):
+            self.show_help = not self.show_help
         if imgui.button("screenshot"):
             self.message = self._screenshot_message()
         imgui.same_line()
@@ -359,9 +362,6 @@ class Viewer:
         imgui.same_line()
         if imgui.button("record 4 s"):  # the same film impasto animate writes, from this view
             self.message = self._record_message(("light", "orbit", "height")[self.record_motion])
-        imgui.same_line()
-        if imgui.button("help"):
-            self.show_help = not self.show_help
         s2 = nav.settings
         updated = s2.replace(**{k: v for k, v in changes.items() if getattr(s2, k) != v})
         nav.settings = updated
