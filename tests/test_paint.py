@@ -2,6 +2,7 @@
 
 import json
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -479,7 +480,7 @@ def test_paint_command_refuses_bad_photos(gl, tmp_path, capsys, monkeypatch):
     cases["missing.png"] = "does not exist"
     monkeypatch.setattr("impasto.painter.layers.MAX_PAINT_PIXELS", 8000)
     for name, message in cases.items():
-        out = tmp_path / f"out-{name}"
+        out = tmp_path / f"out-{Path(name).stem}"  # a folder, not named like a file
         assert main(["paint", str(tmp_path / name), "-o", str(out)]) == 1, name
         err = capsys.readouterr().err
         assert message in err and "Traceback" not in err, (name, err)

@@ -38,7 +38,7 @@ def test_negative_vectors_as_users_type_them(folder, tmp_path):
     assert (_read(a) == _read(b)).all()
     assert main(["render", str(folder), "-o", str(a), "--light-pos", "-1,-1,2", "--azimuth", "-1e1", "--samples", "1"]) == 0
     assert main(["render", str(folder), "-o", str(a), "--light-azimuth", "-30", "--background", "-0,0,0"]) == 0
-    assert main(["export", str(folder), "-o", str(tmp_path / "x.glb"), "--midlevel", "-0.5", "--size-cm", "30,20"]) == 0
+    assert main(["export", str(folder), "-o", str(tmp_path / "x.glb"), "--midlevel", "-0.5", "--size-cm", "32,24"]) == 0
 
 
 def test_the_relief_does_not_depend_on_how_the_painting_is_given(folder, tmp_path, capsys):
