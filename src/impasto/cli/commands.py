@@ -487,7 +487,7 @@ def cmd_demo(args) -> int:
     print(f"impasto demo painted {photo.name} with {result.stroke_count} strokes and wrote {len(files)} files to {folder.resolve()}:")
     for f in files:
         print(f"  {f}")
-    print(f"look at it in 3D: impasto view {folder}    (pip install 'impasto[viewer]')")
+    print(f"look at it in 3D: impasto view {folder}    (the viewer extra: pip install '.[viewer]' in impasto's folder)")
     return 0
 
 
