@@ -68,6 +68,12 @@ def test_a_batch_equals_the_single_commands_and_survives_a_bad_photo(client, tmp
     rows = run([str(p) for p in photos] + [str(tmp_path / "in" / "bad.png")], out, options=["--seed", "3"], client=client)
     assert [r["status"] for r in rows] == ["skipped", "skipped", "skipped", "done"]
     assert (out / "p1" / "painting.png").stat().st_mtime_ns == before
+    # a photo replaced under the same name is another input: its painting is made again, of the new photo
+    Image.fromarray(np.asarray(Image.open(photos[2]))[::-1].copy()).save(photos[1])
+    rows = run([str(p) for p in photos], out, options=["--seed", "3"], client=client)
+    assert [r["status"] for r in rows] == ["skipped", "done", "skipped"]
+    assert main(["paint", str(photos[1]), "-o", str(tmp_path / "single" / "new1"), "--seed", "3"]) == 0
+    _same_painting(out / "p1", tmp_path / "single" / "new1")
 
 
 def test_a_killed_worker_loses_no_item(client, tmp_path):

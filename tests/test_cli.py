@@ -138,6 +138,12 @@ def test_painting_folders_bring_their_height_scale(gl, inputs, tmp_path):
     out2 = tmp_path / "figs2"
     assert main(["figures", str(folder), "-o", str(out2), "--panel-width", "48", "--samples", "1", "--height-scale", "0.3"]) == 0
     assert (out / "fig3.png").read_bytes() == (out2 / "fig3.png").read_bytes()
+    # and in Python: figure_images of the folder, as the command line's, not at the default height scale
+    from impasto.figures import figure_images
+
+    python = figure_images(folder, panel_width=48, samples=1)["fig3.png"]
+    assert np.array_equal(python, np.asarray(Image.open(out / "fig3.png")))
+    assert not np.array_equal(python, figure_images(inputs / "p.png", inputs / "h.png", panel_width=48, samples=1)["fig3.png"])
 
 
 @pytest.mark.parametrize("option, key, build", [

@@ -683,6 +683,7 @@ def test_radii_on_the_command_line_take_pixels_or_percent(gl, tmp_path):
     assert main(["paint", str(photo), "-o", str(tmp_path / "pc"), "--radii", "10%,5%", "--no-preview"]) == 0
     params = json.loads((tmp_path / "pc" / "params.json").read_text())
     assert params["params"]["radii"] == [10.0, 5.0] and params["params"]["radii_unit"] == "%"
+    assert params["jitter"].startswith("added:")  # as jitter_colors does it (a dark colour moves as much as a light one)
     assert [layer["radius"] for layer in params["layers"]] == [8.0, 4.0]
     assert main(["paint", str(photo), "-o", str(tmp_path / "px"), "--radii", "6,3", "--no-preview"]) == 0
     params = json.loads((tmp_path / "px" / "params.json").read_text())

@@ -115,16 +115,13 @@ def animate(painting, height=None, *, motion: str = "light", frames: int | None 
 
     Returns the generator of frames, or (with ``out``) the files written.
     """
-    from .folder import choose_height_scale
     from .io import resolve_inputs
-    from .render import build_settings
+    from .render import view_settings
 
     check_choice("motion", motion, MOTIONS)
     count, fps = film_length(frames, fps, seconds)
     inputs = resolve_inputs(painting, height)
-    if settings is None:
-        options["height_scale"] = choose_height_scale(options.get("height_scale"), inputs.height_scale)
-    base = build_settings(settings, **options)
+    base = view_settings(inputs, settings, **options)
     if out is None:
         return _frames(inputs, base, motion, count)
     return write_film(inputs, base, motion, count, fps, out, progress=progress)

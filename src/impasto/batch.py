@@ -3,7 +3,8 @@
 Each item runs the single command (``impasto paint``, ``render``, ``export`` or ``animate``) in a worker
 process, into a hidden staging folder beside its final one, then the ``then`` steps on the result, and
 the folder ``OUT/<name>`` appears whole by one rename, with ``batch.json`` saying what made it. A rerun
-skips the items whose folder says the same job, and redoes the rest; ``OUT/manifest.jsonl`` has one line per
+skips the items whose folder says the same job, input (its size and time) and impasto version, and redoes
+the rest; ``OUT/manifest.jsonl`` has one line per
 item (input, name, status done / failed / skipped, seconds, worker, error). A failed item never stops the
 batch. Workers are processes with one thread each, so each holds its own EGL context, made in the worker
 (Dask starts its workers by spawning, never by forking a process that has OpenGL).
@@ -181,7 +182,7 @@ def run_item(item: dict, out: str) -> dict:
             if code != 0:
                 message = err.getvalue().strip().splitlines()
                 raise ImpastoError(message[-1] if message else f"impasto {argv[0]} exited with {code}")
-        (staging / _MARK).write_text(json.dumps({"argv": item["argv"], "then": item["then"]}))
+        (staging / _MARK).write_text(json.dumps(_made_from(item)))
         if final.exists():
             shutil.rmtree(final)
         os.replace(staging, final)  # the item's folder appears whole
@@ -192,10 +193,29 @@ def run_item(item: dict, out: str) -> dict:
     return row
 
 
+def _made_from(item: dict) -> dict:
+    """What an item's folder is made from, as its ``batch.json`` records it: the job's argv and steps,
+    impasto's version, and the input as it is now (each file's size and modification time: a photo
+    replaced under the same name is another input)."""
+    from . import __version__
+
+    source = Path(item["input"])
+    files = [source / n for n in ("painting.png", "height.png", "params.json")] if source.is_dir() else [source]
+    stats = []
+    for f in files:
+        try:
+            st = f.stat()
+            stats.append([f.name, st.st_size, st.st_mtime_ns])
+        except OSError:
+            stats.append([f.name, None, None])
+    return {"argv": item["argv"], "then": item["then"], "impasto": __version__, "input": stats}
+
+
 def _complete(item: dict, out: Path) -> bool:
+    """Whether ``OUT/<name>`` was made by this item from its input as it is now, by this impasto."""
     mark = out / item["name"] / _MARK
     try:
-        return json.loads(mark.read_text()) == {"argv": item["argv"], "then": item["then"]}
+        return json.loads(mark.read_text()) == _made_from(item)
     except (OSError, ValueError):
         return False
 

@@ -142,7 +142,7 @@ def contact_sheet(rows: list[np.ndarray]) -> np.ndarray:
 
 
 def figure_images(painting, height=None, *, settings: RenderSettings | None = None, panel_width: int = 480,
-                  progress=None) -> dict[str, np.ndarray]:
+                  progress=None, **options) -> dict[str, np.ndarray]:
     """The figures of :data:`FIGURE_FILES` as ``uint8 (H, W, 3)`` sRGB images, by file name.
 
     Parameters
@@ -150,7 +150,10 @@ def figure_images(painting, height=None, *, settings: RenderSettings | None = No
     painting, height : paths or arrays (or a painting folder and None), as for :func:`impasto.render`
     settings : RenderSettings, optional
         Base settings (height scale, light, material, samples) the figures vary; default: the renderer's
-        with :data:`FIGURE_DEFAULTS` (no shadows or occlusion, as the paper drew them).
+        with :data:`FIGURE_DEFAULTS` (no shadows or occlusion, as the paper drew them) and the height
+        scale of a painting folder (:func:`impasto.render.view_settings`).
+    **options
+        Render options over those, as for :func:`impasto.render`.
     panel_width : int
         Width of each panel in pixels; the height follows the painting's aspect.
     progress : callable(str), optional
@@ -158,8 +161,10 @@ def figure_images(painting, height=None, *, settings: RenderSettings | None = No
     """
     from .gl import Renderer
 
+    from .render import view_settings
+
     inputs = resolve_inputs(painting, height)
-    base = settings if settings is not None else RenderSettings(**FIGURE_DEFAULTS)
+    base = view_settings(inputs, settings, **({**FIGURE_DEFAULTS, **options} if settings is None else options))
     ph, pw = inputs.painting.shape[:2]
     size = (int(panel_width), max(2, int(round(panel_width * ph / pw))))
     base = base.replace(size=size)
@@ -183,7 +188,7 @@ def figure_images(painting, height=None, *, settings: RenderSettings | None = No
 
 
 def make_figures(painting, height=None, out_dir=".", *, settings: RenderSettings | None = None,
-                 panel_width: int = 480, progress=None) -> list[Path]:
+                 panel_width: int = 480, progress=None, **options) -> list[Path]:
     """Render the paper's figures for a painting into the folder ``out_dir``; returns the files written.
 
     ``out_dir`` is made if missing and gets :data:`FIGURE_FILES` (other files in it are kept); it is
@@ -192,6 +197,6 @@ def make_figures(painting, height=None, out_dir=".", *, settings: RenderSettings
     """
     with Outputs(inputs=input_paths(painting, height)) as out:
         folder = out.folder(out_dir, owned=FIGURE_FILES)
-        images = figure_images(painting, height, settings=settings, panel_width=panel_width, progress=progress)
+        images = figure_images(painting, height, settings=settings, panel_width=panel_width, progress=progress, **options)
         files = [out.write(folder / name, png_bytes(img)) for name, img in images.items()]
     return files

@@ -218,6 +218,7 @@ def _params_json(p: "Painting", source: str) -> dict:
     from . import __version__
 
     from .painter.layers import CANVAS_COLOR
+    from .painter.params import JITTER_RULE
 
     h, w = p.painting.shape[:2]
     return {
@@ -231,7 +232,7 @@ def _params_json(p: "Painting", source: str) -> dict:
                    for s in p.stats],
         "canvas_color": list(CANVAS_COLOR),
         "compositing": COMPOSITING,
-        "jitter": "hue + j_h (u - 1/2) turns; saturation, value, R, G, B times 1 + j (u - 1/2); u uniform in [0, 1) per stroke",
+        "jitter": JITTER_RULE,
     }
 
 

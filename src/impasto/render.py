@@ -8,7 +8,7 @@ from .errors import InputError
 from .io import resolve_inputs
 from .scene import DEFAULT_LIGHT_AZIMUTH, DEFAULT_LIGHT_ELEVATION, Camera, Light, Material, RenderSettings
 
-__all__ = ["build_settings", "render", "RENDER_OPTIONS"]
+__all__ = ["build_settings", "view_settings", "render", "RENDER_OPTIONS"]
 
 _CAMERA = ("azimuth", "elevation", "distance", "fov", "zoom")
 _MATERIAL = ("ambient", "diffuse", "specular", "shininess", "blend", "unpainted")
@@ -61,6 +61,19 @@ def build_settings(settings: RenderSettings | None = None, **options) -> RenderS
     return base.replace(**changes) if changes else base
 
 
+def view_settings(inputs, settings: RenderSettings | None = None, **options) -> RenderSettings:
+    """The settings a view of ``inputs`` (:func:`impasto.io.resolve_inputs`) asks for: ``options`` over
+    ``settings``, where settings given bring their own height scale; without them the height scale is
+    the one given, else the one the painting folder records (its ``params.json``), else the default.
+    Every caller that renders a painting it was handed (render, animate, figures, the command line)
+    takes its settings from here."""
+    from .folder import choose_height_scale
+
+    if settings is None:
+        options["height_scale"] = choose_height_scale(options.get("height_scale"), inputs.height_scale)
+    return build_settings(settings, **options)
+
+
 def render(painting, height=None, settings: RenderSettings | None = None, **options) -> np.ndarray:
     """Render a painting and its heightfield as a lit 3D surface.
 
@@ -89,12 +102,8 @@ def render(painting, height=None, settings: RenderSettings | None = None, **opti
     """
     from .gl import Renderer
 
-    from .folder import choose_height_scale
-
     inputs = resolve_inputs(painting, height)
-    if settings is None:  # (settings given bring their own height scale)
-        options["height_scale"] = choose_height_scale(options.get("height_scale"), inputs.height_scale)
-    s = build_settings(settings, **options)
+    s = view_settings(inputs, settings, **options)
     renderer = Renderer(inputs.painting, inputs.height)
     try:
         return renderer.render(s)

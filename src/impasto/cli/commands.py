@@ -48,15 +48,11 @@ def _scale_note(settings, inputs, given: bool) -> str:
 def _settings(args, inputs):
     """The settings a render, view or figures command asked for: a settings file (if any), then the
     height scale a painting folder records (unless given), then the options on the command line."""
-    from ..folder import choose_height_scale
-    from ..render import build_settings
+    from ..render import view_settings
     from ..settings_file import load_settings
 
     base = load_settings(args.settings) if getattr(args, "settings", None) else None
-    options = _render_options(args)
-    if base is None:  # (a settings file brings its own height scale)
-        options["height_scale"] = choose_height_scale(options.get("height_scale"), inputs.height_scale)
-    return build_settings(base, **options)
+    return view_settings(inputs, base, **_render_options(args))
 
 
 def cmd_render(args) -> int:

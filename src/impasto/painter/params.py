@@ -30,6 +30,9 @@ __all__ = ["PaintParams", "STYLES", "BRUSHES", "RADII_UNITS", "MAX_PAINT_PIXELS"
 #: Brush textures impasto makes (see :mod:`impasto.painter.brush`).
 BRUSHES = ("bristle", "round", "knife")
 
+#: How colour jitter is applied (:func:`impasto.painter.strokes.jitter_colors`), as ``params.json`` says it.
+JITTER_RULE = ("added: hue + j_h (u - 1/2) turns; saturation, value, R, G and B + j (u - 1/2) of their full range, "
+               "then clipped; u uniform in [0, 1) per stroke and channel")
 #: How ``radii`` are given: percent of the photo's shorter side, or pixels.
 RADII_UNITS = ("%", "px")
 #: The shorter side (pixels) at which relative radii are the paper's: the presets' 2, 1, 0.5 % are 8, 4, 2 px.
