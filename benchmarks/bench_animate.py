@@ -34,7 +34,7 @@ def _run(args, work: Path, w: int, h: int) -> None:
     import impasto
     from impasto.animate import frame_settings, render_film, write_film
     from impasto.gl import Renderer
-    from impasto.io import resolve_inputs
+    from impasto.folder import resolve_inputs
     from impasto.samples import demo_photo_path
     from impasto.cli import main as cli
 

@@ -26,7 +26,7 @@ def main() -> None:
     import distributed
     from PIL import Image
 
-    from impasto.batch import run
+    from impasto.cli.batch import run
     from impasto.samples import demo_photo_path
 
     work = Path(tempfile.mkdtemp(prefix="impasto-bench-batch-"))

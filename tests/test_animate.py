@@ -109,7 +109,7 @@ def test_bad_films_are_refused_and_write_nothing(gl, folder, tmp_path, capsys, a
 def test_a_film_stopped_midway_or_without_its_codec_leaves_nothing(gl, folder, tmp_path, monkeypatch, capsys):
     import importlib
 
-    from impasto.io import resolve_inputs
+    from impasto.folder import resolve_inputs
 
     animate_module = importlib.import_module("impasto.animate")
 

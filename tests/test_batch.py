@@ -48,7 +48,7 @@ def _same_painting(a, b):
 
 
 def test_a_batch_equals_the_single_commands_and_survives_a_bad_photo(client, tmp_path):
-    from impasto.batch import run
+    from impasto.cli.batch import run
 
     photos = _photos(tmp_path / "in")
     (tmp_path / "in" / "bad.png").write_bytes(b"not a png")
@@ -77,7 +77,7 @@ def test_a_batch_equals_the_single_commands_and_survives_a_bad_photo(client, tmp
 
 
 def test_a_killed_worker_loses_no_item(client, tmp_path):
-    from impasto.batch import run
+    from impasto.cli.batch import run
 
     photos = _photos(tmp_path / "in", n=4, size=(300, 200))
     pids = list(client.run(os.getpid).values())
@@ -118,7 +118,7 @@ def test_the_command_line_and_its_errors(tmp_path, capsys, monkeypatch):
     assert not (tmp_path / "y").exists()  # a batch that could not start leaves no OUT
     import importlib
 
-    batch = importlib.import_module("impasto.batch")
+    batch = importlib.import_module("impasto.cli.batch")
 
     def missing():
         raise batch.ImpastoError(batch._INSTALL)
@@ -129,7 +129,7 @@ def test_the_command_line_and_its_errors(tmp_path, capsys, monkeypatch):
 
 
 def test_a_batch_over_an_earlier_batch_ignores_what_is_not_a_painting(client, tmp_path, capsys):
-    from impasto.batch import run
+    from impasto.cli.batch import run
 
     _photos(tmp_path / "in", n=2)
     (tmp_path / "in" / "notes.txt").write_text("a photo's notes")
@@ -158,7 +158,7 @@ class _Stop:
 
 
 def test_a_stopped_batch_leaves_out_as_it_was_or_its_finished_items(client, tmp_path):
-    from impasto.batch import run
+    from impasto.cli.batch import run
 
     photos = [str(p) for p in _photos(tmp_path / "in", n=3)]
     out = tmp_path / "out"

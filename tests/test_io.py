@@ -6,7 +6,8 @@ import pytest
 from PIL import Image
 
 from impasto import InputError, read_height, read_painting, write_png
-from impasto.io import resolve_inputs, write_image
+from impasto.folder import resolve_inputs
+from impasto.io import write_image
 
 
 def test_16bit_png_round_trip_is_exact(tmp_path):

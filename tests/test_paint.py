@@ -16,6 +16,7 @@ from impasto.painter.brush import brush_textures
 from impasto.folder import FOLDER_FILES
 from impasto.painter.layers import CANVAS_COLOR
 from impasto.painter.params import REFERENCE_SIDE
+from impasto.painter.ribbons import ribbon_chunks
 from impasto.painter.strokes import StrokeLayer, bspline_beziers, bspline_samples, jitter_colors, place_strokes, trace_strokes
 
 
@@ -238,7 +239,7 @@ def _layer(points, radius, color=(255, 128, 0)):
 def test_straight_stroke_covers_a_capsule(gl):
     c = _canvas(gl)
     try:
-        c.draw(_layer([[12, 24], [22, 24], [32, 24], [42, 24]], 6.0), alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1),
+        c.draw(_layer([[12, 24], [22, 24], [32, 24], [42, 24]], 6.0), ribbon_chunks, alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1),
                thickness=1.0, variant=np.zeros(1))
         rgba = c.read_color()
     finally:
@@ -259,7 +260,7 @@ def test_hidden_stroke_leaves_no_relief_and_heights_do_not_add(gl):
         c = _canvas(gl)
         try:
             for k, layer in enumerate(layers):
-                c.draw(layer, alpha=1.0, depth=(1 - (k + 1) / 4, 1 - k / 4),
+                c.draw(layer, ribbon_chunks, alpha=1.0, depth=(1 - (k + 1) / 4, 1 - k / 4),
                        base=np.array([2.0 * k]), thickness=3.0 if layer is under else 1.0, variant=np.zeros(1))
             results.append((c.read_color(), c.read_height()))
         finally:
@@ -279,7 +280,7 @@ def test_a_translucent_stroke_never_blends_over_itself(gl):
     loop = [[10, 24], [30, 24], [50, 24], [30, 25], [10, 26]]
     c = _canvas(gl)
     try:
-        c.draw(_layer(loop, 6.0), alpha=0.5, depth=(0.0, 1.0), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
+        c.draw(_layer(loop, 6.0), ribbon_chunks, alpha=0.5, depth=(0.0, 1.0), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
         a = c.read_color()[..., 3]
     finally:
         c.release()
@@ -494,14 +495,14 @@ def test_a_small_stroke_on_a_thick_one_sits_on_top(gl):
     small = _layer([[20, 24], [32, 24], [44, 24]], 3.0, color=(0, 0, 255))
     c = _canvas(gl)
     try:
-        c.draw(thick, alpha=1.0, depth=(0.5, 1.0), base=np.zeros(1), thickness=4.0, variant=np.zeros(1))
+        c.draw(thick, ribbon_chunks, alpha=1.0, depth=(0.5, 1.0), base=np.zeros(1), thickness=4.0, variant=np.zeros(1))
         below = c.read_height()
         c.set_below(below)  # the first layer has dried
-        c.draw(small, alpha=1.0, depth=(0.0, 0.5), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
+        c.draw(small, ribbon_chunks, alpha=1.0, depth=(0.0, 0.5), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
         after = c.read_height()
         alone = _canvas(gl)
         try:
-            alone.draw(small, alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
+            alone.draw(small, ribbon_chunks, alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
             small_alone = alone.read_height()
             cover = alone.read_color()[..., 3]
         finally:
@@ -549,7 +550,7 @@ def test_a_dot_is_round(gl):
     dot = StrokeLayer(np.array([[[32.0, 24.0]]], np.float32), np.array([1], np.int32), np.zeros((1, 3), np.float32), 6.0)
     c = _canvas(gl)
     try:
-        c.draw(dot, alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1), thickness=2.0, variant=np.zeros(1))
+        c.draw(dot, ribbon_chunks, alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1), thickness=2.0, variant=np.zeros(1))
         h = c.read_height()
     finally:
         c.release()
@@ -610,7 +611,8 @@ def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
     """What the folder's encoders write (on worker threads) decodes to exactly the painting's arrays and
     values: the sRGB painting, 16-bit heights, the normal map, every stroke's points and colour."""
     from impasto.heightfield import encode_normal_map, normals
-    from impasto.folder import preview_image, write_painting_folder
+    from impasto.folder import write_painting_folder
+    from impasto.render import preview_image
 
     p = paint(shapes(), style="impressionist", seed=2)
     write_painting_folder(p, tmp_path / "f", preview=lambda: preview_image(p.painting, p.height, p.height_scale))

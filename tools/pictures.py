@@ -122,7 +122,7 @@ def _save(img, path: Path) -> None:
 def make_painter_pictures(out: Path) -> None:
     import numpy as np
 
-    from impasto.folder import preview_image
+    from impasto.render import preview_image
     from impasto.painter import paint
     from impasto.samples import demo_photo
 
@@ -154,7 +154,7 @@ def make_demo_pictures(out: Path, work: Path) -> Path:
 
 def viewer_shot(folder: Path, target: Path) -> None:
     """The viewer's window, settings panel shown, on the demo's painting (run under an X display)."""
-    from impasto.io import resolve_inputs
+    from impasto.folder import resolve_inputs
     from impasto.scene import Camera, RenderSettings
     from impasto.viewer import Viewer
 

@@ -7,6 +7,7 @@ photo (Hertzmann 1998 strokes with Hertzmann 2002 paint texture). ``import impas
 the renderer and the painter create their context when first used.
 """
 
+from ._version import __version__
 from .animate import animate
 from .capture import capture
 from .errors import GLUnavailableError, ImpastoError, InputError, ShaderError
@@ -16,9 +17,9 @@ from .painter import STYLES, PaintParams, Painting, paint
 from .render import build_settings, render
 from .scene import CAMERA_PRESETS, MODES, Camera, DirectionalLight, Light, Material, PointLight, RenderSettings
 
-__version__ = "0.1.0"
 
 __all__ = [
+    "__version__",
     "render",
     "animate",
     "capture",

@@ -115,7 +115,7 @@ def animate(painting, height=None, *, motion: str = "light", frames: int | None 
 
     Returns the generator of frames, or (with ``out``) the files written.
     """
-    from .io import resolve_inputs
+    from .folder import resolve_inputs
     from .render import view_settings
 
     check_choice("motion", motion, MOTIONS)

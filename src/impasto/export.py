@@ -28,7 +28,8 @@ import numpy as np
 
 from .errors import InputError
 from .heightfield import _bilinear_clamped, ambient_occlusion, encode_normal_map, normals
-from .io import height_png_bytes, input_paths, png_bytes, resolve_inputs
+from .folder import input_paths, resolve_inputs
+from .io import height_png_bytes, png_bytes
 from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, mesh_source, surface_gradients
 from .outputs import Outputs
 from .folder import choose_height_scale

@@ -24,7 +24,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from .io import input_paths, png_bytes, resolve_inputs
+from .folder import input_paths, resolve_inputs
+from .io import png_bytes
 from .outputs import Outputs
 from .scene import Camera, Light, RenderSettings
 

@@ -2,8 +2,8 @@
 
 Files: ``painting.png`` (sRGB), ``height.png`` (16-bit grey, h in [0, 1]), ``normal.png`` (OpenGL
 convention, at the painting's own height scale), ``strokes.json``, ``strokes.svg``, ``params.json``
-and ``preview.png`` (the painting rendered by impasto's renderer under a raking light, at most
-:data:`PREVIEW_MAX_SIDE` pixels on its longer side).
+and ``preview.png`` (the painting rendered by impasto's renderer under a raking light,
+:func:`impasto.render.preview_image`).
 
 Its one rule for readers: a folder gives its height scale. The ``params.json`` beside a
 ``height.png`` records the relief it was painted with, and every command that takes the folder (or
@@ -12,33 +12,39 @@ elsewhere gets :data:`~impasto.scene.DEFAULT_HEIGHT_SCALE`.
 
 The folder is written through :class:`impasto.outputs.Outputs`: it switches from the old painting to
 the new one as a whole, and a failure leaves no half-written painting behind. Writing needs no OpenGL:
-the preview is made by the caller (:func:`preview_image`) and handed in.
+the preview is made by the caller (:func:`impasto.render.preview_image`) and handed in.
 """
 
 from __future__ import annotations
 
 import json
 import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+from ._version import __version__
 from .errors import InputError
+from .heightfield import normal_map
+from .io import height_png_bytes, png_bytes, read_data_file, read_height, read_painting_mode
 from .outputs import Outputs
+from .painter.layers import CANVAS_COLOR
+from .painter.params import JITTER_RULE, PaintParams
+from .painter.strokes import bspline_beziers
+from .scene import DEFAULT_HEIGHT_SCALE
+from .validate import as_height, as_painting, check_range
 
 if TYPE_CHECKING:
-    from .painter import PaintParams, Painting
+    from .painter import Painting
 
-__all__ = ["FOLDER_FILES", "PARAMS_FILE", "PREVIEW_LIGHT", "folder_inputs", "read_params", "recorded_height_scale",
-           "choose_height_scale", "paint_params_file", "write_painting_folder", "folder_contents", "preview_image"]
+__all__ = ["FOLDER_FILES", "PARAMS_FILE", "Inputs", "folder_inputs", "read_params", "recorded_height_scale",
+           "choose_height_scale", "resolve_inputs", "input_paths", "paint_params_file", "write_painting_folder",
+           "folder_contents"]
 
 FOLDER_FILES = ("painting.png", "height.png", "normal.png", "strokes.json", "strokes.svg", "params.json", "preview.png")
 PARAMS_FILE = "params.json"
-#: Raking light of the preview: azimuth and elevation in degrees.
-PREVIEW_LIGHT = (135.0, 25.0)
-#: The longest side of ``preview.png``, pixels: larger paintings are previewed scaled down.
-PREVIEW_MAX_SIDE = 2048
 
 
 # ---------------------------------------------------------------------- reading
@@ -56,8 +62,6 @@ def folder_inputs(folder) -> tuple[Path, Path]:
 
 def read_params(folder) -> dict | None:
     """The ``params.json`` of a painting folder, or None if it has none."""
-    from .io import read_data_file
-
     path = Path(folder) / PARAMS_FILE
     if not path.exists():
         return None
@@ -67,8 +71,6 @@ def read_params(folder) -> dict | None:
 def recorded_height_scale(height) -> tuple[float | None, str | None]:
     """The height scale that the ``params.json`` beside a painting folder's ``height.png`` records (the
     relief it was painted with) and that file's path; (None, None) for other heightfields (and arrays)."""
-    from .validate import check_range
-
     if not isinstance(height, (str, os.PathLike)) or Path(height).name != "height.png":
         return None, None
     folder = Path(height).parent
@@ -82,16 +84,100 @@ def recorded_height_scale(height) -> tuple[float | None, str | None]:
 
 def choose_height_scale(given: float | None, recorded: float | None) -> float:
     """The folder rule: the height scale ``given``, else the one the folder ``recorded``, else the default."""
-    from .scene import DEFAULT_HEIGHT_SCALE
-
     return given if given is not None else recorded if recorded is not None else DEFAULT_HEIGHT_SCALE
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """The painting and heightfield a render starts from, with where they came from."""
+
+    painting: np.ndarray
+    height: np.ndarray
+    painting_name: str
+    height_name: str
+    height_scale: float | None = None  # from a painting folder's params.json, if it gives one
+    height_scale_source: str | None = None  # that params.json
+    warnings: tuple[str, ...] = ()  # likely mistakes that are not errors: swapped files, another aspect
+
+
+def resolve_inputs(painting, height=None) -> Inputs:
+    """Turn the user's painting/height arguments into arrays.
+
+    ``painting`` and ``height`` may be paths or arrays; when ``painting`` is a folder written by
+    ``impasto paint`` and ``height`` is None, its ``painting.png`` and ``height.png`` are used. The
+    height scale a painting folder's ``params.json`` records is returned with them, also when its
+    ``height.png`` is given as a file.
+    """
+    is_path = isinstance(painting, (str, os.PathLike))
+    if height is None:
+        if is_path and Path(painting).is_dir():
+            painting, height = folder_inputs(painting)
+        elif is_path and not Path(painting).exists():
+            raise InputError(f"painting file or folder {str(painting)!r} does not exist")
+        else:
+            hint = ""
+            if is_path and (Path(painting).parent / "height.png").is_file():
+                hint = f" (its folder {str(Path(painting).parent)!r} has a height.png: give the folder instead)"
+            raise InputError("a heightfield is needed: give PAINTING HEIGHT, or a folder written by 'impasto paint'" + hint)
+    mode = None
+    if isinstance(painting, (str, os.PathLike)):
+        (p_arr, mode), p_name = read_painting_mode(Path(painting), "painting"), str(painting)
+    else:
+        p_arr, p_name = as_painting(painting), "painting array"
+    if isinstance(height, (str, os.PathLike)):
+        try:
+            h_arr, h_name = read_height(height), str(height)
+        except InputError as exc:
+            if mode in _HEIGHT_MODES:  # a colour image refused as heights, after a grey one taken as the painting
+                raise InputError(f"{exc}; the painting {str(painting)!r} looks like a heightfield ({mode}): "
+                                 "are PAINTING and HEIGHT swapped?") from None
+            raise
+    else:
+        h_arr, h_name = as_height(height), "height array"
+    scale, source = recorded_height_scale(height)
+    return Inputs(p_arr, h_arr, p_name, h_name, scale, source, _likely_mistakes(painting, mode, p_arr, h_arr))
+
+
+#: Pillow modes of 16-bit and float images: what heightfields are, and paintings are not.
+_HEIGHT_MODES = ("I;16", "I;16B", "I;16L", "I", "F")
+
+
+def _likely_mistakes(painting, mode: str | None, p_arr: np.ndarray, h_arr: np.ndarray) -> tuple[str, ...]:
+    """Warnings for inputs that are probably not what the user meant: a painting file that looks like a
+    heightfield (16-bit or float, or named so), and a heightfield of another aspect than the painting."""
+    notes = []
+    if isinstance(painting, (str, os.PathLike)):
+        path = Path(painting)
+        named = path.stem.lower() in ("height", "heightfield", "heights")
+        if mode in _HEIGHT_MODES or named:
+            notes.append(f"the painting {str(path)!r} looks like a heightfield ({mode}{', named ' + path.name if named else ''}): "
+                         "are PAINTING and HEIGHT swapped?")
+    (ph, pw), (hh, hw) = p_arr.shape[:2], h_arr.shape
+    if abs((pw / ph) / (hw / hh) - 1.0) > 0.01 and abs(round(hw * ph / hh) - pw) > 1:
+        notes.append(f"the heightfield is {hw}x{hh} and the painting {pw}x{ph}: their aspects differ "
+                     f"({hw / hh:.3g} vs {pw / ph:.3g}), so the relief is stretched to the painting")
+    return tuple(notes)
+
+
+def input_paths(painting, height=None) -> dict[str, list[Path]]:
+    """The files a command reads for ``painting``/``height`` (paths, arrays or a painting folder), by
+    role, for :class:`impasto.outputs.Outputs` to refuse an output that would overwrite one."""
+    roles: dict[str, list[Path]] = {}
+    if isinstance(painting, (str, os.PathLike)):
+        p = Path(painting)
+        if height is None and p.is_dir():
+            roles["painting"] = [p / "painting.png"]
+            roles["heightfield"] = [p / "height.png"]
+            roles["painting's params"] = [p / PARAMS_FILE]
+        else:
+            roles["painting"] = [p]
+    if isinstance(height, (str, os.PathLike)):
+        roles["heightfield"] = [Path(height)]
+    return roles
 
 
 def paint_params_file(path) -> "PaintParams":
     """The paint parameters of an earlier painting, from its ``params.json`` or its folder (``--params``)."""
-    from .io import read_data_file
-    from .painter import PaintParams
-
     given = Path(path)
     path = given / PARAMS_FILE if given.is_dir() else given
     data = read_data_file(path, "--params file")
@@ -176,9 +262,6 @@ def _strokes_json_text(p: "Painting") -> str:
 def _strokes_svg(p: "Painting") -> str:
     """The strokes as SVG paths, in paint order. Coordinates are integers in tenths of a pixel (the
     viewBox is ten times the image), which keeps the file small and quick to write."""
-    from .painter.layers import CANVAS_COLOR
-    from .painter.strokes import bspline_beziers
-
     h, w = p.painting.shape[:2]
     bg = "rgb({},{},{})".format(*CANVAS_COLOR)
     alpha = p.params.alpha
@@ -215,11 +298,6 @@ def _strokes_svg(p: "Painting") -> str:
 
 
 def _params_json(p: "Painting", source: str) -> dict:
-    from . import __version__
-
-    from .painter.layers import CANVAS_COLOR
-    from .painter.params import JITTER_RULE
-
     h, w = p.painting.shape[:2]
     return {
         "impasto": __version__,
@@ -236,40 +314,16 @@ def _params_json(p: "Painting", source: str) -> dict:
     }
 
 
-def preview_image(painting: np.ndarray, height: np.ndarray, height_scale: float) -> np.ndarray:
-    """``preview.png``'s picture: ``painting`` (H, W, 3) with ``height`` at ``height_scale`` rendered by
-    impasto's renderer from the top, ``both`` mode, under the raking light :data:`PREVIEW_LIGHT`; (H, W, 3)
-    uint8 sRGB, or at most :data:`PREVIEW_MAX_SIDE` on the longer side for larger paintings (both maps
-    scaled down first: a preview is for a screen, and its shadows at 12 MP cost seconds). A painted or a
-    captured painting: whatever a folder holds."""
-    from PIL import Image
-
-    from .render import render
-
-    h, w = height.shape[:2]
-    if max(h, w) > PREVIEW_MAX_SIDE:
-        k = PREVIEW_MAX_SIDE / max(h, w)
-        size = (max(1, round(w * k)), max(1, round(h * k)))
-        painting = np.asarray(Image.fromarray(np.ascontiguousarray(painting)).resize(size, Image.LANCZOS))
-        height = np.asarray(Image.fromarray(np.asarray(height, np.float32), mode="F").resize(size, Image.BOX))
-    az, el = PREVIEW_LIGHT
-    return render(painting, height, height_scale=height_scale, camera="top", mode="both",
-                  light_azimuth=az, light_elevation=el)
-
-
 def folder_contents(p: "Painting", *, source: str = "array",
                     preview: "np.ndarray | Callable[[], np.ndarray] | None" = None) -> dict[str, bytes | str]:
     """The files of the folder for painting ``p``, by name (:data:`FOLDER_FILES`, in that order;
     without ``preview.png`` if ``preview`` is None), encoded and ready to write.
 
     ``preview`` is ``preview.png``'s picture, (H, W, 3) uint8, or a function that makes it (such as
-    ``lambda: preview_image(p.painting, p.height, p.height_scale)``): called on this thread (the one with the OpenGL context) while
+    ``lambda: impasto.render.preview_image(p.painting, p.height, p.height_scale)``): called on this thread (the one with the OpenGL context) while
     worker threads encode the other files. Nothing here touches OpenGL itself.
     """
     import concurrent.futures
-
-    from .heightfield import normal_map
-    from .io import height_png_bytes, png_bytes
 
     def normal_png():
         return png_bytes(normal_map(p.height, max(p.height_scale, 0.0), "central", "opengl", 8))

@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from .errors import InputError
-from .io import as_height
+from .validate import as_height
 from .validate import check_choice, check_number
 
 __all__ = [

@@ -17,7 +17,6 @@ import json
 import os
 import struct
 import warnings
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +25,7 @@ from PIL import Image, UnidentifiedImageError
 
 from .errors import InputError
 from .outputs import Outputs, write_file
-from .validate import check_finite_array
+from .validate import as_height, as_painting
 
 # Pillow imports its common format plugins on the first save, wherever that happens. The encoders here run
 # on worker threads (a painting folder's files, an export's textures): two of them importing at once while
@@ -37,11 +36,8 @@ Image.preinit()
 __all__ = [
     "read_painting",
     "read_height",
-    "as_painting",
-    "as_height",
-    "resolve_inputs",
+    "read_painting_mode",
     "read_data_file",
-    "input_paths",
     "write_png",
     "write_height_png",
     "write_image",
@@ -56,19 +52,6 @@ __all__ = [
 MAX_PIXELS = 64_000_000
 
 PathLike = str | os.PathLike
-
-
-@dataclass(frozen=True)
-class Inputs:
-    """The painting and heightfield a render starts from, with where they came from."""
-
-    painting: np.ndarray
-    height: np.ndarray
-    painting_name: str
-    height_name: str
-    height_scale: float | None = None  # from a painting folder's params.json, if it gives one
-    height_scale_source: str | None = None  # that params.json
-    warnings: tuple[str, ...] = ()  # likely mistakes that are not errors: swapped files, another aspect
 
 
 def _check_readable(path: Path, what: str) -> None:
@@ -142,84 +125,16 @@ def _image_to_array(img: Image.Image) -> np.ndarray:
     return np.asarray(img.convert("RGB"))
 
 
-def as_painting(array, name: str = "painting") -> np.ndarray:
-    """Return a painting as ``uint8 (H, W, 3)`` sRGB.
-
-    Parameters
-    ----------
-    array : array_like of shape (H, W), (H, W, 3) or (H, W, 4)
-        ``uint8`` or ``uint16`` (scaled to 8 bits) or float in [0, 1]. Grey is repeated into three
-        channels; an alpha channel is composited over white.
-    """
-    arr = np.asarray(array)
-    check_finite_array(name, arr, ndim=(2, 3), what="an image of shape (H, W), (H, W, 3) or (H, W, 4)")
-    if arr.ndim == 3 and arr.shape[2] not in (1, 2, 3, 4):
-        raise InputError(f"{name} must have 1, 3 or 4 channels; got shape {arr.shape}")
-    if arr.dtype == np.uint8 and arr.ndim == 3 and arr.shape[2] == 3:
-        return np.ascontiguousarray(arr)  # already what the renderer takes: no conversion
-    if arr.dtype == np.uint8:
-        f = arr.astype(np.float32) / 255.0
-    elif arr.dtype == np.uint16:
-        f = arr.astype(np.float32) / 65535.0
-    elif np.issubdtype(arr.dtype, np.floating):
-        f = arr.astype(np.float32)
-        if f.min() < 0.0 or f.max() > 1.0:
-            raise InputError(f"{name} as floats must lie in [0, 1]; got values from {f.min():g} to {f.max():g}")
-    elif arr.dtype == np.bool_:
-        f = arr.astype(np.float32)
-    else:
-        raise InputError(f"{name} must be uint8, uint16 or float; got dtype {arr.dtype}")
-    if f.ndim == 2:
-        f = f[:, :, None]
-    if f.shape[2] in (2, 4):  # grey+alpha or RGBA: composite over white
-        alpha = f[:, :, -1:]
-        f = f[:, :, :-1] * alpha + (1.0 - alpha)
-    if f.shape[2] == 1:
-        f = np.repeat(f, 3, axis=2)
-    return np.ascontiguousarray(np.clip(np.rint(f * 255.0), 0, 255).astype(np.uint8))
-
-
-def as_height(array, name: str = "height") -> np.ndarray:
-    """Return a heightfield as ``float32 (H, W)``.
-
-    Parameters
-    ----------
-    array : array_like of shape (H, W)
-        ``uint8`` (divided by 255), ``uint16`` (divided by 65535) or float (as given, must be finite).
-        An array of shape (H, W, C) is accepted only when its channels are equal (a grey image saved
-        as RGB); a heightfield is one channel.
-    """
-    arr = np.asarray(array)
-    check_finite_array(name, arr, ndim=(2, 3), what="a 2-D array of shape (H, W)")
-    if arr.ndim == 3:
-        channels = arr[:, :, : min(arr.shape[2], 3)]
-        if not (channels == channels[:, :, :1]).all():
-            raise InputError(
-                f"{name} must be a 2-D array of shape (H, W) (one channel); got shape {arr.shape} "
-                "with channels that differ"
-            )
-        arr = channels[:, :, 0]
-    if arr.dtype == np.uint8:
-        out = arr.astype(np.float32) / 255.0
-    elif arr.dtype == np.uint16:
-        out = arr.astype(np.float32) / 65535.0
-    elif np.issubdtype(arr.dtype, np.floating) or arr.dtype == np.bool_:
-        out = arr.astype(np.float32, copy=False)  # a float32 heightfield passes through uncopied
-    else:
-        raise InputError(f"{name} must be uint8, uint16 or float; got dtype {arr.dtype}")
-    return np.ascontiguousarray(out)
-
-
 def read_painting(path: PathLike, role: str = "painting") -> np.ndarray:
     """Read a painting or photo file (PNG, JPEG, TIFF, ...) as ``uint8 (H, W, 3)`` sRGB.
 
     A camera's EXIF orientation is applied, so the image is the way up its viewer shows it. ``role``
     names the file in error messages ("painting", "photo").
     """
-    return _read_painting(Path(path), role)[0]
+    return read_painting_mode(Path(path), role)[0]
 
 
-def _read_painting(path: Path, role: str) -> tuple[np.ndarray, str]:
+def read_painting_mode(path: Path, role: str) -> tuple[np.ndarray, str]:
     """:func:`read_painting`'s array and the file's Pillow mode (a heightfield's is 16-bit or float)."""
     from PIL import ImageOps
 
@@ -263,67 +178,6 @@ def read_height(path: PathLike) -> np.ndarray:
     return as_height(arr, name=name)
 
 
-def resolve_inputs(painting, height=None) -> Inputs:
-    """Turn the user's painting/height arguments into arrays.
-
-    ``painting`` and ``height`` may be paths or arrays; when ``painting`` is a folder written by
-    ``impasto paint`` and ``height`` is None, its ``painting.png`` and ``height.png`` are used. The
-    height scale a painting folder's ``params.json`` records is returned with them, also when its
-    ``height.png`` is given as a file.
-    """
-    from .folder import folder_inputs, recorded_height_scale
-
-    is_path = isinstance(painting, (str, os.PathLike))
-    if height is None:
-        if is_path and Path(painting).is_dir():
-            painting, height = folder_inputs(painting)
-        elif is_path and not Path(painting).exists():
-            raise InputError(f"painting file or folder {str(painting)!r} does not exist")
-        else:
-            hint = ""
-            if is_path and (Path(painting).parent / "height.png").is_file():
-                hint = f" (its folder {str(Path(painting).parent)!r} has a height.png: give the folder instead)"
-            raise InputError("a heightfield is needed: give PAINTING HEIGHT, or a folder written by 'impasto paint'" + hint)
-    mode = None
-    if isinstance(painting, (str, os.PathLike)):
-        (p_arr, mode), p_name = _read_painting(Path(painting), "painting"), str(painting)
-    else:
-        p_arr, p_name = as_painting(painting), "painting array"
-    if isinstance(height, (str, os.PathLike)):
-        try:
-            h_arr, h_name = read_height(height), str(height)
-        except InputError as exc:
-            if mode in _HEIGHT_MODES:  # a colour image refused as heights, after a grey one taken as the painting
-                raise InputError(f"{exc}; the painting {str(painting)!r} looks like a heightfield ({mode}): "
-                                 "are PAINTING and HEIGHT swapped?") from None
-            raise
-    else:
-        h_arr, h_name = as_height(height), "height array"
-    scale, source = recorded_height_scale(height)
-    return Inputs(p_arr, h_arr, p_name, h_name, scale, source, _likely_mistakes(painting, mode, p_arr, h_arr))
-
-
-#: Pillow modes of 16-bit and float images: what heightfields are, and paintings are not.
-_HEIGHT_MODES = ("I;16", "I;16B", "I;16L", "I", "F")
-
-
-def _likely_mistakes(painting, mode: str | None, p_arr: np.ndarray, h_arr: np.ndarray) -> tuple[str, ...]:
-    """Warnings for inputs that are probably not what the user meant: a painting file that looks like a
-    heightfield (16-bit or float, or named so), and a heightfield of another aspect than the painting."""
-    notes = []
-    if isinstance(painting, (str, os.PathLike)):
-        path = Path(painting)
-        named = path.stem.lower() in ("height", "heightfield", "heights")
-        if mode in _HEIGHT_MODES or named:
-            notes.append(f"the painting {str(path)!r} looks like a heightfield ({mode}{', named ' + path.name if named else ''}): "
-                         "are PAINTING and HEIGHT swapped?")
-    (ph, pw), (hh, hw) = p_arr.shape[:2], h_arr.shape
-    if abs((pw / ph) / (hw / hh) - 1.0) > 0.01 and abs(round(hw * ph / hh) - pw) > 1:
-        notes.append(f"the heightfield is {hw}x{hh} and the painting {pw}x{ph}: their aspects differ "
-                     f"({hw / hh:.3g} vs {pw / ph:.3g}), so the relief is stretched to the painting")
-    return tuple(notes)
-
-
 #: The largest settings or params file impasto reads, in bytes.
 MAX_DATA_FILE = 16_000_000
 
@@ -356,25 +210,6 @@ def read_data_file(path: PathLike, what: str) -> dict:
     if not isinstance(data, dict):
         raise InputError(f"{what} {str(path)!r} must hold a {kind} object of settings; got {type(data).__name__}")
     return data
-
-
-def input_paths(painting, height=None) -> dict[str, list[Path]]:
-    """The files a command reads for ``painting``/``height`` (paths, arrays or a painting folder), by
-    role, for :class:`impasto.outputs.Outputs` to refuse an output that would overwrite one."""
-    roles: dict[str, list[Path]] = {}
-    if isinstance(painting, (str, os.PathLike)):
-        p = Path(painting)
-        if height is None and p.is_dir():
-            from .folder import PARAMS_FILE
-
-            roles["painting"] = [p / "painting.png"]
-            roles["heightfield"] = [p / "height.png"]
-            roles["painting's params"] = [p / PARAMS_FILE]
-        else:
-            roles["painting"] = [p]
-    if isinstance(height, (str, os.PathLike)):
-        roles["heightfield"] = [Path(height)]
-    return roles
 
 
 def png_bytes(array: np.ndarray, name: str = "image", compress_level: int = 6) -> bytes:

@@ -5,16 +5,21 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InputError
-from .io import resolve_inputs
+from .folder import choose_height_scale, resolve_inputs
 from .scene import DEFAULT_LIGHT_AZIMUTH, DEFAULT_LIGHT_ELEVATION, Camera, Light, Material, RenderSettings
 
-__all__ = ["build_settings", "view_settings", "render", "RENDER_OPTIONS"]
+__all__ = ["build_settings", "view_settings", "render", "preview_image", "RENDER_OPTIONS", "PREVIEW_LIGHT", "PREVIEW_MAX_SIDE"]
 
 _CAMERA = ("azimuth", "elevation", "distance", "fov", "zoom")
 _MATERIAL = ("ambient", "diffuse", "specular", "shininess", "blend", "unpainted")
 _LIGHT = ("light_dir", "light_pos", "light_azimuth", "light_elevation")
 _DIRECT = ("mode", "height_scale", "midlevel", "normal_filter", "grid", "mesh", "size", "samples", "wireframe", "background", "shading",
            "shadows", "occlusion", "light_size")
+
+#: Raking light of a painting folder's ``preview.png``: azimuth and elevation in degrees.
+PREVIEW_LIGHT = (135.0, 25.0)
+#: The longest side of ``preview.png``, pixels: larger paintings are previewed scaled down.
+PREVIEW_MAX_SIDE = 2048
 
 #: Every keyword :func:`render` takes besides the inputs and ``settings``.
 RENDER_OPTIONS = _DIRECT + ("camera",) + _CAMERA + _LIGHT + _MATERIAL
@@ -67,8 +72,6 @@ def view_settings(inputs, settings: RenderSettings | None = None, **options) -> 
     the one given, else the one the painting folder records (its ``params.json``), else the default.
     Every caller that renders a painting it was handed (render, animate, figures, the command line)
     takes its settings from here."""
-    from .folder import choose_height_scale
-
     if settings is None:
         options["height_scale"] = choose_height_scale(options.get("height_scale"), inputs.height_scale)
     return build_settings(settings, **options)
@@ -109,3 +112,22 @@ def render(painting, height=None, settings: RenderSettings | None = None, **opti
         return renderer.render(s)
     finally:
         renderer.release()
+
+
+def preview_image(painting: np.ndarray, height: np.ndarray, height_scale: float) -> np.ndarray:
+    """``preview.png``'s picture: ``painting`` (H, W, 3) with ``height`` at ``height_scale`` rendered by
+    impasto's renderer from the top, ``both`` mode, under the raking light :data:`PREVIEW_LIGHT`; (H, W, 3)
+    uint8 sRGB, or at most :data:`PREVIEW_MAX_SIDE` on the longer side for larger paintings (both maps
+    scaled down first: a preview is for a screen, and its shadows at 12 MP cost seconds). A painted or a
+    captured painting: whatever a folder holds."""
+    from PIL import Image
+
+    h, w = height.shape[:2]
+    if max(h, w) > PREVIEW_MAX_SIDE:
+        k = PREVIEW_MAX_SIDE / max(h, w)
+        size = (max(1, round(w * k)), max(1, round(h * k)))
+        painting = np.asarray(Image.fromarray(np.ascontiguousarray(painting)).resize(size, Image.LANCZOS))
+        height = np.asarray(Image.fromarray(np.asarray(height, np.float32), mode="F").resize(size, Image.BOX))
+    az, el = PREVIEW_LIGHT
+    return render(painting, height, height_scale=height_scale, camera="top", mode="both",
+                  light_azimuth=az, light_elevation=el)

@@ -24,6 +24,8 @@ __all__ = [
     "parse_vector",
     "parse_size",
     "parse_color255",
+    "as_painting",
+    "as_height",
 ]
 
 
@@ -187,3 +189,74 @@ def check_finite_array(name: str, array: np.ndarray, *, ndim: Sequence[int], wha
         bad = int((~np.isfinite(array)).sum())
         raise InputError(f"{name} holds {bad} NaN or infinite value(s); heights must be finite")
     return array
+
+
+# ---------------------------------------------------------------------- arrays
+
+
+def as_painting(array, name: str = "painting") -> np.ndarray:
+    """Return a painting as ``uint8 (H, W, 3)`` sRGB.
+
+    Parameters
+    ----------
+    array : array_like of shape (H, W), (H, W, 3) or (H, W, 4)
+        ``uint8`` or ``uint16`` (scaled to 8 bits) or float in [0, 1]. Grey is repeated into three
+        channels; an alpha channel is composited over white.
+    """
+    arr = np.asarray(array)
+    check_finite_array(name, arr, ndim=(2, 3), what="an image of shape (H, W), (H, W, 3) or (H, W, 4)")
+    if arr.ndim == 3 and arr.shape[2] not in (1, 2, 3, 4):
+        raise InputError(f"{name} must have 1, 3 or 4 channels; got shape {arr.shape}")
+    if arr.dtype == np.uint8 and arr.ndim == 3 and arr.shape[2] == 3:
+        return np.ascontiguousarray(arr)  # already what the renderer takes: no conversion
+    if arr.dtype == np.uint8:
+        f = arr.astype(np.float32) / 255.0
+    elif arr.dtype == np.uint16:
+        f = arr.astype(np.float32) / 65535.0
+    elif np.issubdtype(arr.dtype, np.floating):
+        f = arr.astype(np.float32)
+        if f.min() < 0.0 or f.max() > 1.0:
+            raise InputError(f"{name} as floats must lie in [0, 1]; got values from {f.min():g} to {f.max():g}")
+    elif arr.dtype == np.bool_:
+        f = arr.astype(np.float32)
+    else:
+        raise InputError(f"{name} must be uint8, uint16 or float; got dtype {arr.dtype}")
+    if f.ndim == 2:
+        f = f[:, :, None]
+    if f.shape[2] in (2, 4):  # grey+alpha or RGBA: composite over white
+        alpha = f[:, :, -1:]
+        f = f[:, :, :-1] * alpha + (1.0 - alpha)
+    if f.shape[2] == 1:
+        f = np.repeat(f, 3, axis=2)
+    return np.ascontiguousarray(np.clip(np.rint(f * 255.0), 0, 255).astype(np.uint8))
+
+
+def as_height(array, name: str = "height") -> np.ndarray:
+    """Return a heightfield as ``float32 (H, W)``.
+
+    Parameters
+    ----------
+    array : array_like of shape (H, W)
+        ``uint8`` (divided by 255), ``uint16`` (divided by 65535) or float (as given, must be finite).
+        An array of shape (H, W, C) is accepted only when its channels are equal (a grey image saved
+        as RGB); a heightfield is one channel.
+    """
+    arr = np.asarray(array)
+    check_finite_array(name, arr, ndim=(2, 3), what="a 2-D array of shape (H, W)")
+    if arr.ndim == 3:
+        channels = arr[:, :, : min(arr.shape[2], 3)]
+        if not (channels == channels[:, :, :1]).all():
+            raise InputError(
+                f"{name} must be a 2-D array of shape (H, W) (one channel); got shape {arr.shape} "
+                "with channels that differ"
+            )
+        arr = channels[:, :, 0]
+    if arr.dtype == np.uint8:
+        out = arr.astype(np.float32) / 255.0
+    elif arr.dtype == np.uint16:
+        out = arr.astype(np.float32) / 65535.0
+    elif np.issubdtype(arr.dtype, np.floating) or arr.dtype == np.bool_:
+        out = arr.astype(np.float32, copy=False)  # a float32 heightfield passes through uncopied
+    else:
+        raise InputError(f"{name} must be uint8, uint16 or float; got dtype {arr.dtype}")
+    return np.ascontiguousarray(out)

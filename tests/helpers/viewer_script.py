@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from impasto.io import resolve_inputs
+from impasto.folder import resolve_inputs
 from impasto.render import render
 from impasto.scene import Camera, RenderSettings
 from impasto.viewer import Viewer

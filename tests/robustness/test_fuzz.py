@@ -25,7 +25,8 @@ from impasto.cli import build_parser, main
 from impasto.errors import ImpastoError
 from impasto.export import export_gltf, export_maps
 from impasto.heightfield import decode_normal_map, encode_normal_map, normals
-from impasto.io import as_height, as_painting, read_height, read_painting
+from impasto.io import read_height, read_painting
+from impasto.validate import as_height, as_painting
 from impasto.painter.params import style_params
 from impasto.settings_file import settings_from_dict
 

@@ -23,7 +23,7 @@ def _say(msg: str) -> None:
 def _inputs(args) -> dict:
     """The files a command reads (painting, heightfield, settings, params), by role, for the outputs'
     check that none of them is overwritten."""
-    from ..io import input_paths
+    from ..folder import input_paths
 
     roles = input_paths(getattr(args, "painting", None), getattr(args, "height", None))
     for attr, role in (("settings", "settings file"), ("params", "params file"), ("photo", "photo")):
@@ -57,7 +57,8 @@ def _settings(args, inputs):
 
 def cmd_render(args) -> int:
     from ..gl import Renderer
-    from ..io import IMAGE_SUFFIXES, image_bytes, resolve_inputs
+    from ..folder import resolve_inputs
+    from ..io import IMAGE_SUFFIXES, image_bytes
     from ..outputs import Outputs
     from ..settings_file import SETTINGS_SUFFIXES, settings_text
 
@@ -86,7 +87,7 @@ def cmd_render(args) -> int:
 
 
 def cmd_view(args) -> int:
-    from ..io import resolve_inputs
+    from ..folder import resolve_inputs
     from ..outputs import Outputs
     from ..settings_file import SETTINGS_SUFFIXES
     from ..viewer import Viewer
@@ -168,9 +169,9 @@ def _lights_beside(given: list[str], photos: list[Path]) -> Path | None:
 def cmd_capture(args) -> int:
     import json as _json
 
-    from .. import __version__
+    from .._version import __version__
     from ..capture import CAPTURE_FILES, capture, read_lp, write_lp
-    from ..folder import preview_image
+    from ..render import preview_image
     from ..heightfield import encode_normal_map
     from ..io import IMAGE_SUFFIXES, height_png_bytes, png_bytes
     from ..outputs import Outputs
@@ -274,7 +275,7 @@ def cmd_normals(args) -> int:
 
 def cmd_animate(args) -> int:
     from ..animate import film_length, film_size, output_kind, write_film
-    from ..io import resolve_inputs
+    from ..folder import resolve_inputs
 
     t = time.perf_counter()
     kind = output_kind(args.output)
@@ -319,22 +320,10 @@ class _FilmProgress:
             print(file=sys.stderr, flush=True)
 
 
-def cmd_batch(args) -> int:
-    from ..batch import MANIFEST, _main_progress, run
-
-    t = time.perf_counter()
-    rows = run(args.inputs, args.output, job=args.job, options=args.job_options, then=args.then, workers=args.workers,
-               scheduler=args.scheduler, retries=args.retries, progress=_main_progress())
-    counts = {s: sum(r["status"] == s for r in rows) for s in ("done", "failed", "skipped", "ignored")}
-    ignored = f", {counts['ignored']} ignored (not inputs of {args.job})" if counts["ignored"] else ""
-    _say(f"impasto batch: {counts['done']} done, {counts['failed']} failed, {counts['skipped']} skipped{ignored} in "
-         f"{time.perf_counter() - t:.1f} s; see {Path(args.output) / MANIFEST}")
-    return 1 if counts["failed"] else 0
-
-
 def cmd_figures(args) -> int:
     from ..figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
-    from ..io import png_bytes, resolve_inputs
+    from ..folder import resolve_inputs
+    from ..io import png_bytes
     from ..outputs import Outputs
 
     with Outputs(inputs=_inputs(args)) as out:
@@ -424,7 +413,8 @@ def _paint_params(args) -> PaintParams:
 
 
 def cmd_paint(args) -> int:
-    from ..folder import FOLDER_FILES, folder_contents, preview_image
+    from ..folder import FOLDER_FILES, folder_contents
+    from ..render import preview_image
     from ..outputs import Outputs
     from ..painter import paint
 
@@ -453,7 +443,8 @@ DEMO_SWEEP = "light_sweep.gif"
 def cmd_demo(args) -> int:
     from ..animate import animate, gif_bytes
     from ..figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
-    from ..folder import FOLDER_FILES, folder_contents, preview_image
+    from ..folder import FOLDER_FILES, folder_contents
+    from ..render import preview_image
     from ..io import png_bytes
     from ..outputs import Outputs
     from ..painter import paint
@@ -490,4 +481,4 @@ def cmd_demo(args) -> int:
 #: The handler of each command.
 COMMANDS = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps,
             "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "animate": cmd_animate,
-            "capture": cmd_capture, "batch": cmd_batch, "demo": cmd_demo}
+            "capture": cmd_capture, "demo": cmd_demo}

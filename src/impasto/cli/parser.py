@@ -18,7 +18,7 @@ from .options import _add_painting, _arg, _int, _num, _on_off, _param, _radii, _
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .. import __version__
+    from .._version import __version__
 
     parser = argparse.ArgumentParser(
         prog="impasto", allow_abbrev=False,

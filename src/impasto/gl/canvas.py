@@ -1,6 +1,6 @@
 """The painter's canvas on the GPU: brush strokes composited into a colour image and a height field.
 
-Each stroke comes tessellated by the painter (:mod:`impasto.painter.ribbons`: a layer's ``ribbons()``)
+Each stroke comes tessellated by the painter (:func:`impasto.painter.ribbons.ribbon_chunks`, handed in)
 into a ribbon along its B-spline centre line, one pixel wider than its radius, with a square extension
 at both ends for the round caps; the fragment shader turns
 the distance to the centre line into anti-aliased coverage and samples the brush texture. Two float
@@ -90,11 +90,13 @@ class StrokeCanvas:
             raise InputError(f"below must be of shape ({self.height}, {self.width}); got {h.shape}")
         self.below.write(h.tobytes())
 
-    def draw(self, layer, *, alpha: float, depth: tuple[float, float], base: np.ndarray,
+    def draw(self, layer, ribbons, *, alpha: float, depth: tuple[float, float], base: np.ndarray,
              thickness, variant: np.ndarray, mirror=None, phase=None, frequency=None, pressure: float = 0.0,
              progress=None) -> None:
         """Composite ``layer``'s strokes in order: a :class:`~impasto.painter.strokes.StrokeLayer` (its
-        ``color`` (S, 3) sRGB 0..255, ``radius`` and ``ribbons(chunk)``, the triangles to draw).
+        ``color`` (S, 3) sRGB 0..255 and ``radius``), whose triangles ``ribbons(layer, chunk)`` gives
+        ``chunk`` strokes at a time as ``(strokes so far, vertices, triangles)``
+        (:func:`impasto.painter.ribbons.ribbon_chunks`).
 
         ``depth`` = (near, far) is this batch's slice of the depth range: stroke ``k`` of ``S`` lies at
         ``far - (far - near) (k + 1) / (S + 1)``, so each batch must get a slice nearer than the last.
@@ -143,7 +145,7 @@ class StrokeCanvas:
             self.below.use(2)
             table.use(0)
             # tessellate and draw in chunks of whole strokes, in order, to bound memory on large photos
-            for hi, vertices, triangles in layer.ribbons(_CHUNK):
+            for hi, vertices, triangles in ribbons(layer, _CHUNK):
                 vbo = ctx.buffer(vertices.tobytes())
                 ibo = ctx.buffer(triangles.tobytes())
                 vao = ctx.vertex_array(self.program, [(vbo, "2f 3f 1f", "in_position", "in_sv", "in_stroke")],

@@ -36,8 +36,10 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from ..errors import InputError
-from ..io import as_painting, read_painting
+from ..io import read_painting
+from ..validate import as_painting
 from .brush import brush_textures
+from .ribbons import ribbon_chunks
 from .params import MAX_PAINT_PIXELS, PaintParams, style_params
 from .strokes import (DirectionField, StrokeLayer, blurred, jitter_colors, luminance_gradient, path_colors,
                       place_strokes, trace_strokes)
@@ -340,7 +342,7 @@ class _Painter:
         # batch k draws in the depth slice [1 - (k + 1) / N, 1 - k / N): every batch nearer than the last
         k = len(self.result.layers)
         depth = (1.0 - (k + 1) / self.batches_max, 1.0 - k / self.batches_max)
-        self.canvas.draw(strokes, alpha=params.alpha, depth=depth, base=base, thickness=thickness * load,
+        self.canvas.draw(strokes, ribbon_chunks, alpha=params.alpha, depth=depth, base=base, thickness=thickness * load,
                          variant=variant, mirror=mirror, phase=phase, frequency=frequency, pressure=_PRESSURE,
                          progress=lambda done: self._report("strokes", layer, before + done))
         self.result.layers.append(strokes)

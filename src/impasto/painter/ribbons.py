@@ -93,7 +93,7 @@ def tessellate(layer: StrokeLayer, first_id: int = 0) -> tuple[np.ndarray, np.nd
 
 def ribbon_chunks(layer: StrokeLayer, chunk: int):
     """``(hi, vertices, triangles)`` for strokes ``lo:hi`` of ``layer``, ``chunk`` strokes at a time, in
-    order (stroke ids count from 0 over the whole layer): what :meth:`StrokeLayer.ribbons` gives."""
+    order (stroke ids count from 0 over the whole layer): what :meth:`impasto.gl.canvas.StrokeCanvas.draw` draws."""
     s = len(layer)
     for lo in range(0, s, chunk):
         hi = min(s, lo + chunk)

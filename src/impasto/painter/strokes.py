@@ -48,13 +48,6 @@ class StrokeLayer:
     def __len__(self) -> int:
         return int(self.count.shape[0])
 
-    def ribbons(self, chunk: int):
-        """The strokes' ribbons for the GPU canvas, ``chunk`` strokes at a time:
-        :func:`impasto.painter.ribbons.ribbon_chunks`."""
-        from . import ribbons
-
-        return ribbons.ribbon_chunks(self, chunk)
-
     def take(self, order: np.ndarray) -> "StrokeLayer":
         return StrokeLayer(self.points[order], self.count[order], self.color[order], self.radius)
 

@@ -1,4 +1,7 @@
-"""Many paintings: one impasto command per input, run by Dask workers on this machine or a cluster.
+"""``impasto batch``: one impasto command per input, run by Dask workers on this machine or a cluster.
+
+A part of the command line (it runs the commands as they are typed, a manifest's columns becoming each
+item's options), so it lives in :mod:`impasto.cli` and the library below knows nothing of it.
 
 Each item runs the single command (``impasto paint``, ``render``, ``export`` or ``animate``) in a worker
 process, into a hidden staging folder beside its final one, then the ``then`` steps on the result, and
@@ -33,7 +36,8 @@ import sys
 import time
 from pathlib import Path
 
-from .errors import ImpastoError, InputError
+from ..errors import ImpastoError, InputError
+from .commands import _say
 
 __all__ = ["JOBS", "items_from", "run", "run_item", "MANIFEST"]
 
@@ -69,7 +73,7 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
     Inputs that are not the job's (a file that is no image for ``paint``, anything but a painting folder
     for the others: an earlier batch's ``manifest.jsonl`` in ``OUT/*``) come last, as rows of status
     ``ignored`` with a ``note`` saying why, and are not run."""
-    from .io import IMAGE_SUFFIXES
+    from ..io import IMAGE_SUFFIXES
 
     if job not in JOBS:
         raise InputError(f"--job must be one of {', '.join(JOBS)}; got {job!r}")
@@ -162,7 +166,7 @@ def run_item(item: dict, out: str) -> dict:
     import contextlib
     import io
 
-    from .cli import main
+    from .run import run_command
 
     out = Path(out)
     final = out / item["name"]
@@ -176,7 +180,7 @@ def run_item(item: dict, out: str) -> dict:
             err = io.StringIO()
             with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
                 try:
-                    code = main(argv)
+                    code = run_command(argv)
                 except SystemExit as exc:  # a usage error
                     code = exc.code
             if code != 0:
@@ -197,7 +201,7 @@ def _made_from(item: dict) -> dict:
     """What an item's folder is made from, as its ``batch.json`` records it: the job's argv and steps,
     impasto's version, and the input as it is now (each file's size and modification time: a photo
     replaced under the same name is another input)."""
-    from . import __version__
+    from .._version import __version__
 
     source = Path(item["input"])
     files = [source / n for n in ("painting.png", "height.png", "params.json")] if source.is_dir() else [source]
@@ -317,7 +321,7 @@ def _close(client, cluster) -> None:
 
 def _remove_staging(out: Path) -> None:
     """Items' staging folders, and the staging files of the workers' commands that are gone."""
-    from .outputs import clean_leftovers
+    from ..outputs import clean_leftovers
 
     for leftover in out.glob(".impasto-batch-*"):
         shutil.rmtree(leftover, ignore_errors=True)
@@ -355,3 +359,14 @@ def _main_progress():
         print(line, file=sys.stderr, flush=True)
 
     return report
+
+
+def cmd_batch(args) -> int:
+    t = time.perf_counter()
+    rows = run(args.inputs, args.output, job=args.job, options=args.job_options, then=args.then, workers=args.workers,
+               scheduler=args.scheduler, retries=args.retries, progress=_main_progress())
+    counts = {s: sum(r["status"] == s for r in rows) for s in ("done", "failed", "skipped", "ignored")}
+    ignored = f", {counts['ignored']} ignored (not inputs of {args.job})" if counts["ignored"] else ""
+    _say(f"impasto batch: {counts['done']} done, {counts['failed']} failed, {counts['skipped']} skipped{ignored} in "
+         f"{time.perf_counter() - t:.1f} s; see {Path(args.output) / MANIFEST}")
+    return 1 if counts["failed"] else 0
