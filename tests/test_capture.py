@@ -217,6 +217,16 @@ def test_the_capture_command_writes_a_painting_folder_impasto_renders(gl, tmp_pa
     assert params["source"] == "capture" and params["height_scale"] == pytest.approx(0.05, rel=0.03)
     assert main(["render", str(out), "-o", str(tmp_path / "r.png")]) == 0
     assert "from " + str(out / "params.json") in capsys.readouterr().err  # the folder gives its height scale
+    # Python writes the same folder: capture, then write_capture_folder
+    from impasto.capture import write_capture_folder
+
+    named, lp_lights = read_lp(tmp_path / "lights.lp")  # the lights as the command read them (6 decimals)
+    c = capture(named, lp_lights)
+    files = write_capture_folder(c, tmp_path / "from_python", named)
+    assert sorted(f.name for f in files) == sorted(p.name for p in out.iterdir())
+    for name in ("painting.png", "height.png", "normal.png", "confidence.png", "preview.png"):
+        assert (tmp_path / "from_python" / name).read_bytes() == (out / name).read_bytes(), name
+    assert json.loads((tmp_path / "from_python" / "params.json").read_text()) == params
     # the photos as a folder, with the lights matched by name
     photos_dir = tmp_path / "photos"
     photos_dir.mkdir()

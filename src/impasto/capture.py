@@ -36,7 +36,7 @@ from .color import linear_to_srgb, srgb_to_linear
 from .errors import InputError
 
 __all__ = ["Capture", "capture", "read_lp", "write_lp", "sphere_lights", "find_sphere", "photometric_stereo", "integrate_normals",
-           "CAPTURE_FILES"]
+           "capture_folder_contents", "write_capture_folder", "CAPTURE_FILES"]
 
 #: The files of a captured painting folder (``impasto.folder``'s, with capture.json).
 CAPTURE_FILES = ("painting.png", "height.png", "normal.png", "params.json", "capture.json", "confidence.png", "preview.png")
@@ -85,6 +85,8 @@ class Capture:
     colour_fitted: float = 0.0
     #: What the caller should be told: a capture that was made but may be poor (lights nearly in a plane).
     warnings: list = field(default_factory=list)
+    #: Whether coloured pixels were fitted on their distance from grey (:func:`capture`'s ``dichromatic``).
+    dichromatic: bool = True
 
     @property
     def painting(self) -> np.ndarray:
@@ -634,4 +636,62 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
                    midlevel=float(midlevel), confidence=confidence, lights=L,
                    residuals=np.sqrt(sq / np.maximum(kept, 1)), excluded=1.0 - kept / float(h * w), names=list(names),
                    sphere=None if sphere is None else tuple(float(v) for v in sphere), lights_from=lights_from,
-                   colour_fitted=colour_pixels / float(h * w), warnings=warnings)
+                   colour_fitted=colour_pixels / float(h * w), warnings=warnings, dichromatic=bool(dichromatic))
+
+
+# ---------------------------------------------------------------------- the folder
+
+
+def _method(dichromatic: bool) -> str:
+    """How the capture was fitted, for ``params.json``: from the constants it was fitted with."""
+    return (f"robust Lambertian photometric stereo (darkest {DARK_SHARE:.0%} and brightest {BRIGHT_SHARE:.0%} of each "
+            "pixel's samples and saturated ones left out, once reweighted)"
+            + (", coloured pixels on their distance from grey (dichromatic: free of white highlights)" if dichromatic else "")
+            + f", Frankot-Chellappa integration with mirrored boundaries (normals over {MAX_SLOPE_ANGLE:g} degrees from "
+              "the camera left out)")
+
+
+def capture_folder_contents(c: Capture, photos, *, height_scale: float | None = None,
+                            lights_from: str | None = None) -> dict[str, bytes | str]:
+    """The files of the painting folder of capture ``c`` (:data:`CAPTURE_FILES`, by name), encoded:
+    ``painting.png`` (the albedo), ``height.png``, ``normal.png``, ``params.json`` (its height scale:
+    ``height_scale`` if given, else the recovered one), ``capture.json`` (the photos, lights, their
+    source ``lights_from`` (default: ``c.lights_from``), residuals, warnings), ``confidence.png`` and
+    ``preview.png``; every other command takes the folder."""
+    import json
+
+    from ._version import __version__
+    from .heightfield import encode_normal_map
+    from .io import height_png_bytes, png_bytes
+    from .render import preview_image
+
+    scale = height_scale if height_scale is not None else c.height_scale
+    painting = c.painting
+    params = {"impasto": __version__, "source": "capture", "size": [painting.shape[1], painting.shape[0]],
+              "height_scale": scale, "midlevel": c.midlevel, "recovered_height_scale": c.height_scale,
+              "method": _method(c.dichromatic)}
+    record = {"photos": [str(p) for p in photos], "lights": c.lights.tolist(), "lights_from": lights_from or c.lights_from,
+              "sphere": None if c.sphere is None else [round(v, 3) for v in c.sphere],
+              "residuals": [round(float(r), 6) for r in c.residuals], "excluded": [round(float(e), 4) for e in c.excluded],
+              "low_confidence_pixels": low_confidence_pixels(c), "colour_fitted": round(float(c.colour_fitted), 4),
+              "warnings": c.warnings}
+    return {"painting.png": png_bytes(painting), "height.png": height_png_bytes(c.height),
+            "normal.png": png_bytes(encode_normal_map(c.normals, "opengl", 8)),
+            "params.json": json.dumps(params, indent=2), "capture.json": json.dumps(record, indent=2),
+            "confidence.png": png_bytes(np.clip(np.rint(c.confidence * 255), 0, 255).astype(np.uint8)),
+            "preview.png": png_bytes(preview_image(painting, c.height, scale))}
+
+
+def low_confidence_pixels(c: Capture) -> int:
+    """How many pixels of capture ``c`` have a confidence under 0.3 (``capture.json`` says it)."""
+    return int((c.confidence < 0.3).sum())
+
+
+def write_capture_folder(c: Capture, out_dir, photos, **options) -> list[Path]:
+    """Write the painting folder of capture ``c`` into ``out_dir`` (made if missing; other files in it are
+    kept), as a whole or not at all; returns the files. ``options``: :func:`capture_folder_contents`'s."""
+    from .outputs import Outputs
+
+    with Outputs(inputs={"photo": [Path(p) for p in photos if isinstance(p, (str, os.PathLike))]}) as out:
+        folder = out.folder(out_dir, owned=CAPTURE_FILES)
+        return [out.write(folder / name, data) for name, data in capture_folder_contents(c, photos, **options).items()]

@@ -8,7 +8,6 @@ import threading
 import time
 from pathlib import Path
 
-import numpy as np
 
 from ..errors import InputError
 from ..painter.params import PARAM_NAMES, PaintParams
@@ -167,13 +166,8 @@ def _lights_beside(given: list[str], photos: list[Path]) -> Path | None:
 
 
 def cmd_capture(args) -> int:
-    import json as _json
-
-    from .._version import __version__
-    from ..capture import CAPTURE_FILES, capture, read_lp, write_lp
-    from ..render import preview_image
-    from ..heightfield import encode_normal_map
-    from ..io import IMAGE_SUFFIXES, height_png_bytes, png_bytes
+    from ..capture import CAPTURE_FILES, capture, capture_folder_contents, low_confidence_pixels, read_lp, write_lp
+    from ..io import IMAGE_SUFFIXES
     from ..outputs import Outputs
 
     t = time.perf_counter()
@@ -224,29 +218,13 @@ def cmd_capture(args) -> int:
         if c.lights_from == "sphere found":
             how = "lights from the shiny sphere found at " + ",".join(f"{v:.1f}" for v in c.sphere)
             _say(f"impasto capture: {how} (x,y,r in pixels; if that is not the sphere, give --sphere X,Y,R or --lights)")
-        scale = args.height_scale if args.height_scale is not None else c.height_scale
-        painting = c.painting
-        params = {"impasto": __version__, "source": "capture", "size": [painting.shape[1], painting.shape[0]],
-                  "height_scale": scale, "midlevel": c.midlevel, "recovered_height_scale": c.height_scale,
-                  "method": "robust Lambertian photometric stereo (darkest 25 % and brightest 30 % of each pixel's samples "
-                            "and saturated ones left out, once reweighted)" + (", coloured pixels on their distance from grey "
-                            "(dichromatic: free of white highlights)" if args.dichromatic else "") + ", Frankot-Chellappa "
-                            "integration with mirrored boundaries (normals over 75 degrees from the camera left out)"}
-        record = {"photos": [str(p) for p in photos], "lights": c.lights.tolist(), "lights_from": how,
-                  "sphere": None if c.sphere is None else [round(v, 3) for v in c.sphere],
-                  "residuals": [round(float(r), 6) for r in c.residuals], "excluded": [round(float(e), 4) for e in c.excluded],
-                  "low_confidence_pixels": int((c.confidence < 0.3).sum()),
-                  "colour_fitted": round(float(c.colour_fitted), 4), "warnings": c.warnings}
-        files = {"painting.png": png_bytes(painting), "height.png": height_png_bytes(c.height),
-                 "normal.png": png_bytes(encode_normal_map(c.normals, "opengl", 8)),
-                 "params.json": _json.dumps(params, indent=2), "capture.json": _json.dumps(record, indent=2),
-                 "confidence.png": png_bytes(np.clip(np.rint(c.confidence * 255), 0, 255).astype(np.uint8))}
-        files["preview.png"] = png_bytes(preview_image(painting, c.height, scale))
+        files = capture_folder_contents(c, photos, height_scale=args.height_scale, lights_from=how)
         written = [out.write(folder / name, data) for name, data in files.items()]
         if args.lights_out:
             written.append(out.write(lights_out, write_lp(None, photos, c.lights)))
-    _say(f"captured {painting.shape[1]}x{painting.shape[0]} from {len(photos)} photos (height scale {scale:g}, "
-         f"{record['low_confidence_pixels']} low-confidence pixels) in {time.perf_counter() - t:.1f} s")
+    scale = args.height_scale if args.height_scale is not None else c.height_scale
+    _say(f"captured {c.albedo.shape[1]}x{c.albedo.shape[0]} from {len(photos)} photos (height scale {scale:g}, "
+         f"{low_confidence_pixels(c)} low-confidence pixels) in {time.perf_counter() - t:.1f} s")
     for f in written:
         print(f)
     return 0
