@@ -143,7 +143,7 @@ def contact_sheet(rows: list[np.ndarray]) -> np.ndarray:
 
 
 def figure_images(painting, height=None, *, settings: RenderSettings | None = None, panel_width: int = 480,
-                  progress=None, **options) -> dict[str, np.ndarray]:
+                  progress=None, warn=None, **options) -> dict[str, np.ndarray]:
     """The figures of :data:`FIGURE_FILES` as ``uint8 (H, W, 3)`` sRGB images, by file name.
 
     Parameters
@@ -159,13 +159,18 @@ def figure_images(painting, height=None, *, settings: RenderSettings | None = No
         Width of each panel in pixels; the height follows the painting's aspect.
     progress : callable(str), optional
         Called with each figure's name as it starts.
+    warn : callable(str), optional
+        Called with each likely mistake in the inputs (PAINTING and HEIGHT swapped, another aspect).
     """
     from .gl import Renderer
 
     from .render import view_settings
 
     inputs = resolve_inputs(painting, height)
-    base = view_settings(inputs, settings, **({**FIGURE_DEFAULTS, **options} if settings is None else options))
+    for note in inputs.warnings if warn is not None else ():
+        warn(note)
+    given = {k: v for k, v in options.items() if v is not None}
+    base = view_settings(inputs, settings, **({**FIGURE_DEFAULTS, **given} if settings is None else given))
     ph, pw = inputs.painting.shape[:2]
     size = (int(panel_width), max(2, int(round(panel_width * ph / pw))))
     base = base.replace(size=size)
@@ -189,15 +194,17 @@ def figure_images(painting, height=None, *, settings: RenderSettings | None = No
 
 
 def make_figures(painting, height=None, out_dir=".", *, settings: RenderSettings | None = None,
-                 panel_width: int = 480, progress=None, **options) -> list[Path]:
+                 panel_width: int = 480, progress=None, warn=None, inputs: dict | None = None, **options) -> list[Path]:
     """Render the paper's figures for a painting into the folder ``out_dir``; returns the files written.
 
     ``out_dir`` is made if missing and gets :data:`FIGURE_FILES` (other files in it are kept); it is
-    checked before any rendering and written as a whole or not at all. The other parameters are
-    :func:`figure_images`'s.
+    checked before any rendering and written as a whole or not at all, and never over ``painting``,
+    ``height`` or the files of ``inputs`` (role: paths, such as a settings file read). The other
+    parameters are :func:`figure_images`'s.
     """
-    with Outputs(inputs=input_paths(painting, height)) as out:
+    with Outputs(inputs={**input_paths(painting, height), **(inputs or {})}) as out:
         folder = out.folder(out_dir, owned=FIGURE_FILES)
-        images = figure_images(painting, height, settings=settings, panel_width=panel_width, progress=progress, **options)
+        images = figure_images(painting, height, settings=settings, panel_width=panel_width, progress=progress, warn=warn,
+                               **options)
         files = [out.write(folder / name, png_bytes(img)) for name, img in images.items()]
     return files

@@ -299,23 +299,12 @@ class _FilmProgress:
 
 
 def cmd_figures(args) -> int:
-    from ..figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
-    from ..folder import resolve_inputs
-    from ..io import png_bytes
-    from ..outputs import Outputs
+    from ..figures import make_figures
 
-    with Outputs(inputs=_inputs(args)) as out:
-        folder = out.folder(args.output, owned=FIGURE_FILES)
-        inputs = resolve_inputs(args.painting, args.height)
-        _warn("figures", inputs)
-        if not getattr(args, "settings", None):
-            for name, value in FIGURE_DEFAULTS.items():
-                if getattr(args, name) is None:
-                    setattr(args, name, value)  # the paper's figures as the paper drew them
-        settings = _settings(args, inputs)
-        images = figure_images(inputs.painting, inputs.height, settings=settings, panel_width=args.panel_width,
-                               progress=lambda name: _say(f"rendering {name} ..."))
-        files = [out.write(folder / name, png_bytes(img)) for name, img in images.items()]
+    files = make_figures(args.painting, args.height, args.output, panel_width=args.panel_width,
+                         progress=lambda name: _say(f"rendering {name} ..."),
+                         warn=lambda note: _say(f"impasto figures: warning: {note}"), inputs=_inputs(args),
+                         **_render_options(args))
     for f in files:
         print(f)
     return 0
