@@ -1,3 +1,5 @@
+import json
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -113,6 +115,24 @@ def test_figures_and_demo(gl, inputs, tmp_path, capsys):
     assert np.asarray(Image.open(demo / "painting.png")).shape == (400, 600, 3)  # the bundled photo, painted
     h = read_height(demo / "height.png")
     assert len(np.unique(h)) > 256  # 16-bit heights
+    # the demo's render and film are those of its folder: the oblique view, and a light sweep 20 degrees high
+    import impasto
+    from impasto.animate import frame_settings, gif_durations
+
+    assert np.array_equal(np.asarray(Image.open(demo / "render_oblique.png")), impasto.render(demo, camera="oblique", size=(960, 640)))
+    with Image.open(demo / "light_sweep.gif") as gif:
+        frames, delays = [], []
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            frames.append(np.asarray(gif.convert("RGB")).astype(int))
+            delays.append(gif.info["duration"])
+    assert len(frames) == 24 and delays == gif_durations(24, 12)
+    base = impasto.build_settings(height_scale=json.loads((demo / "params.json").read_text())["height_scale"],
+                                  light_elevation=20.0, size=(360, 240))
+    for k, s in list(enumerate(frame_settings(base, "light", 24)))[::6]:
+        # one palette for the film: within a few levels of the frame's own render, and nearer it than its neighbours
+        own = np.abs(frames[k] - impasto.render(demo, settings=s)).mean()
+        assert own < 4 and own < np.abs(frames[(k + 6) % 24] - impasto.render(demo, settings=s)).mean(), (k, own)
 
 
 def test_painting_folders_bring_their_height_scale(gl, inputs, tmp_path):
@@ -256,3 +276,32 @@ def test_options_are_taken_only_as_written(tmp_path, capsys):
         assert stop.value.code == 2
         assert f"unrecognized arguments: {argv[-2]} {argv[-1]}" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("option, value, keyword", [
+    ("--camera", "grazing", dict(camera="grazing")),
+    ("--light-azimuth", "300", dict(light_azimuth=300.0)),
+    ("--light-elevation", "15", dict(light_elevation=15.0)),
+    ("--wireframe", "overlay", dict(wireframe="overlay")),
+    ("--mode", "texture", dict(mode="texture")),
+    ("--height-scale", "0.2", dict(height_scale=0.2)),
+    ("--shadows", "off", dict(shadows=False, light_elevation=8.0, height_scale=0.3)),  # a low light and high relief: shadows
+    ("--specular", "1,0,0", dict(specular=(1.0, 0.0, 0.0))),
+    ("--blend", "0", dict(blend=0.0)),
+])
+def test_each_render_option_reaches_the_picture(gl, inputs, tmp_path, option, value, keyword):
+    """The command line's picture is the library's with the same option, and not the picture without it."""
+    import impasto
+
+    common = ["--samples", "1", "--size", "72x48", "--camera", "oblique"]
+    kwargs = dict(samples=1, size=(72, 48), camera="oblique")
+    scene = {k: v for k, v in keyword.items() if f"--{k.replace('_', '-')}" != option}  # what both pictures share
+    for k, v in scene.items():
+        common += [f"--{k.replace('_', '-')}", f"{v:g}"]
+    src = [str(inputs / "p.png"), str(inputs / "h.png")]
+    assert main(["render", *src, "-o", str(tmp_path / "plain.png"), *common]) == 0
+    assert main(["render", *src, "-o", str(tmp_path / "with.png"), *common, option, value]) == 0
+    plain, given = (np.asarray(Image.open(tmp_path / f"{n}.png")) for n in ("plain", "with"))
+    assert np.array_equal(given, impasto.render(*src, **{**kwargs, **keyword}))
+    assert np.array_equal(plain, impasto.render(*src, **{**kwargs, **scene}))
+    assert np.abs(given.astype(int) - plain).max() > 10, option

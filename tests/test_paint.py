@@ -610,7 +610,6 @@ def test_the_painters_blur_is_scipys_bit_for_bit(shape, sigma):
 def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
     """What the folder's encoders write (on worker threads) decodes to exactly the painting's arrays and
     values: the sRGB painting, 16-bit heights, the normal map, every stroke's points and colour."""
-    from impasto.heightfield import encode_normal_map, normals
     from impasto.folder import write_painting_folder
     from impasto.render import preview_image
 
@@ -619,10 +618,24 @@ def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
     assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "painting.png")), p.painting)
     assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "height.png")).astype(np.uint16),
                           np.rint(p.height.astype(np.float64) * 65535).astype(np.uint16))
-    expected_normal = encode_normal_map(normals(p.height, p.height_scale, "central"), "opengl", 8)
-    assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "normal.png")), expected_normal)
-    assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "preview.png")),
-                          preview_image(p.painting, p.height, p.height_scale))
+    # the normal map against NumPy's own central differences of the file's heights (the painting 1 unit tall:
+    # a texel is 1/H), which know nothing of impasto's stencils
+    from impasto.heightfield import decode_normal_map
+
+    hf = read_height(tmp_path / "f" / "height.png").astype(np.float64)
+    rows = hf.shape[0]
+    dy, dx = np.gradient(hf * p.height_scale * rows)  # object units per texel of 1/H
+    n = np.stack([-dx, dy, np.ones_like(dx)], axis=-1)  # image rows run down, +y runs up
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    got = decode_normal_map(np.asarray(Image.open(tmp_path / "f" / "normal.png")))
+    angle = np.degrees(np.arccos(np.clip((got * n).sum(-1), -1, 1)))[1:-1, 1:-1]
+    assert angle.max() < 1.0, angle.max()  # 8-bit quantisation
+    # the preview is the folder rendered as impasto render would: from the top, under the raking light
+    import impasto
+    from impasto.render import PREVIEW_LIGHT
+
+    shown = impasto.render(tmp_path / "f", camera="top", mode="both", light_azimuth=PREVIEW_LIGHT[0], light_elevation=PREVIEW_LIGHT[1])
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "preview.png")), shown)
     strokes = json.loads((tmp_path / "f" / "strokes.json").read_text())["strokes"]
     k = 0
     for batch in p.layers:

@@ -44,6 +44,7 @@ __all__ = [
     "png_bytes",
     "image_bytes",
     "height_png_bytes",
+    "height_16bit",
     "IMAGE_SUFFIXES",
     "MAX_PIXELS",
 ]
@@ -248,8 +249,9 @@ def image_bytes(rgb: np.ndarray, suffix: str = ".png", name: str = "image") -> b
     return buf.getvalue()
 
 
-def height_png_bytes(height: np.ndarray, name: str = "heights") -> bytes:
-    """A heightfield in [0, 1] as a 16-bit grey PNG (h * 65535, rounded).
+def height_16bit(height: np.ndarray, name: str = "heights") -> np.ndarray:
+    """A heightfield in [0, 1] as the 16-bit values a height PNG holds (h * 65535, rounded), uint16 (H, W);
+    ``as_height`` of them is what :func:`read_height` reads back.
 
     Values outside [0, 1] are refused rather than clipped: a float heightfield of another range
     belongs in a ``.npy`` or float TIFF file.
@@ -258,7 +260,12 @@ def height_png_bytes(height: np.ndarray, name: str = "heights") -> bytes:
     lo, hi = float(h.min()), float(h.max())
     if lo < 0.0 or hi > 1.0:
         raise InputError(f"{name} must lie in [0, 1] for a 16-bit PNG; got {lo:g} to {hi:g}")
-    return png_bytes(np.rint(h.astype(np.float64) * 65535.0).astype(np.uint16), name)
+    return np.rint(h.astype(np.float64) * 65535.0).astype(np.uint16)
+
+
+def height_png_bytes(height: np.ndarray, name: str = "heights") -> bytes:
+    """A heightfield in [0, 1] as a 16-bit grey PNG (:func:`height_16bit`)."""
+    return png_bytes(height_16bit(height, name), name)
 
 
 def write_png(path: PathLike, array: np.ndarray) -> Path:

@@ -1,8 +1,8 @@
 """A seeded random fuzz of the Python API and of the command line's options.
 
 Every call must either succeed or raise impasto's own error (:class:`impasto.ImpastoError`); every
-command must exit 0, 1 or 2 with no traceback. Each suite stops at its case count or its time budget,
-whichever comes first, and reports both in the test summary. A failure lists the calls that broke the
+command must exit 0, 1 or 2 with no traceback. Each suite runs a fixed number of cases from a fixed
+seed, so that what it covers is the same on every machine, and reports them in the test summary. A failure lists the calls that broke the
 promise, so that each can be replayed.
 """
 
@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import io
 import random
-import time
 import traceback
 import warnings
 from contextlib import redirect_stderr, redirect_stdout
@@ -118,6 +117,10 @@ def _mutated_file(rng: random.Random, tmp, source: bytes, suffix: str):
     return path
 
 
+#: The calls the API fuzz makes (from its seed).
+API_CASES = 700
+
+
 def test_api_fuzz(tmp_path, tally):
     rng = random.Random(20261216)
     makers = _api_cases(rng, tmp_path)
@@ -130,8 +133,7 @@ def test_api_fuzz(tmp_path, tally):
     Image.fromarray(np.zeros((6, 8), np.float32)).save(tmp_path / "f.tif")
     pngs[".tif"] = (tmp_path / "f.tif").read_bytes()
     failures, cases, ok = [], 0, 0
-    budget, start = 45.0, time.monotonic()
-    while cases < 700 and time.monotonic() - start < budget:
+    while cases < API_CASES:
         cases += 1
         if rng.random() < 0.2:  # a corrupted file
             suffix = rng.choice(list(pngs))
@@ -152,11 +154,12 @@ def test_api_fuzz(tmp_path, tally):
         except Exception as exc:  # anything else breaks the promise
             failures.append(f"{label}({shown}): {type(exc).__name__}: {exc} @ {traceback.extract_tb(exc.__traceback__)[-1].filename.split('/')[-1]}:{traceback.extract_tb(exc.__traceback__)[-1].lineno}")
     tally("API fuzz (seeded)", cases, f"{ok} succeeded, {cases - ok - len(failures)} impasto errors, {len(failures)} other")
-    assert cases >= 200, f"only {cases} cases ran in {budget:.0f} s"
     assert not failures, f"{len(failures)} of {cases} calls raised something other than ImpastoError:\n" + "\n".join(failures[:15])
 
 
 # ---------------------------------------------------------------- the command line
+#: The command lines the CLI fuzz runs (from its seed).
+CLI_CASES = 400
 PLAUSIBLE = ["1", "0.5", "2", "0.02", "-30", "45", "-1,0,1", "0.2,0.3,1", "16x12", "8,4", "255,255,255", "3"]
 TEXTS = ["-1", "0", "1", "2", "0.5", "-0.5", "1e308", "-1e308", "nan", "inf", "abc", "", "1,2,3", "-1,0,1", "1,2",
          "1e200,0,0", "0,0,0", "2x2", "16x12", "99999x2", "0x5", "#ff00ff", "#ggg", "255,255,255", "300,0,0", "8,4", "0.1,2",
@@ -181,8 +184,7 @@ def test_cli_fuzz(tmp_path, tally):
             "paint": ["pd", "d", "p.png", "/proc/x"], "figures": ["figs", "/proc/f"], "maps": ["maps", "p.png"],
             "export": ["x.glb", "x.gltf", "x.obj"], "normals": ["n.png", "h.png", "n.jpg"], "glsl": ["x.glsl", "/proc/g"]}
     failures, cases, codes = [], 0, {0: 0, 1: 0, 2: 0}
-    budget, start = 50.0, time.monotonic()
-    while cases < 400 and time.monotonic() - start < budget:
+    while cases < CLI_CASES:
         cases += 1
         name = rng.choice(list(commands))
         p = commands[name]
@@ -219,5 +221,4 @@ def test_cli_fuzz(tmp_path, tally):
         else:
             codes[code] += 1
     tally("CLI fuzz (seeded)", cases, f"exit 0: {codes[0]}, exit 1: {codes[1]}, usage (2): {codes[2]}, other: {len(failures)}")
-    assert cases >= 100, f"only {cases} cases ran in {budget:.0f} s"
     assert not failures, f"{len(failures)} of {cases} commands broke the promise:\n" + "\n".join(failures[:15])

@@ -426,7 +426,7 @@ def cmd_demo(args) -> int:
             result = paint(photo, style="impressionist", seed=0, progress=bar)
         contents = folder_contents(result, source=f"impasto/data/{photo.name}", preview=lambda: preview_image(result.painting, result.height, result.height_scale))
         _say("rendering ...")
-        # from the arrays in memory: the folder's files hold the same painting and heights
+        # from the arrays in memory: the folder's files hold the same painting and heights (16-bit, as painted)
         contents["render_oblique.png"] = png_bytes(render(result.painting, result.height, camera="oblique", size=(960, 640),
                                                           height_scale=result.height_scale))
         images = figure_images(result.painting, result.height,

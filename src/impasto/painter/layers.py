@@ -36,8 +36,8 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from ..errors import InputError
-from ..io import read_painting
-from ..validate import as_painting
+from ..io import height_16bit, read_painting
+from ..validate import as_height, as_painting
 from .brush import brush_textures
 from .ribbons import ribbon_chunks
 from .params import MAX_PAINT_PIXELS, PaintParams, style_params
@@ -130,7 +130,8 @@ class Painting:
     """The result of :func:`paint`.
 
     painting : (H, W, 3) uint8, sRGB
-    height : (H, W) float32 in [0, 1]; multiplied by ``height_scale`` it is the paint's height in
+    height : (H, W) float32 in [0, 1], in steps of 1/65535 (what ``height.png`` holds); multiplied by
+        ``height_scale`` it is the paint's height in
         object units (the painting is 1 unit tall)
     height_scale : float
     coverage : (H, W) float32, how much paint covers each pixel (1 = opaque; the bare canvas is 0)
@@ -305,7 +306,9 @@ class _Painter:
         result.painting = np.clip(np.rint(rgba[..., :3] * 255.0), 0, 255).astype(np.uint8)
         units = np.maximum(height, 0.0) / float(h)
         scale = float(units.max())
-        result.height = (units / scale).astype(np.float32) if scale > 0 else np.zeros((h, w), np.float32)
+        # the heights height.png holds (16-bit): what is rendered from memory (the preview, the demo) is what
+        # a render of the folder shows
+        result.height = as_height(height_16bit(units / scale)) if scale > 0 else np.zeros((h, w), np.float32)
         result.height_scale = scale
         return result
 
