@@ -33,10 +33,10 @@ def main() -> None:
 def _run(args, work: Path, w: int, h: int) -> None:
     import impasto
     from impasto.animate import frame_settings, render_film, write_film
-    from impasto.gl import Renderer
-    from impasto.folder import resolve_inputs
-    from impasto.samples import demo_photo_path
     from impasto.cli import main as cli
+    from impasto.folder import resolve_inputs
+    from impasto.gl import Renderer
+    from impasto.samples import demo_photo_path
 
     cli(["paint", str(demo_photo_path()), "-o", str(work / "painted"), "--no-preview"])
     inputs = resolve_inputs(work / "painted")

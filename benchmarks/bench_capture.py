@@ -39,8 +39,8 @@ def _run(args, w, h, work: Path) -> None:
     from impasto import Light, Material, RenderSettings
     from impasto.capture import _read_photo, capture, write_lp
     from impasto.cli import main as cli
-    from impasto.gl import Renderer
     from impasto.folder import resolve_inputs
+    from impasto.gl import Renderer
     from impasto.samples import demo_photo_path
 
     cli(["paint", str(demo_photo_path()), "-o", str(work / "painted"), "--no-preview"])

@@ -49,7 +49,8 @@ def main():
                 m = plane(1.0, grid)
                 (Path(tmp) / "floor.bin").write_bytes(b"\0" * size)
                 floors.append(time.perf_counter() - t)
-            print(f"| {grid} | {len(m.positions):,} | {len(m.triangles):,} | {min(floors):.2f} | {min(times):.2f} | {size / 1e6:.1f} |", flush=True)
+            print(f"| {grid} | {len(m.positions):,} | {len(m.triangles):,} | {min(floors):.2f} | {min(times):.2f} "
+                  f"| {size / 1e6:.1f} |", flush=True)
 
 
 if __name__ == "__main__":

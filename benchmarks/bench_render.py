@@ -7,7 +7,8 @@ pass-through shader: position transform and a constant colour. Each mode's frame
 ``draw`` (clear, surface pass) into its sRGB target, timed to ``ctx.finish()``; no multisampling, no
 read-back; the oblique camera (a straight-down view would be drawn on two triangles). The shadow rows
 draw ``both`` with the precomputed shadow and occlusion textures; the passes that make them (once per
-light, relief and height scale) are timed in a second table. Times are the median of ``--reps`` frames after two warm-up frames; rounds are interleaved so
+light, relief and height scale) are timed in a second table. Times are the median of ``--reps`` frames after two
+warm-up frames; rounds are interleaved so
 that the machine's noise falls on every row alike.
 """
 
@@ -31,7 +32,8 @@ def main():
     import moderngl
 
     from impasto.gl import Renderer
-    from impasto.gl.programs import build_program, set_uniform as _set
+    from impasto.gl.programs import build_program
+    from impasto.gl.programs import set_uniform as _set
     from impasto.scene import Camera, Light, RenderSettings
 
     n = args.size

@@ -5,9 +5,9 @@ import re
 
 import numpy as np
 import pytest
+from conftest import srgb_encode
 from PIL import Image
 
-from conftest import srgb_encode
 from impasto import Light, Material, RenderSettings
 from impasto.capture import _linear, _luminance, capture, find_sphere, integrate_normals, read_lp, sphere_lights, write_lp
 from impasto.cli import main

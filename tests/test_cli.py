@@ -23,7 +23,8 @@ def inputs(tmp_path):
 def test_render_writes_an_image(gl, inputs, capsys):
     out = inputs / "out.png"
     rc = main(["render", str(inputs / "p.png"), str(inputs / "h.png"), "-o", str(out), "--mode", "both",
-               "--camera", "oblique", "--size", "64x48", "--samples", "1", "--light-azimuth", "45", "--wireframe", "overlay", "--grid", "4"])
+               "--camera", "oblique", "--size", "64x48", "--samples", "1", "--light-azimuth", "45", "--wireframe", "overlay",
+               "--grid", "4"])
     assert rc == 0
     img = np.asarray(Image.open(out))
     assert img.shape == (48, 64, 3) and img.std() > 5

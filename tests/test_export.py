@@ -182,7 +182,8 @@ def test_maps_are_consistent(inputs, tmp_path):
     assert names == ["README.txt", "ao.png", "basecolor.png", "height.png", "maps.json", "normal_directx.png", "normal_opengl.png"]
     gl_map = np.asarray(Image.open(out / "normal_opengl.png"))
     dx_map = np.asarray(Image.open(out / "normal_directx.png"))
-    assert np.array_equal(gl_map[..., [0, 2]], dx_map[..., [0, 2]]) and np.all(np.abs(gl_map[..., 1].astype(int) + dx_map[..., 1] - 255) <= 1)
+    assert np.array_equal(gl_map[..., [0, 2]], dx_map[..., [0, 2]])
+    assert np.all(np.abs(gl_map[..., 1].astype(int) + dx_map[..., 1] - 255) <= 1)
     n = normals(height, 0.1, aspect=72 / 48)
     assert np.abs(decode_normal_map(gl_map) - n).max() < 0.01
     assert np.abs(read_height(out / "height.png") - height).max() < 1e-6
@@ -266,7 +267,8 @@ def test_build_then_serialise_without_files(tmp_path, monkeypatch):
 def test_a_real_size_of_another_shape_is_refused_and_a_width_alone_keeps_the_shape(inputs, tmp_path, capsys):
     p, h, painting, height = inputs
     rows, cols = painting.shape[:2]
-    assert main(["export", str(p), str(h), "-o", str(tmp_path / "sq.glb"), "--grid", "8", "--size-cm", f"60,{60 * 1.3 * rows / cols:g}"]) == 1
+    square = f"60,{60 * 1.3 * rows / cols:g}"
+    assert main(["export", str(p), str(h), "-o", str(tmp_path / "sq.glb"), "--grid", "8", "--size-cm", square]) == 1
     err = capsys.readouterr().err
     assert "would be stretched" in err and f"({cols}x{rows})" in err and not (tmp_path / "sq.glb").exists()
     assert main(["export", str(p), str(h), "-o", str(tmp_path / "w.glb"), "--grid", "8", "--height-scale", "0", "--size-cm", "60"]) == 0

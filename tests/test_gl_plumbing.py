@@ -33,7 +33,8 @@ def test_compose_injects_defines_after_version_and_resolves_includes():
     assert files == ["surface.frag", "include/impasto.glsl", "include/blinn_phong.glsl"]
     assert len(origin) == len(lines)
     k = next(i for i, line in enumerate(lines) if "vec3 blinn_phong(" in line)
-    assert origin[k][0] == "include/blinn_phong.glsl" and "vec3 blinn_phong(" in programs.shader_source(origin[k][0]).splitlines()[origin[k][1] - 1]
+    assert origin[k][0] == "include/blinn_phong.glsl"
+    assert "vec3 blinn_phong(" in programs.shader_source(origin[k][0]).splitlines()[origin[k][1] - 1]
     with pytest.raises(ShaderError, match="upper-case identifier"):
         programs.compose("surface.frag", ("x = 1; //",))
 

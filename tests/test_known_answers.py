@@ -8,8 +8,8 @@ handedness of a mirrored UV mapping.
 
 import numpy as np
 import pytest
-
 from conftest import angle_deg, sine_height, srgb_decode, srgb_encode
+
 from impasto import Camera, Light, Material, RenderSettings
 from impasto.heightfield import NORMAL_FILTERS
 from impasto.heightfield import normals as np_normals
@@ -157,9 +157,9 @@ def test_gltf_positions_keep_the_midlevel_on_the_surface(tmp_path):
 def test_a_fresh_brush_equals_the_cached_one_and_callers_get_copies():
     """The cached brush is what the maker makes (called past the cache), and a caller's change to its copy
     reaches neither the cache nor the next caller."""
-    from impasto.painter import brush as brush_module
-
     import inspect
+
+    from impasto.painter import brush as brush_module
 
     seed = inspect.signature(brush_module.brush_textures).parameters["seed"].default
     shape = (brush_module.BRUSH_VARIANTS, tuple(brush_module.BRUSH_SHAPE))

@@ -5,8 +5,17 @@ import math
 
 import pytest
 
-from impasto.navigation import (ELEVATION_RANGE, KEY_BINDINGS, LIGHT_ELEVATION_RANGE, ORBIT_DEG_PER_PX, ZOOM_RANGE,
-                                ZOOM_STEP, Navigator, help_text, plane_frame)
+from impasto.navigation import (
+    ELEVATION_RANGE,
+    KEY_BINDINGS,
+    LIGHT_ELEVATION_RANGE,
+    ORBIT_DEG_PER_PX,
+    ZOOM_RANGE,
+    ZOOM_STEP,
+    Navigator,
+    help_text,
+    plane_frame,
+)
 from impasto.scene import MODES, WIREFRAME, Camera, Light, RenderSettings
 
 
@@ -98,8 +107,8 @@ def test_top_view_zoom_and_pan_in_pixels(gl):
     """A wide painting in a square view: one wheel step up enlarges it by the step, and a drag of 12 px
     moves it 12 px (both were wrong: the zoom shrank it to a fifth, the pan moved it 4 px)."""
     import numpy as np
-
     from conftest import srgb_decode
+
     from impasto import render
 
     painting = np.zeros((20, 60, 3), np.uint8)

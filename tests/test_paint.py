@@ -10,10 +10,10 @@ from PIL import Image, ImageFilter
 
 from impasto.cli import main
 from impasto.errors import InputError
+from impasto.folder import FOLDER_FILES
 from impasto.io import read_height
 from impasto.painter import STYLES, PaintParams, paint, style_params
 from impasto.painter.brush import brush_textures
-from impasto.folder import FOLDER_FILES
 from impasto.painter.layers import CANVAS_COLOR
 from impasto.painter.params import REFERENCE_SIDE
 from impasto.painter.ribbons import ribbon_chunks

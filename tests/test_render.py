@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
+from conftest import angle_deg, sine_height, srgb_decode, srgb_encode
 
 import impasto
-from conftest import angle_deg, sine_height, srgb_decode, srgb_encode
 from impasto import Camera, InputError, Light, Material, RenderSettings
 from impasto.heightfield import normals as np_normals
 
@@ -190,7 +190,8 @@ def test_decal_and_heightfield_may_differ_in_size(renderer):
 
 def test_multisampling_smooths_edges(renderer):
     r = renderer(np.full((16, 16, 3), 255, np.uint8), np.zeros((16, 16), np.float32))
-    base = RenderSettings(mode="texture", size=(64, 64), background=BLACK, camera=Camera("top", azimuth=-70), material=Material(specular=(0, 0, 0), ambient=1.0))
+    base = RenderSettings(mode="texture", size=(64, 64), background=BLACK, camera=Camera("top", azimuth=-70),
+                          material=Material(specular=(0, 0, 0), ambient=1.0))
     one = r.render(base.replace(samples=1))
     four = r.render(base.replace(samples=4))
     levels = lambda im: len(np.unique(im[..., 0]))  # noqa: E731

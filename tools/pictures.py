@@ -122,8 +122,8 @@ def _save(img, path: Path) -> None:
 def make_painter_pictures(out: Path) -> None:
     import numpy as np
 
-    from impasto.render import preview_image
     from impasto.painter import paint
+    from impasto.render import preview_image
     from impasto.samples import demo_photo
 
     def preview(p):

@@ -13,10 +13,9 @@ from .capture import capture
 from .errors import GLUnavailableError, ImpastoError, InputError, ShaderError
 from .heightfield import NORMAL_FILTERS, decode_normal_map, encode_normal_map, gradient_uv, normals
 from .io import read_height, read_painting, write_png
-from .painter import STYLES, PaintParams, Painting, paint
+from .painter import STYLES, Painting, PaintParams, paint
 from .render import build_settings, render
 from .scene import CAMERA_PRESETS, MODES, Camera, DirectionalLight, Light, Material, PointLight, RenderSettings
-
 
 __all__ = [
     "__version__",

@@ -63,7 +63,8 @@ class Capture:
     """What :func:`capture` recovers: ``albedo`` (H, W, 3) linear in [0, 1], ``normals`` (H, W, 3) unit,
     ``height`` (H, W) in [0, 1], ``height_scale`` and ``midlevel`` (object units: the surface is
     ``height_scale * (height - midlevel)``), ``confidence`` (H, W) in [0, 1] (the share of the samples
-    that rank between the darkest and brightest left out which were also fit to use; 0 where the fit failed), ``lights`` (N, 3) and per-image ``residuals`` (the RMS misfit of the samples
+    that rank between the darkest and brightest left out which were also fit to use; 0 where the fit failed),
+    ``lights`` (N, 3) and per-image ``residuals`` (the RMS misfit of the samples
     kept, linear), ``excluded`` (per image, the share of pixels whose sample was left out); ``sphere`` and
     ``lights_from`` say where the lights came from."""
 

@@ -10,7 +10,8 @@ same normal map (impasto's ``normal`` mode), for low-polygon use.
 
 Conventions: glTF is in metres with +Y up, and impasto's object space has the painting in the x-y plane
 facing +z, so the painting stands upright facing a glTF viewer's default camera (1 unit = 1 m unless
-``size_cm`` says otherwise); texture coordinates are flipped to glTF's top-left origin; the normal map is OpenGL / glTF style (green = up); base colour is sRGB, the normal
+``size_cm`` says otherwise); texture coordinates are flipped to glTF's top-left origin; the normal map is OpenGL /
+glTF style (green = up); base colour is sRGB, the normal
 map linear. The Blinn-Phong shininess n becomes a roughness ``(2 / (n + 2)) ** 0.25`` (Beckmann
 alpha = sqrt(2 / (n + 2)), roughness = sqrt(alpha)), metallic 0.
 """
@@ -27,12 +28,11 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
+from .folder import choose_height_scale, input_paths, resolve_inputs
 from .heightfield import _bilinear_clamped, ambient_occlusion, encode_normal_map, normals
-from .folder import input_paths, resolve_inputs
 from .io import height_png_bytes, png_bytes
 from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, mesh_source, surface_gradients
 from .outputs import Outputs
-from .folder import choose_height_scale
 from .scene import Material
 from .validate import check_choice, check_number, check_range, check_vector
 

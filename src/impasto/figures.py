@@ -69,8 +69,9 @@ def _panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
                                                            background=(1.0, 1.0, 1.0))),
         ]),
         "fig5": ("Fig. 5  height of the displacement", [
-            Panel(f"height 0.3 (scale {0.3 * PAPER_SCALE_UNIT:g})", base.replace(mode="both", camera=grazing, height_scale=0.3 * PAPER_SCALE_UNIT)),
-            Panel(f"height 0.7 (scale {0.7 * PAPER_SCALE_UNIT:g})", base.replace(mode="both", camera=grazing, height_scale=0.7 * PAPER_SCALE_UNIT)),
+            *(Panel(f"height {k:g} (scale {k * PAPER_SCALE_UNIT:g})", base.replace(mode="both", camera=grazing,
+                                                                                 height_scale=k * PAPER_SCALE_UNIT))
+              for k in (0.3, 0.7)),
         ]),
         "fig8": ("Fig. 8  vertex normals vs pixel normals (grid 48)", [
             Panel("vertex normals (displacement)", base.replace(mode="displacement", camera=oblique, grid=48)),
@@ -163,7 +164,6 @@ def figure_images(painting, height=None, *, settings: RenderSettings | None = No
         Called with each likely mistake in the inputs (PAINTING and HEIGHT swapped, another aspect).
     """
     from .gl import Renderer
-
     from .render import view_settings
 
     inputs = resolve_inputs(painting, height)

@@ -320,7 +320,8 @@ def folder_contents(p: "Painting", *, source: str = "array",
     without ``preview.png`` if ``preview`` is None), encoded and ready to write.
 
     ``preview`` is ``preview.png``'s picture, (H, W, 3) uint8, or a function that makes it (such as
-    ``lambda: impasto.render.preview_image(p.painting, p.height, p.height_scale)``): called on this thread (the one with the OpenGL context) while
+    ``lambda: impasto.render.preview_image(p.painting, p.height, p.height_scale)``): called on this thread (the one
+    with the OpenGL context) while
     worker threads encode the other files. Nothing here touches OpenGL itself.
     """
     import concurrent.futures

@@ -20,8 +20,7 @@ import math
 import numpy as np
 
 from .errors import InputError
-from .validate import as_height
-from .validate import check_choice, check_number
+from .validate import as_height, check_choice, check_number
 
 __all__ = [
     "NORMAL_FILTERS",

@@ -3,7 +3,8 @@
 
 Conventions: ``dx`` to the right and ``dy`` down, in screen pixels (as windows report them). Dragging
 right turns the painting to the right (the camera's azimuth decreases), dragging down tilts the camera
-down towards the painting's plane; scrolling up zooms in; panning moves the painting with the mouse. With the light modifier the same drags move
+down towards the painting's plane; scrolling up zooms in; panning moves the painting with the mouse. With the light
+modifier the same drags move
 the light: right turns its azimuth clockwise as seen from the front, down lowers it (a more raking light).
 """
 

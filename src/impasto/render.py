@@ -57,7 +57,8 @@ def build_settings(settings: RenderSettings | None = None, **options) -> RenderS
     elif "light_pos" in opts:
         changes["light"] = Light.point(opts["light_pos"])
     elif angles:
-        changes["light"] = Light.raking(opts.get("light_azimuth", DEFAULT_LIGHT_AZIMUTH), opts.get("light_elevation", DEFAULT_LIGHT_ELEVATION))
+        changes["light"] = Light.raking(opts.get("light_azimuth", DEFAULT_LIGHT_AZIMUTH),
+                                        opts.get("light_elevation", DEFAULT_LIGHT_ELEVATION))
 
     mat = {k: opts[k] for k in _MATERIAL if k in opts}
     if mat:

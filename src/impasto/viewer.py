@@ -22,10 +22,10 @@ import numpy as np
 
 from .errors import ImpastoError
 from .gl.screen import Presenter, raw_bytes, read_rgb
+from .heightfield import NORMAL_FILTERS
 from .mesh import BUILTIN_MESHES
 from .navigation import KEY_BINDINGS, Navigator, help_text
 from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Material, RenderSettings
-from .heightfield import NORMAL_FILTERS
 
 __all__ = ["Viewer", "ViewerUnavailableError"]
 

@@ -80,7 +80,8 @@ out["size_on_screen_while_dragging"] = list(v.shown.size)
 out["drawn_grid_while_dragging"] = v.drawn.grid
 drag_screen = v.read_screen()
 out["drag_frame_fills_window"] = bool((drag_screen.max(axis=2) > 40).mean() > 0.2 and drag_screen.shape == screen.shape)
-out["drag_frame_close_to_full"] = float(np.abs(drag_screen.astype(int) - render(inputs.painting, inputs.height, settings=v.drawn).astype(int)).mean())
+full = render(inputs.painting, inputs.height, settings=v.drawn)
+out["drag_frame_close_to_full"] = float(np.abs(drag_screen.astype(int) - full.astype(int)).mean())
 v.wnd.mouse_release_event_func(10, 10, mouse.left)
 v.frame()
 out["grid_on_screen_after_release"] = v.shown.grid

@@ -10,11 +10,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _make import heights, photo
 from PIL import Image
 
 from impasto.cli import build_parser, main
-
-from _make import heights, photo
 
 REPO = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.usefixtures("gl_context")

@@ -17,6 +17,7 @@ from contextlib import redirect_stderr, redirect_stdout
 
 import numpy as np
 import pytest
+from _make import heights, photo
 from PIL import Image
 
 import impasto
@@ -25,11 +26,9 @@ from impasto.errors import ImpastoError
 from impasto.export import export_gltf, export_maps
 from impasto.heightfield import decode_normal_map, encode_normal_map, normals
 from impasto.io import read_height, read_painting
-from impasto.validate import as_height, as_painting
 from impasto.painter.params import style_params
 from impasto.settings_file import settings_from_dict
-
-from _make import heights, photo
+from impasto.validate import as_height, as_painting
 
 pytestmark = pytest.mark.usefixtures("gl_context")
 
@@ -69,16 +68,19 @@ def _api_cases(rng: random.Random, tmp):
         lambda: ("Light.directional", {"d": rng.choice(VALUES)}, lambda kw: impasto.Light.directional(kw["d"])),
         lambda: ("Light.point", {"p": rng.choice(VALUES)}, lambda kw: impasto.Light.point(kw["p"])),
         lambda: ("Light.raking", {"a": rng.choice(VALUES), "e": rng.choice(VALUES)}, lambda kw: impasto.Light.raking(kw["a"], kw["e"])),
-        lambda: ("Camera", _kwargs(rng, ["preset", "azimuth", "elevation", "distance", "fov", "pan", "zoom"]), lambda kw: impasto.Camera(**kw)),
+        lambda: ("Camera", _kwargs(rng, ["preset", "azimuth", "elevation", "distance", "fov", "pan", "zoom"]),
+                 lambda kw: impasto.Camera(**kw)),
         lambda: ("build_settings", _kwargs(rng, options), lambda kw: impasto.build_settings(**kw)),
-        lambda: ("render", {"p": _array(rng), "h": _array(rng), **_kwargs(rng, [o for o in options if o not in ("size", "grid", "mesh", "samples")], 2)},
+        lambda: ("render", {"p": _array(rng), "h": _array(rng),
+                            **_kwargs(rng, [o for o in options if o not in ("size", "grid", "mesh", "samples")], 2)},
                  lambda kw: impasto.render(kw.pop("p"), kw.pop("h"), samples=1, size=(12, 9), **kw)),
         lambda: ("render-valid-arrays", _kwargs(rng, [o for o in options if o not in ("size", "grid", "mesh", "samples")], 3),
                  lambda kw: impasto.render(np.full((6, 8, 3), 120, np.uint8), np.random.default_rng(1).random((6, 8)),
                                            samples=1, size=(12, 9), **kw)),
         lambda: ("normals", {"h": _array(rng), "s": rng.choice(VALUES), "f": rng.choice(["central", "sobel", "x", None, 3]),
                              "a": rng.choice(VALUES)}, lambda kw: normals(kw["h"], kw["s"], kw["f"], aspect=kw["a"])),
-        lambda: ("encode_normal_map", {"n": _array(rng), "c": rng.choice(["opengl", "directx", "x", None]), "b": rng.choice([8, 16, 7, "8"])},
+        lambda: ("encode_normal_map", {"n": _array(rng), "c": rng.choice(["opengl", "directx", "x", None]),
+                                       "b": rng.choice([8, 16, 7, "8"])},
                  lambda kw: encode_normal_map(kw["n"], kw["c"], kw["b"])),
         lambda: ("decode_normal_map", {"n": _array(rng), "c": rng.choice(["opengl", "directx", "x"])},
                  lambda kw: decode_normal_map(kw["n"], kw["c"])),
@@ -91,11 +93,14 @@ def _api_cases(rng: random.Random, tmp):
         lambda: ("paint", _kwargs(rng, ["threshold", "radii", "curvature", "blur", "alpha", "grid", "min_length", "max_length",
                                         "jitter_hue", "brush", "relief", "buildup", "seed"], 2),
                  lambda kw: impasto.paint(np.random.default_rng(2).integers(0, 255, (10, 12, 3), dtype=np.uint8), **kw)),
-        lambda: ("export_gltf", {"p": _array(rng), "h": _array(rng), **_kwargs(rng, ["grid", "height_scale", "midlevel", "size_cm", "flat", "mesh"], 2)},
+        lambda: ("export_gltf", {"p": _array(rng), "h": _array(rng),
+                                 **_kwargs(rng, ["grid", "height_scale", "midlevel", "size_cm", "flat", "mesh"], 2)},
                  lambda kw: export_gltf(kw.pop("p"), kw.pop("h"), tmp / rng.choice(["x.glb", "x.gltf", "x.obj"]), **kw)),
-        lambda: ("export_maps", {"p": np.full((6, 8, 3), 9, np.uint8), "h": _array(rng), **_kwargs(rng, ["height_scale", "midlevel", "normal_filter"], 2)},
+        lambda: ("export_maps", {"p": np.full((6, 8, 3), 9, np.uint8), "h": _array(rng),
+                                 **_kwargs(rng, ["height_scale", "midlevel", "normal_filter"], 2)},
                  lambda kw: export_maps(kw.pop("p"), kw.pop("h"), tmp / "maps", **kw)),
-        lambda: ("settings_from_dict", {"d": {rng.choice(settings_fields + ["x"]): rng.choice(VALUES + [{"ambient": 2}, {"preset": "top"}])}},
+        lambda: ("settings_from_dict", {"d": {rng.choice(settings_fields + ["x"]): rng.choice(VALUES + [{"ambient": 2},
+                                                                                             {"preset": "top"}])}},
                  lambda kw: settings_from_dict(kw["d"])),
     ]
     return makers
@@ -139,7 +144,8 @@ def test_api_fuzz(tmp_path, tally):
             suffix = rng.choice(list(pngs))
             path = _mutated_file(rng, tmp_path, pngs[suffix], suffix)
             label, kwargs = "read a mutated " + suffix, {"path": path}
-            thunk = (lambda kw: read_height(kw["path"])) if suffix != ".png" or rng.random() < 0.5 else (lambda kw: read_painting(kw["path"]))
+            reader = read_height if suffix != ".png" or rng.random() < 0.5 else read_painting
+            thunk = lambda kw, reader=reader: reader(kw["path"])  # noqa: E731
         else:
             label, kwargs, thunk = rng.choice(makers)()
         shown = {k: (f"array{v.shape}{v.dtype}" if isinstance(v, np.ndarray) else v) for k, v in kwargs.items()}
@@ -152,7 +158,8 @@ def test_api_fuzz(tmp_path, tally):
         except ImpastoError:
             pass
         except Exception as exc:  # anything else breaks the promise
-            failures.append(f"{label}({shown}): {type(exc).__name__}: {exc} @ {traceback.extract_tb(exc.__traceback__)[-1].filename.split('/')[-1]}:{traceback.extract_tb(exc.__traceback__)[-1].lineno}")
+            where = traceback.extract_tb(exc.__traceback__)[-1]
+            failures.append(f"{label}({shown}): {type(exc).__name__}: {exc} @ {where.filename.split('/')[-1]}:{where.lineno}")
     tally("API fuzz (seeded)", cases, f"{ok} succeeded, {cases - ok - len(failures)} impasto errors, {len(failures)} other")
     assert not failures, f"{len(failures)} of {cases} calls raised something other than ImpastoError:\n" + "\n".join(failures[:15])
 

@@ -12,13 +12,12 @@ import zlib
 
 import numpy as np
 import pytest
+from _make import cli, heights, leftovers, one_line_error, photo
 from PIL import Image
 
 import impasto
 from impasto.cli import main
 from impasto.errors import ImpastoError, InputError
-
-from _make import cli, heights, leftovers, one_line_error, photo
 
 pytestmark = pytest.mark.usefixtures("gl_context")
 

@@ -17,13 +17,12 @@ import sys
 
 import numpy as np
 import pytest
+from _make import heights, leftovers, one_line_error, photo, snapshot
 
 import impasto.outputs as outputs
 from impasto.cli import main
 from impasto.errors import ImpastoError, InputError
 from impasto.outputs import Outputs
-
-from _make import heights, leftovers, one_line_error, photo, snapshot
 
 pytestmark = pytest.mark.usefixtures("gl_context")
 

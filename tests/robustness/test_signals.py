@@ -11,10 +11,9 @@ import sys
 import time
 
 import pytest
+from _make import leftovers, photo, snapshot
 
 from impasto.cli import main
-
-from _make import leftovers, photo, snapshot
 
 pytestmark = pytest.mark.usefixtures("gl_context")
 

@@ -8,7 +8,6 @@ import threading
 import time
 from pathlib import Path
 
-
 from ..errors import InputError
 from ..painter.params import PARAM_NAMES, PaintParams
 from ..scene import Material
@@ -55,8 +54,8 @@ def _settings(args, inputs):
 
 
 def cmd_render(args) -> int:
-    from ..gl import Renderer
     from ..folder import resolve_inputs
+    from ..gl import Renderer
     from ..io import IMAGE_SUFFIXES, image_bytes
     from ..outputs import Outputs
     from ..settings_file import SETTINGS_SUFFIXES, settings_text
@@ -270,7 +269,8 @@ def cmd_animate(args) -> int:
     bar = _FilmProgress(count)
     files = write_film(inputs, settings, args.motion, count, fps, args.output, progress=bar)
     bar.done()
-    _say(f"wrote {args.output} ({count} frames at {fps:g} fps, {args.motion}, {_scale_note(settings, inputs, args.height_scale is not None or bool(args.settings))}, "
+    note = _scale_note(settings, inputs, args.height_scale is not None or bool(args.settings))
+    _say(f"wrote {args.output} ({count} frames at {fps:g} fps, {args.motion}, {note}, "
          f"{time.perf_counter() - t:.1f} s)")
     for f in files[:1] if kind != "folder" else files[:1] + files[-1:]:
         print(f)
@@ -381,9 +381,9 @@ def _paint_params(args) -> PaintParams:
 
 def cmd_paint(args) -> int:
     from ..folder import FOLDER_FILES, folder_contents
-    from ..render import preview_image
     from ..outputs import Outputs
     from ..painter import paint
+    from ..render import preview_image
 
     params = _paint_params(args)
     t = time.perf_counter()
@@ -393,7 +393,8 @@ def cmd_paint(args) -> int:
             result = paint(args.photo, params=params, progress=bar)
         painted = time.perf_counter() - t
         contents = folder_contents(result, source=str(args.photo),
-                                   preview=None if args.no_preview else lambda: preview_image(result.painting, result.height, result.height_scale))
+                                   preview=None if args.no_preview else lambda: preview_image(result.painting, result.height,
+                                                                                              result.height_scale))
         files = [out.write(folder / name, data) for name, data in contents.items()]
     h, w = result.painting.shape[:2]
     _say(f"painted {w}x{h} with {result.stroke_count} strokes ({params.style}, seed {params.seed}) in {painted:.2f} s; "
@@ -411,11 +412,10 @@ def cmd_demo(args) -> int:
     from ..animate import animate, gif_bytes
     from ..figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
     from ..folder import FOLDER_FILES, folder_contents
-    from ..render import preview_image
     from ..io import png_bytes
     from ..outputs import Outputs
     from ..painter import paint
-    from ..render import build_settings, render
+    from ..render import build_settings, preview_image, render
     from ..samples import demo_photo_path
 
     photo = demo_photo_path()
@@ -424,7 +424,8 @@ def cmd_demo(args) -> int:
         _say(f"painting {photo.name} (bundled, CC0) ...")
         with _Progress() as bar:
             result = paint(photo, style="impressionist", seed=0, progress=bar)
-        contents = folder_contents(result, source=f"impasto/data/{photo.name}", preview=lambda: preview_image(result.painting, result.height, result.height_scale))
+        contents = folder_contents(result, source=f"impasto/data/{photo.name}",
+                                   preview=lambda: preview_image(result.painting, result.height, result.height_scale))
         _say("rendering ...")
         # from the arrays in memory: the folder's files hold the same painting and heights (16-bit, as painted)
         contents["render_oblique.png"] = png_bytes(render(result.painting, result.height, camera="oblique", size=(960, 640),

@@ -110,19 +110,27 @@ def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False, vie
     g = p.add_argument_group("surface")
     if not figures:
         g.add_argument("--mode", choices=MODES, help=f"{' | '.join(MODES)} (default {s.mode})")
-    g.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"object units per unit of height; the painting is 1 unit tall (default {s.height_scale:g})")
+    g.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
+                   help=f"object units per unit of height; the painting is 1 unit tall (default {s.height_scale:g})")
     g.add_argument("--midlevel", type=_ranged("--midlevel"), metavar="M", help=f"height that stays on the surface (default {s.midlevel:g})")
     g.add_argument("--normal-filter", choices=NORMAL_FILTERS, help=f"{' | '.join(NORMAL_FILTERS)} (default {s.normal_filter})")
     if not figures:
-        g.add_argument("--grid", type=_ranged("--grid"), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256)")
-        g.add_argument("--mesh", metavar="|".join(BUILTIN_MESHES) + "|FILE", help=f"surface to paint on (default {s.mesh}); FILE: OBJ/PLY/glTF with UVs")
+        g.add_argument("--grid", type=_ranged("--grid"), metavar="N",
+                       help="mesh segments along the painting's height (default: heightfield rows, at most 256)")
+        g.add_argument("--mesh", metavar="|".join(BUILTIN_MESHES) + "|FILE",
+                       help=f"surface to paint on (default {s.mesh}); FILE: OBJ/PLY/glTF with UVs")
         g = p.add_argument_group("camera")
-        g.add_argument("--camera", choices=CAMERA_PRESETS, help=f"top (orthographic, pixel-exact) | oblique | grazing (default {camera_default})")
-        g.add_argument("--azimuth", type=_ranged("--azimuth"), metavar="DEG", help="camera azimuth, counter-clockwise from +x (presets: -90, in front of the bottom edge)")
+        g.add_argument("--camera", choices=CAMERA_PRESETS,
+                       help=f"top (orthographic, pixel-exact) | oblique | grazing (default {camera_default})")
+        g.add_argument("--azimuth", type=_ranged("--azimuth"), metavar="DEG",
+                       help="camera azimuth, counter-clockwise from +x (presets: -90, in front of the bottom edge)")
         g.add_argument("--elevation", type=_ranged("--elevation"), metavar="DEG", help="camera elevation above the painting's plane")
-        g.add_argument("--distance", type=_ranged("--distance"), metavar="D", help="perspective views: the eye's distance from the centre, object units (default: framed; nearer is larger)")
-        g.add_argument("--zoom", type=_ranged("--zoom"), metavar="Z", help="magnify the framed view Z times (default 1; the top view's zoom)")
-        g.add_argument("--fov", type=_ranged("--fov"), metavar="DEG", help=f"vertical field of view of the perspective views (default {Camera('oblique').resolved().fov:g})")
+        g.add_argument("--distance", type=_ranged("--distance"), metavar="D",
+                       help="perspective views: the eye's distance from the centre, object units (default: framed; nearer is larger)")
+        g.add_argument("--zoom", type=_ranged("--zoom"), metavar="Z",
+                       help="magnify the framed view Z times (default 1; the top view's zoom)")
+        g.add_argument("--fov", type=_ranged("--fov"), metavar="DEG",
+                       help=f"vertical field of view of the perspective views (default {Camera('oblique').resolved().fov:g})")
     g = p.add_argument_group("light and material")
     shadow_default = "off" if figures else "on"
     g.add_argument("--shadows", type=_on_off("--shadows"), metavar="on|off",
@@ -132,14 +140,20 @@ def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False, vie
     g.add_argument("--occlusion", type=_on_off("--occlusion"), metavar="on|off",
                    help=f"ambient light reaches crevices less than ridges (default {shadow_default})")
     g.add_argument("--light-dir", type=_vec3("--light-dir"), metavar="X,Y,Z", help="directional light, towards the light, object space")
-    g.add_argument("--light-pos", type=_ranged_vector("--light-pos", "position"), metavar="X,Y,Z", help="point light position, object space (as the paper)")
-    g.add_argument("--light-azimuth", type=_ranged("--light-azimuth", "azimuth"), metavar="DEG", help=f"raking light azimuth (default {DEFAULT_LIGHT_AZIMUTH:g}: upper left)")
-    g.add_argument("--light-elevation", type=_ranged("--light-elevation", "elevation"), metavar="DEG", help=f"raking light elevation (default {DEFAULT_LIGHT_ELEVATION:g})")
+    g.add_argument("--light-pos", type=_ranged_vector("--light-pos", "position"), metavar="X,Y,Z",
+                   help="point light position, object space (as the paper)")
+    g.add_argument("--light-azimuth", type=_ranged("--light-azimuth", "azimuth"), metavar="DEG",
+                   help=f"raking light azimuth (default {DEFAULT_LIGHT_AZIMUTH:g}: upper left)")
+    g.add_argument("--light-elevation", type=_ranged("--light-elevation", "elevation"), metavar="DEG",
+                   help=f"raking light elevation (default {DEFAULT_LIGHT_ELEVATION:g})")
     g.add_argument("--ambient", type=_ranged("--ambient", "light"), metavar="A", help=f"ambient term (default {m.ambient:g})")
-    g.add_argument("--diffuse", type=_ranged_vector("--diffuse", "light"), metavar="R,G,B", help=f"light x material diffuse, linear (default {_csv(m.diffuse)})")
-    g.add_argument("--specular", type=_ranged_vector("--specular", "light"), metavar="R,G,B", help=f"light x material specular, linear (default {_csv(m.specular)})")
+    g.add_argument("--diffuse", type=_ranged_vector("--diffuse", "light"), metavar="R,G,B",
+                   help=f"light x material diffuse, linear (default {_csv(m.diffuse)})")
+    g.add_argument("--specular", type=_ranged_vector("--specular", "light"), metavar="R,G,B",
+                   help=f"light x material specular, linear (default {_csv(m.specular)})")
     g.add_argument("--shininess", type=_ranged("--shininess"), metavar="N", help=f"Blinn-Phong exponent (default {m.shininess:g})")
-    g.add_argument("--blend", type=_ranged("--blend"), metavar="B", help=f"decal blend: 1 = painting, 0 = lighting only (default {m.blend:g})")
+    g.add_argument("--blend", type=_ranged("--blend"), metavar="B",
+                   help=f"decal blend: 1 = painting, 0 = lighting only (default {m.blend:g})")
     g.add_argument("--unpainted", type=_ranged("--unpainted", "blend"), metavar="G",
                    help=f"albedo of the paint without its colour (--blend 0): grey G; the paper's is 1 (default {m.unpainted:g})")
     g = p.add_argument_group("output")
@@ -147,8 +161,10 @@ def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False, vie
         g.add_argument("--wireframe", choices=WIREFRAME, help=f"{' | '.join(WIREFRAME)} (default {s.wireframe})")
         g.add_argument("--shading", choices=SHADING, help=f"lit | normals (the shading normal as a colour; default {s.shading})")
         if not view:  # the viewer draws at its window's size (--window)
-            g.add_argument("--size", type=_arg(lambda t: parse_size("--size", t)), metavar="WxH", help="output size in pixels (default: the painting's)")
-        g.add_argument("--background", type=_arg(lambda t: parse_color255("--background", t)), metavar="R,G,B", help="background, sRGB 0..255 (e.g. 255,255,255 for white) or #rrggbb")
+            g.add_argument("--size", type=_arg(lambda t: parse_size("--size", t)), metavar="WxH",
+                           help="output size in pixels (default: the painting's)")
+        g.add_argument("--background", type=_arg(lambda t: parse_color255("--background", t)), metavar="R,G,B",
+                       help="background, sRGB 0..255 (e.g. 255,255,255 for white) or #rrggbb")
     g.add_argument("--samples", type=_ranged("--samples"), metavar="N", help=f"multisampling samples per pixel (default {samples_default})")
 
 
@@ -159,7 +175,8 @@ def _render_options(args) -> dict:
 
 def _add_painting(p: argparse.ArgumentParser) -> None:
     """The PAINTING [HEIGHT] inputs every command on a painting takes (a painting folder alone will do)."""
-    p.add_argument("painting", metavar="PAINTING", help="the painting (decal) image, or a folder written by 'impasto paint' or 'impasto capture'")
+    p.add_argument("painting", metavar="PAINTING",
+                   help="the painting (decal) image, or a folder written by 'impasto paint' or 'impasto capture'")
     p.add_argument("height", metavar="HEIGHT", nargs="?",
                    help="the heightfield: 8/16-bit PNG, TIFF, float TIFF or .npy (not needed with a folder)")
 

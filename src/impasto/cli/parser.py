@@ -38,7 +38,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_param("--seed"), metavar="N", help="random seed; the same seed gives the same painting (default 0)")
     p.add_argument("--params", metavar="FILE", help="params.json of an earlier painting: repaint with exactly its parameters")
     p.add_argument("--no-preview", action="store_true", help="skip preview.png (the rendered painting under a raking light)")
-    p.add_argument("--max-side", type=_param("--max-side"), metavar="PX", help="scale larger photos down to this longest side first (memory grows ~0.3 GB per megapixel)")
+    p.add_argument("--max-side", type=_param("--max-side"), metavar="PX",
+                   help="scale larger photos down to this longest side first (memory grows ~0.3 GB per megapixel)")
     g = p.add_argument_group("strokes (default: the style's)")
     g.add_argument("--threshold", type=_param("--threshold"), metavar="T", help="area error that starts a stroke (RGB distance 0..441)")
     g.add_argument("--radii", type=_arg(_radii), metavar="R1,R2,...",
@@ -54,15 +55,18 @@ def build_parser() -> argparse.ArgumentParser:
         g.add_argument(f"--jitter-{c}", type=_param(f"--jitter-{c}"), metavar="J", help=f"random {c} jitter")
     g = p.add_argument_group("relief (Hertzmann 2002)")
     g.add_argument("--brush", choices=BRUSHES, help=f"brush texture: {' | '.join(BRUSHES)} (default: bristle; pointillist: round)")
-    g.add_argument("--relief", type=_param("--relief"), metavar="K", help=f"paint thickness, in brush radii (default {PaintParams().relief:g})")
+    g.add_argument("--relief", type=_param("--relief"), metavar="K",
+                   help=f"paint thickness, in brush radii (default {PaintParams().relief:g})")
     g.add_argument("--buildup", type=_param("--buildup"), metavar="B",
-                   help=f"how far a layer's later strokes rise above its earlier ones (each layer lies on the one below), in units of their relief (default {PaintParams().buildup:g})")
+                   help=f"how far a layer's later strokes rise above its earlier ones (each layer lies on the one below), in units of "
+                        f"their relief (default {PaintParams().buildup:g})")
 
     p = command("render", help="render a painting and its heightfield to an image",
                        description="Render PAINTING with the relief HEIGHT (or an 'impasto paint' folder) to OUT.")
     _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output image (.png, .jpg, .tif)")
-    p.add_argument("--settings", metavar="FILE", help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
+    p.add_argument("--settings", metavar="FILE",
+                   help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
     p.add_argument("--save-settings", metavar="FILE", help="also write the settings this render used (.json or .toml)")
     add_render_options(p)
 
@@ -71,13 +75,16 @@ def build_parser() -> argparse.ArgumentParser:
                                    "Keys: " + ", ".join(f"{k} {t.split(':')[0]}" for k, (_, t) in KEY_BINDINGS.items()) + ".")
     _add_painting(p)
     p.add_argument("--settings", metavar="FILE", help="start from these render settings (.json or .toml); options given here override them")
-    p.add_argument("--save-settings", metavar="FILE", help="on closing, write the settings of the last view (.json or .toml) for 'impasto render --settings'")
-    p.add_argument("--window", type=_arg(lambda t: parse_size("--window", t)), default=(1280, 720), metavar="WxH", help="window size (default 1280x720)")
+    p.add_argument("--save-settings", metavar="FILE",
+                   help="on closing, write the settings of the last view (.json or .toml) for 'impasto render --settings'")
+    p.add_argument("--window", type=_arg(lambda t: parse_size("--window", t)), default=(1280, 720), metavar="WxH",
+                   help="window size (default 1280x720)")
     p.add_argument("--frames", type=_int("--frames", minimum=1), metavar="N", help="close after N frames (scripted runs)")
     p.add_argument("--screenshot", metavar="FILE", help="on closing, write the last view to FILE (.png), at the window's resolution")
     p.add_argument("--no-panel", action="store_true", help="start with the settings panel hidden")
     p.add_argument("--drag-grid", type=_int("--drag-grid", minimum=0, maximum=4096), default=64, metavar="N",
-                   help="grid drawn, at half resolution, while a mouse button is held, so dragging keeps up; 0: always the full view (default 64)")
+                   help="grid drawn, at half resolution, while a mouse button is held, so dragging keeps up; "
+                        "0: always the full view (default 64)")
     add_render_options(p, view=True)
 
     p = command("animate", help="a film of the painting: a light sweep, a turntable or growing relief",
@@ -90,10 +97,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="film.mp4, film.webm, film.gif, or a folder for PNG frames")
     p.add_argument("--motion", choices=("light", "orbit", "height"), default="light",
                    help="light (a raking-light sweep) | orbit (a turntable; camera oblique unless given) | height (default light)")
-    p.add_argument("--frames", type=_int("--frames", minimum=1, maximum=100_000), metavar="N", help="frames in the film (default: --seconds x --fps)")
-    p.add_argument("--seconds", type=_num("--seconds", minimum=0, exclusive_minimum=True, maximum=3600), metavar="S", help="length (default 4)")
+    p.add_argument("--frames", type=_int("--frames", minimum=1, maximum=100_000), metavar="N",
+                   help="frames in the film (default: --seconds x --fps)")
+    p.add_argument("--seconds", type=_num("--seconds", minimum=0, exclusive_minimum=True, maximum=3600), metavar="S",
+                   help="length (default 4)")
     p.add_argument("--fps", type=_num("--fps", minimum=1, maximum=120), default=24.0, metavar="F", help="frames per second (default 24)")
-    p.add_argument("--settings", metavar="FILE", help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
+    p.add_argument("--settings", metavar="FILE",
+                   help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
     add_render_options(p)
 
     p = command("capture", help="a real painting's relief and colour from photos under moving light (photometric stereo)",
@@ -103,7 +113,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "preview.png, which 'impasto render/view/animate/export DIR' take.")
     p.add_argument("photos", metavar="PHOTOS", nargs="*", help="the photos (8-bit JPEG/PNG, 16-bit PNG/TIFF), or a folder of them; "
                    "default: the files the --lights file names")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="the painting folder to write (created if missing; its other files are kept)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR",
+                   help="the painting folder to write (created if missing; its other files are kept)")
     p.add_argument("--lights", metavar="FILE.lp", help="light directions, an .lp file: the count, then 'name x y z' per photo "
                    "(towards the light, y up); default: the one .lp file beside the photos, else a shiny sphere found in them")
     p.add_argument("--sphere", type=_arg(lambda t: parse_vector("--sphere", t, 3)), metavar="X,Y,R",
@@ -125,27 +136,34 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("inputs", metavar="INPUTS", nargs="+", help="photos, folders, globs ('photos/*.jpg'), or .csv/.jsonl manifests "
                    "(a path column, and per-item options)")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="the batch's folder")
-    p.add_argument("--job", choices=("paint", "render", "export", "animate"), default="paint", help="the command run per input (default paint)")
+    p.add_argument("--job", choices=("paint", "render", "export", "animate"), default="paint",
+                   help="the command run per input (default paint)")
     p.add_argument("--then", action="append", default=[], metavar="STEP",
                    help="after the job, on its folder: render:CAMERA (render_CAMERA.png), export:glb|gltf, animate:light|orbit|height "
                         "(a 2 s GIF); repeat for more")
-    p.add_argument("--workers", type=_int("--workers", minimum=1, maximum=1024), metavar="N", help="local worker processes (default: the cores)")
+    p.add_argument("--workers", type=_int("--workers", minimum=1, maximum=1024), metavar="N",
+                   help="local worker processes (default: the cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (tcp://host:8786) instead of local workers; "
                    "its workers need impasto installed")
-    p.add_argument("--retries", type=_int("--retries", minimum=0, maximum=100), default=0, metavar="K", help="tries again for failed items (default 0)")
+    p.add_argument("--retries", type=_int("--retries", minimum=0, maximum=100), default=0, metavar="K",
+                   help="tries again for failed items (default 0)")
 
     p = command("figures", help="remake the paper's figures on a painting",
                        description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
     _add_painting(p)
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder for the figures (created if missing; its other files are kept)")
-    p.add_argument("--panel-width", type=_int("--panel-width", minimum=16, maximum=4096), default=480, metavar="PX", help="width of each panel in pixels (default 480)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR",
+                   help="folder for the figures (created if missing; its other files are kept)")
+    p.add_argument("--panel-width", type=_int("--panel-width", minimum=16, maximum=4096), default=480, metavar="PX",
+                   help="width of each panel in pixels (default 480)")
     add_render_options(p, figures=True)
 
     p = command("normals", help="write the normal map of a heightfield",
                        description="The normal map the renderer shades with, as an RGB PNG.")
-    p.add_argument("height", metavar="HEIGHT", help="the heightfield, or a folder written by 'impasto paint' (then its height scale is the default)")
+    p.add_argument("height", metavar="HEIGHT",
+                   help="the heightfield, or a folder written by 'impasto paint' (then its height scale is the default)")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output .png")
-    p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
+                   help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
     p.add_argument("--normal-filter", choices=NORMAL_FILTERS, default="central", help=f"{' | '.join(NORMAL_FILTERS)} (default central)")
     p.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="green = +v (opengl, glTF) or flipped (directx)")
     p.add_argument("--bits", type=int, choices=(8, 16), default=8, help="bits per channel, 8 or 16 (default 8)")
@@ -156,26 +174,33 @@ def build_parser() -> argparse.ArgumentParser:
                        description="The displaced mesh (positions, normals, tangents, UVs), the painting as baseColorTexture and "
                                    "the heightfield's normal map as normalTexture, lit the way impasto's 'both' mode lights it.")
     _add_painting(p)
-    p.add_argument("-o", "--output", required=True, metavar="OUT", help="painting.glb (one file) or painting.gltf (+ .bin and PNGs beside it)")
-    p.add_argument("--grid", type=_ranged("--grid", "export_grid"), metavar="N", help="mesh segments along the painting's height (default: heightfield rows, at most 256; --flat: 1)")
-    p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="painting.glb (one file) or painting.gltf (+ .bin and PNGs beside it)")
+    p.add_argument("--grid", type=_ranged("--grid", "export_grid"), metavar="N",
+                   help="mesh segments along the painting's height (default: heightfield rows, at most 256; --flat: 1)")
+    p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
+                   help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
     p.add_argument("--midlevel", type=_ranged("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
     p.add_argument("--size-cm", type=_arg(lambda t: parse_vector("--size-cm", t, 2 if "," in t else 1, minimum=0)), metavar="W[,H]",
                    help="real size of the painting in centimetres: its width (the height follows its shape) or width,height "
                         "of its shape (glTF is in metres; default: 1 unit = 1 m)")
     p.add_argument("--flat", action="store_true", help="an undisplaced surface that the normal map alone lights (a plane: 4 vertices)")
     p.add_argument("--mesh", default="plane", metavar="|".join(BUILTIN_MESHES) + "|FILE", help="surface to paint on (default plane)")
-    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central", help="central | sobel | scharr (default central)")
-    p.add_argument("--shininess", type=_ranged("--shininess"), default=Material().shininess, metavar="N", help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
+    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central",
+                   help="central | sobel | scharr (default central)")
+    p.add_argument("--shininess", type=_ranged("--shininess"), default=Material().shininess, metavar="N",
+                   help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
 
     p = command("maps", help="write the texture set engines expect: base colour, normal (OpenGL, DirectX), height, AO",
                        description="basecolor.png, normal_opengl.png, normal_directx.png, 16-bit height.png, ao.png, maps.json "
                                    "(scale, midlevel) and README.txt (Blender, three.js, Unity, Unreal).")
     _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing; its other files are kept)")
-    p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S", help=f"relief in object units (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
+    p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
+                   help=f"relief in object units (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
     p.add_argument("--midlevel", type=_ranged("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
-    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central", help="central | sobel | scharr (default central)")
+    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central",
+                   help="central | sobel | scharr (default central)")
 
     p = command("glsl", help="write impasto.glsl: the paper's displacement, normal-from-height and Blinn-Phong for your own shaders",
                        description="The standalone GLSL library impasto's renderer is built from (functions only, GLSL 3.30+).")

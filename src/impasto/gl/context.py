@@ -134,7 +134,9 @@ def check_target_size(ctx, size: tuple[int, int], samples: int) -> None:
     n = max(1, samples)
     if w * h * n > MAX_TARGET_SAMPLES:
         fits = max(1, MAX_TARGET_SAMPLES // (w * h))
-        what = f"at most {fits} sample{'s' if fits > 1 else ''} per pixel fit (--samples {fits})" if w * h <= MAX_TARGET_SAMPLES else "none fits"
+        what = "none fits"
+        if w * h <= MAX_TARGET_SAMPLES:
+            what = f"at most {fits} sample{'s' if fits > 1 else ''} per pixel fit (--samples {fits})"
         side = int((MAX_TARGET_SAMPLES / n * w / h) ** 0.5)
         raise GLLimitError(f"size {w}x{h} at {n} samples is {w * h * n:,} samples, over impasto's limit of "
                            f"{MAX_TARGET_SAMPLES:,} (about 2 GiB of GPU memory): at this size {what}; at {n} samples, "

@@ -24,11 +24,18 @@ from ..camera import View, frame_camera
 from ..color import srgb_to_linear
 from ..errors import ImpastoError, InputError
 from ..heightfield import SHADOW_MAX_STEPS, occlusion_offsets
-from ..validate import as_height, as_painting
 from ..mesh import BUILTIN_MESHES, Mesh, build_mesh
 from ..scene import DirectionalLight, PointLight, RenderSettings, default_grid
-from .context import (GL_FRAMEBUFFER_SRGB, GL_SRGB8_ALPHA8, bind_default_framebuffer, check_target_size,
-                      check_texture_size, clear_errors, get_context)
+from ..validate import as_height, as_painting
+from .context import (
+    GL_FRAMEBUFFER_SRGB,
+    GL_SRGB8_ALPHA8,
+    bind_default_framebuffer,
+    check_target_size,
+    check_texture_size,
+    clear_errors,
+    get_context,
+)
 from .programs import FullscreenPass, build_program, set_uniform
 
 __all__ = ["Renderer"]

@@ -5,7 +5,7 @@
 writes what ``impasto paint`` writes.
 """
 
-from .params import BRUSHES, MAX_PAINT_PIXELS, STYLES, PaintParams, style_params
 from .layers import Painting, paint
+from .params import BRUSHES, MAX_PAINT_PIXELS, STYLES, PaintParams, style_params
 
 __all__ = ["paint", "Painting", "PaintParams", "STYLES", "BRUSHES", "MAX_PAINT_PIXELS", "style_params"]

@@ -39,10 +39,9 @@ from ..errors import InputError
 from ..io import height_16bit, read_painting
 from ..validate import as_height, as_painting
 from .brush import brush_textures
-from .ribbons import ribbon_chunks
 from .params import MAX_PAINT_PIXELS, PaintParams, style_params
-from .strokes import (DirectionField, StrokeLayer, blurred, jitter_colors, luminance_gradient, path_colors,
-                      place_strokes, trace_strokes)
+from .ribbons import ribbon_chunks
+from .strokes import DirectionField, StrokeLayer, blurred, jitter_colors, luminance_gradient, path_colors, place_strokes, trace_strokes
 
 __all__ = ["paint", "Painting", "LayerStats", "MIN_PAINT_SIDE", "layer_threshold"]
 

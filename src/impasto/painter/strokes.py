@@ -343,7 +343,8 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
     given, before a point where the reference departs from ``color`` (S, 3) by more than ``departure``:
     so it does not run over an edge into a region of another colour, also on the bare canvas where the
     paper's rule cannot fire. (The painter traces with the reference colour where a stroke starts and
-    jitters afterwards, as Hertzmann's code does.) ``directions`` may be None for dots (``max_length`` 0). With ``max_turn`` (degrees) given, it stops before a
+    jitters afterwards, as Hertzmann's code does.) ``directions`` may be None for dots (``max_length`` 0). With
+    ``max_turn`` (degrees) given, it stops before a
     point that would turn it further than that from its first step: one movement of the hand, which
     does not follow the field round a bend into the forms it was laid beside.
     """
