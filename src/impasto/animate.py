@@ -211,7 +211,7 @@ def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:
             tick(k + 1)
         return files
     if kind == ".gif":
-        return [outputs.write(out, gif_bytes(films, fps, count, tick))]
+        return [outputs.write(out, gif_bytes(films, fps, tick))]
     ffmpeg = _ffmpeg()
     codec, pix_fmt = _CODECS[kind]
     target = outputs.staging(out)
@@ -238,7 +238,7 @@ def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:
     return [outputs.written(out)]
 
 
-def gif_bytes(films, fps: float, count: int | None = None, tick=None) -> bytes:
+def gif_bytes(films, fps: float, tick=None) -> bytes:
     """A looping GIF of the frames ``films`` (uint8 (H, W, 3) arrays) at ``fps``, with one palette chosen
     from the whole film (frames sampled evenly); ``tick(k)`` is called as frame k arrives."""
     import io

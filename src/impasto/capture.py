@@ -34,12 +34,14 @@ import numpy as np
 
 from .color import linear_to_srgb, srgb_to_linear
 from .errors import InputError
+from .folder import HEIGHT_FILE, PAINTING_FILE, PARAMS_FILE
 
 __all__ = ["Capture", "capture", "read_lp", "write_lp", "sphere_lights", "find_sphere", "photometric_stereo", "integrate_normals",
            "capture_folder_contents", "write_capture_folder", "CAPTURE_FILES"]
 
 #: The files of a captured painting folder (``impasto.folder``'s, with capture.json).
-CAPTURE_FILES = ("painting.png", "height.png", "normal.png", "params.json", "capture.json", "confidence.png", "preview.png")
+#: What ``impasto capture`` writes: a painting folder (:mod:`impasto.folder`) with the capture's own files.
+CAPTURE_FILES = (PAINTING_FILE, HEIGHT_FILE, "normal.png", PARAMS_FILE, "capture.json", "confidence.png", "preview.png")
 #: Samples (images x pixels) fitted at a time.
 TILE_VALUES = 24_000_000
 #: The share of each pixel's samples left out as shadows (darkest) and as highlights (brightest).
@@ -676,9 +678,9 @@ def capture_folder_contents(c: Capture, photos, *, height_scale: float | None = 
               "residuals": [round(float(r), 6) for r in c.residuals], "excluded": [round(float(e), 4) for e in c.excluded],
               "low_confidence_pixels": low_confidence_pixels(c), "colour_fitted": round(float(c.colour_fitted), 4),
               "warnings": c.warnings}
-    return {"painting.png": png_bytes(painting), "height.png": height_png_bytes(c.height),
+    return {PAINTING_FILE: png_bytes(painting), HEIGHT_FILE: height_png_bytes(c.height),
             "normal.png": png_bytes(encode_normal_map(c.normals, "opengl", 8)),
-            "params.json": json.dumps(params, indent=2), "capture.json": json.dumps(record, indent=2),
+            PARAMS_FILE: json.dumps(params, indent=2), "capture.json": json.dumps(record, indent=2),
             "confidence.png": png_bytes(np.clip(np.rint(c.confidence * 255), 0, 255).astype(np.uint8)),
             "preview.png": png_bytes(preview_image(painting, c.height, scale))}
 

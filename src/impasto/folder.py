@@ -39,12 +39,14 @@ from .validate import as_height, as_painting, check_range
 if TYPE_CHECKING:
     from .painter import Painting
 
-__all__ = ["FOLDER_FILES", "PARAMS_FILE", "Inputs", "folder_inputs", "read_params", "recorded_height_scale",
-           "choose_height_scale", "resolve_inputs", "input_paths", "paint_params_file", "write_painting_folder",
-           "folder_contents"]
+__all__ = ["FOLDER_FILES", "PAINTING_FILE", "HEIGHT_FILE", "PARAMS_FILE", "Inputs", "is_painting_folder", "folder_inputs",
+           "read_params", "recorded_height_scale", "choose_height_scale", "resolve_inputs", "input_paths", "paint_params_file",
+           "write_painting_folder", "folder_contents"]
 
-FOLDER_FILES = ("painting.png", "height.png", "normal.png", "strokes.json", "strokes.svg", "params.json", "preview.png")
-PARAMS_FILE = "params.json"
+#: The two files every painting folder holds (painted or captured), and the one that records its height scale.
+PAINTING_FILE, HEIGHT_FILE, PARAMS_FILE = "painting.png", "height.png", "params.json"
+#: What ``impasto paint`` writes into a painting folder, in that order.
+FOLDER_FILES = (PAINTING_FILE, HEIGHT_FILE, "normal.png", "strokes.json", "strokes.svg", PARAMS_FILE, "preview.png")
 
 
 # ---------------------------------------------------------------------- reading
@@ -53,11 +55,17 @@ PARAMS_FILE = "params.json"
 def folder_inputs(folder) -> tuple[Path, Path]:
     """The painting and heightfield files of the painting folder ``folder``, or an error naming what it lacks."""
     folder = Path(folder)
-    painting, height = folder / "painting.png", folder / "height.png"
+    painting, height = folder / PAINTING_FILE, folder / HEIGHT_FILE
     missing = [x.name for x in (painting, height) if not x.exists()]
     if missing:
         raise InputError(f"folder {str(folder)!r} is not an impasto painting folder: it lacks {', '.join(missing)}")
     return painting, height
+
+
+def is_painting_folder(path) -> bool:
+    """Whether ``path`` is a folder holding a painting and its heightfield (painted or captured)."""
+    path = Path(path)
+    return (path / PAINTING_FILE).is_file() and (path / HEIGHT_FILE).is_file()
 
 
 def read_params(folder) -> dict | None:
@@ -71,7 +79,7 @@ def read_params(folder) -> dict | None:
 def recorded_height_scale(height) -> tuple[float | None, str | None]:
     """The height scale that the ``params.json`` beside a painting folder's ``height.png`` records (the
     relief it was painted with) and that file's path; (None, None) for other heightfields (and arrays)."""
-    if not isinstance(height, (str, os.PathLike)) or Path(height).name != "height.png":
+    if not isinstance(height, (str, os.PathLike)) or Path(height).name != HEIGHT_FILE:
         return None, None
     folder = Path(height).parent
     params = read_params(folder)
@@ -116,7 +124,7 @@ def resolve_inputs(painting, height=None) -> Inputs:
             raise InputError(f"painting file or folder {str(painting)!r} does not exist")
         else:
             hint = ""
-            if is_path and (Path(painting).parent / "height.png").is_file():
+            if is_path and (Path(painting).parent / HEIGHT_FILE).is_file():
                 hint = f" (its folder {str(Path(painting).parent)!r} has a height.png: give the folder instead)"
             raise InputError("a heightfield is needed: give PAINTING HEIGHT, or a folder written by 'impasto paint'" + hint)
     mode = None
@@ -166,8 +174,8 @@ def input_paths(painting, height=None) -> dict[str, list[Path]]:
     if isinstance(painting, (str, os.PathLike)):
         p = Path(painting)
         if height is None and p.is_dir():
-            roles["painting"] = [p / "painting.png"]
-            roles["heightfield"] = [p / "height.png"]
+            roles["painting"] = [p / PAINTING_FILE]
+            roles["heightfield"] = [p / HEIGHT_FILE]
             roles["painting's params"] = [p / PARAMS_FILE]
         else:
             roles["painting"] = [p]
@@ -331,11 +339,11 @@ def folder_contents(p: "Painting", *, source: str = "array",
 
     # zlib releases the GIL, and llvmpipe's draw of a preview leaves time for the strokes' formatting
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
-        jobs = {"painting.png": pool.submit(png_bytes, p.painting), "height.png": pool.submit(height_png_bytes, p.height),
+        jobs = {PAINTING_FILE: pool.submit(png_bytes, p.painting), HEIGHT_FILE: pool.submit(height_png_bytes, p.height),
                 "normal.png": pool.submit(normal_png),
                 "strokes.json": pool.submit(_strokes_json_text, p),
                 "strokes.svg": pool.submit(_strokes_svg, p),
-                "params.json": pool.submit(lambda: json.dumps(_params_json(p, source), indent=2))}
+                PARAMS_FILE: pool.submit(lambda: json.dumps(_params_json(p, source), indent=2))}
         if preview is not None:
             jobs["preview.png"] = pool.submit(png_bytes, preview() if callable(preview) else preview)
         files = {name: job.result() for name, job in jobs.items()}

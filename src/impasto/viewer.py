@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .animate import MOTIONS
 from .errors import ImpastoError
 from .gl.screen import Presenter, raw_bytes, read_rgb
 from .heightfield import NORMAL_FILTERS
@@ -33,6 +34,9 @@ _INSTALL = "the viewer needs its optional dependencies: pip install 'impasto[vie
 _DOUBLE_CLICK_S = 0.35
 _PANEL_WIDTH = 330
 _LABEL_WIDTH = 118  # pixels kept right of each widget for its label: "light elevation" fits
+
+#: How the record button's menu names each of the films :func:`impasto.animate.animate` makes.
+_MOTION_LABELS = {"light": "light sweep", "orbit": "turntable", "height": "height"}
 
 
 class ViewerUnavailableError(ImpastoError):
@@ -358,10 +362,10 @@ class Viewer:
         if imgui.button("screenshot"):
             self.message = self._screenshot_message()
         imgui.same_line()
-        _, self.record_motion = imgui.combo("##motion", self.record_motion, ["light sweep", "turntable", "height"])
+        _, self.record_motion = imgui.combo("##motion", self.record_motion, [_MOTION_LABELS[m] for m in MOTIONS])
         imgui.same_line()
         if imgui.button("record 4 s"):  # the same film impasto animate writes, from this view
-            self.message = self._record_message(("light", "orbit", "height")[self.record_motion])
+            self.message = self._record_message(MOTIONS[self.record_motion])
         s2 = nav.settings
         updated = s2.replace(**{k: v for k, v in changes.items() if getattr(s2, k) != v})
         nav.settings = updated

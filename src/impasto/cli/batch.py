@@ -37,6 +37,7 @@ import time
 from pathlib import Path
 
 from ..errors import ImpastoError, InputError
+from ..folder import HEIGHT_FILE, PAINTING_FILE, PARAMS_FILE, is_painting_folder
 from .commands import _say
 
 __all__ = ["JOBS", "items_from", "run", "run_item", "MANIFEST"]
@@ -138,7 +139,7 @@ def _not_an_input(path: Path, job: str, image_suffixes) -> str | None:
             return "a folder, not a photo (name the folder itself to paint the photos in it)"
         return None if path.suffix.lower() in image_suffixes else "not an image"
     if path.is_dir():
-        return None if (path / "painting.png").is_file() and (path / "height.png").is_file() else "not a painting folder"
+        return None if is_painting_folder(path) else "not a painting folder"
     return "not a painting folder"
 
 
@@ -204,7 +205,7 @@ def _made_from(item: dict) -> dict:
     from .._version import __version__
 
     source = Path(item["input"])
-    files = [source / n for n in ("painting.png", "height.png", "params.json")] if source.is_dir() else [source]
+    files = [source / n for n in (PAINTING_FILE, HEIGHT_FILE, PARAMS_FILE)] if source.is_dir() else [source]
     stats = []
     for f in files:
         try:

@@ -230,17 +230,17 @@ def cmd_capture(args) -> int:
 
 
 def cmd_normals(args) -> int:
-    from ..folder import choose_height_scale, recorded_height_scale
+    from ..folder import HEIGHT_FILE, choose_height_scale, recorded_height_scale
     from ..heightfield import encode_normal_map, normals
     from ..io import png_bytes, read_height
     from ..outputs import Outputs
 
     source = Path(args.height)
-    height_file = source / "height.png" if source.is_dir() else source
+    height_file = source / HEIGHT_FILE if source.is_dir() else source
     with Outputs(inputs={"heightfield": height_file}) as out:
         target = out.file(args.output, kinds=(".png",))
         if source.is_dir() and not height_file.exists():
-            raise InputError(f"folder {str(source)!r} is not an impasto painting folder: it lacks height.png")
+            raise InputError(f"folder {str(source)!r} is not an impasto painting folder: it lacks {HEIGHT_FILE}")
         recorded, where = recorded_height_scale(height_file)
         scale = choose_height_scale(args.height_scale, recorded)
         n = normals(read_height(height_file), scale, args.normal_filter, aspect=args.aspect)

@@ -7,6 +7,7 @@ import argparse
 import functools
 import re
 
+from ..animate import MOTIONS
 from ..folder import FOLDER_FILES
 from ..heightfield import NORMAL_FILTERS
 from ..mesh import BUILTIN_MESHES
@@ -95,7 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "'impasto[video]'), .gif, or a folder of numbered PNGs.")
     _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="film.mp4, film.webm, film.gif, or a folder for PNG frames")
-    p.add_argument("--motion", choices=("light", "orbit", "height"), default="light",
+    p.add_argument("--motion", choices=MOTIONS, default="light",
                    help="light (a raking-light sweep) | orbit (a turntable; camera oblique unless given) | height (default light)")
     p.add_argument("--frames", type=_int("--frames", minimum=1, maximum=100_000), metavar="N",
                    help="frames in the film (default: --seconds x --fps)")
