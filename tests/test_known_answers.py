@@ -64,6 +64,21 @@ def test_specular_uses_the_half_vector(renderer):
     assert abs(expected - wrong) > 20  # the two formulas are far apart here
 
 
+@pytest.mark.parametrize("mode", ["texture", "normal", "both"])
+def test_no_highlight_on_a_face_turned_away_from_the_light(renderer, mode):
+    """A light just below the painting's plane: N.L < 0 everywhere, yet N.H = 0.15 > 0 for the eye straight
+    above, so a highlight computed without the paper's N.L > 0 guard would add 0.6 * 0.15 (shininess 1)
+    where there must be only the ambient term."""
+    r = renderer(np.full((16, 16, 3), 255, np.uint8), np.zeros((16, 16), np.float32))
+    light = Light.directional((0.0, 0.99, -0.14))  # 8 degrees below the plane, from the top of the painting
+    mat = Material(ambient=0.1, diffuse=(1.0, 1.0, 1.0), specular=(0.6, 0.6, 0.6), shininess=1, blend=0.0, unpainted=1.0)
+    img = r.render(RenderSettings(mode=mode, material=mat, light=light, samples=1, shadows=False, occlusion=False))
+    assert np.abs(img.astype(float) - srgb_encode(0.1) * 255).max() <= 1.0
+    above = r.render(RenderSettings(mode=mode, material=mat, light=Light.directional((0.0, 0.99, 0.14)), samples=1,
+                                    shadows=False, occlusion=False))  # the same light mirrored above: lit, with a highlight
+    assert above.astype(float).min() > srgb_encode(0.1 + 0.14 + 0.6 * 0.5) * 255 - 2
+
+
 def test_displaced_vertex_normals_follow_the_analytic_surface(renderer):
     """``displacement`` shades with the displaced grid's own vertex normals: seen from the top they are
     the analytic normal of the sine surface (to the grid's resolution), the sign of both slopes included."""
