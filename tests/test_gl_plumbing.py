@@ -28,13 +28,13 @@ def test_compose_injects_defines_after_version_and_resolves_includes():
     lines = src.splitlines()
     assert lines[0].startswith("#version 330")
     assert lines[1:3] == ["#define PIXEL_NORMALS 1", "#define ORTHOGRAPHIC 1"]
-    assert "#include" not in src and "vec3 blinn_phong(" in src and "vec3 impasto_height_normal(" in src
+    assert "#include" not in src and "vec3 blinn_phong_shadowed(" in src and "vec3 impasto_height_normal(" in src
     files = list(dict.fromkeys(f for f, _ in origin))
     assert files == ["surface.frag", "include/impasto.glsl", "include/blinn_phong.glsl"]
     assert len(origin) == len(lines)
-    k = next(i for i, line in enumerate(lines) if "vec3 blinn_phong(" in line)
+    k = next(i for i, line in enumerate(lines) if "vec3 blinn_phong_shadowed(" in line)
     assert origin[k][0] == "include/blinn_phong.glsl"
-    assert "vec3 blinn_phong(" in programs.shader_source(origin[k][0]).splitlines()[origin[k][1] - 1]
+    assert "vec3 blinn_phong_shadowed(" in programs.shader_source(origin[k][0]).splitlines()[origin[k][1] - 1]
     with pytest.raises(ShaderError, match="upper-case identifier"):
         programs.compose("surface.frag", ("x = 1; //",))
 

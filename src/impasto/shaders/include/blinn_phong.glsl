@@ -6,13 +6,8 @@ uniform float u_shininess;
 uniform float u_blend;
 uniform float u_unpainted;
 
-// Blinn-Phong with the material from the uniforms: see impasto_blinn_phong in impasto.glsl.
-vec3 blinn_phong(vec3 n, vec3 l, vec3 v, vec3 decal)
-{
-    return impasto_blinn_phong(n, l, v, decal, u_ambient, u_diffuse, u_specular, u_shininess, u_blend);
-}
-
-// The same with the light's visibility and the ambient occlusion (impasto_blinn_phong_shadowed).
+// Blinn-Phong with the material from the uniforms, the light's visibility and the ambient occlusion:
+// impasto_blinn_phong_shadowed in impasto.glsl.
 vec3 blinn_phong_shadowed(vec3 n, vec3 l, vec3 v, vec3 decal, float visibility, float occlusion)
 {
     return impasto_blinn_phong_shadowed(n, l, v, decal, u_ambient, u_diffuse, u_specular, u_shininess, u_blend,
