@@ -1,6 +1,7 @@
 """Remake every picture in docs/, and record what each was made from in docs/pictures.json.
 
-    python tools/pictures.py            # all of them (about two minutes on two cores; needs scikit-image and xvfb)
+    python tools/pictures.py            # the stale ones (all are made, about 20 s; needs scikit-image and xvfb)
+    python tools/pictures.py --all      # replace every one
     python tools/pictures.py --check    # only say which are stale (what tests/test_docs.py asserts)
 
 Each picture is listed in :data:`PICTURES` with the files it is made from. ``docs/pictures.json`` holds,
@@ -178,6 +179,7 @@ def make_viewer_picture(out: Path, folder: Path) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--check", action="store_true", help="only list the stale pictures (exit 1 if any)")
+    ap.add_argument("--all", action="store_true", help="replace every picture, not only the stale ones")
     ap.add_argument("--viewer-shot", nargs=2, metavar=("FOLDER", "PNG"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.viewer_shot:
@@ -194,12 +196,14 @@ def main(argv=None) -> int:
         folder = make_demo_pictures(made, work)
         make_painter_pictures(made)
         make_viewer_picture(made, folder)
-        record = {}
+        replace = set(PICTURES) if args.all else set(stale())  # (the viewer's shows its frame time: it differs each run)
+        record = json.loads(RECORD.read_text()) if RECORD.exists() else {}
         for name in PICTURES:
-            shutil.copyfile(made / name, DOCS / name)
-            record[name] = {"inputs": inputs_hash(name), "sha256": file_hash(DOCS / name)}
-    RECORD.write_text(json.dumps(record, indent=2) + "\n")
-    print(f"wrote {len(record)} pictures to {DOCS} and {RECORD.name}")
+            if name in replace:
+                shutil.copyfile(made / name, DOCS / name)
+                record[name] = {"inputs": inputs_hash(name), "sha256": file_hash(DOCS / name)}
+    RECORD.write_text(json.dumps({name: record[name] for name in PICTURES}, indent=2) + "\n")
+    print(f"wrote {len(replace)} picture(s) to {DOCS}: {', '.join(sorted(replace)) or 'none was stale'}")
     return 0
 
 
