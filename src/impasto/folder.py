@@ -351,14 +351,18 @@ def folder_contents(p: "Painting", *, source: str = "array",
 
 
 def write_painting_folder(p: "Painting", out_dir, *, source: str = "array",
-                          preview: "np.ndarray | Callable[[], np.ndarray] | None" = None) -> list[Path]:
+                          preview: "np.ndarray | Callable[[], np.ndarray] | None" = None,
+                          outputs: Outputs | None = None) -> list[Path]:
     """Write the folder of :data:`FOLDER_FILES` for painting ``p``; returns the files, in that order.
 
     ``preview``: as for :func:`folder_contents` (None: no ``preview.png``). The folder switches to the
     new painting as a whole (:class:`impasto.outputs.Outputs`): files of other names in it are kept,
     files of those names that are not written (``preview.png`` without a preview) are gone.
+    ``outputs``: the open :class:`~impasto.outputs.Outputs` of a command that registered ``out_dir``
+    before its work (so a folder that cannot be written is said before a painting is made), which
+    commits it with the rest; None: written here, at once.
     """
+    if outputs is not None:
+        return [outputs.write(Path(out_dir) / name, data) for name, data in folder_contents(p, source=source, preview=preview).items()]
     with Outputs() as out:
-        folder = out.folder(out_dir, owned=FOLDER_FILES)
-        files = [out.write(folder / name, data) for name, data in folder_contents(p, source=source, preview=preview).items()]
-    return files
+        return write_painting_folder(p, out.folder(out_dir, owned=FOLDER_FILES), source=source, preview=preview, outputs=out)

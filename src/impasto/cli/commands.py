@@ -380,7 +380,7 @@ def _paint_params(args) -> PaintParams:
 
 
 def cmd_paint(args) -> int:
-    from ..folder import FOLDER_FILES, folder_contents
+    from ..folder import FOLDER_FILES, write_painting_folder
     from ..outputs import Outputs
     from ..painter import paint
     from ..render import preview_image
@@ -392,10 +392,8 @@ def cmd_paint(args) -> int:
         with _Progress() as bar:
             result = paint(args.photo, params=params, progress=bar)
         painted = time.perf_counter() - t
-        contents = folder_contents(result, source=str(args.photo),
-                                   preview=None if args.no_preview else lambda: preview_image(result.painting, result.height,
-                                                                                              result.height_scale))
-        files = [out.write(folder / name, data) for name, data in contents.items()]
+        preview = None if args.no_preview else lambda: preview_image(result.painting, result.height, result.height_scale)
+        files = write_painting_folder(result, folder, source=str(args.photo), preview=preview, outputs=out)
     h, w = result.painting.shape[:2]
     _say(f"painted {w}x{h} with {result.stroke_count} strokes ({params.style}, seed {params.seed}) in {painted:.2f} s; "
          f"wrote {len(files)} files in {time.perf_counter() - t:.2f} s")
