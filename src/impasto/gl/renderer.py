@@ -54,6 +54,41 @@ _MATERIAL_UNIFORMS = {"ambient": "u_ambient", "diffuse": "u_diffuse", "specular"
                       "shininess": "u_shininess", "blend": "u_blend", "unpainted": "u_unpainted"}
 
 
+class _Recent:
+    """The last :data:`_KEEP` GPU resources made for some keys, least recently used first: ``get(key, make)``
+    makes one the first time it is asked for, and ``release(value)`` frees each one that falls out."""
+
+    def __init__(self, release):
+        self._items: OrderedDict = OrderedDict()
+        self._release = release
+
+    def __contains__(self, key) -> bool:
+        return key in self._items
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __iter__(self):
+        return iter(self._items)
+
+    def get(self, key, make):
+        if key not in self._items:
+            self._items[key] = make()
+            while len(self._items) > _KEEP:
+                self._release(self._items.popitem(last=False)[1])
+        self._items.move_to_end(key)
+        return self._items[key]
+
+    def put(self, key, value) -> None:
+        """Keep ``value`` (made elsewhere, e.g. on another thread) for ``key``, unless one is kept already."""
+        self.get(key, lambda: value)
+
+    def clear(self) -> None:
+        for value in self._items.values():
+            self._release(value)
+        self._items.clear()
+
+
 def _material_value(value):
     return tuple(float(v) for v in value) if isinstance(value, tuple) else float(value)
 
@@ -135,11 +170,11 @@ class Renderer:
         self.height_texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
         self.height_texture.repeat_x = self.height_texture.repeat_y = False
         self._programs: dict = {}
-        self._meshes: OrderedDict = OrderedDict()  # least recently used first
+        self._meshes = _Recent(lambda gm: gm.release())  # a viewer's grid slider visits many grids
         self._gradients: dict = {}
-        self._visibility: OrderedDict = OrderedDict()  # light, scale, midlevel, size -> R32F texture
-        self._occlusions: OrderedDict = OrderedDict()  # height scale -> R32F texture
-        self._targets: OrderedDict = OrderedDict()
+        self._visibility = _Recent(lambda tex: tex.release())  # light, scale, midlevel, size -> R32F texture
+        self._occlusions = _Recent(lambda tex: tex.release())  # height scale -> R32F texture
+        self._targets = _Recent(self._release_target)  # (size, samples) -> (fbo, resolve): a resized window asks for many
 
     # ------------------------------------------------------------------ resources
     @property
@@ -178,16 +213,10 @@ class Renderer:
         """Upload ``mesh`` (from :meth:`build_mesh` with the same settings) for later draws."""
         key = self._mesh_key(settings)
         if key not in self._meshes:
-            self._meshes[key] = _GpuMesh(self.ctx, mesh)
-            while len(self._meshes) > _KEEP:  # a viewer's grid slider visits many grids: keep the recent ones
-                self._meshes.popitem(last=False)[1].release()
+            self._meshes.put(key, _GpuMesh(self.ctx, mesh))
 
     def mesh(self, settings: RenderSettings) -> _GpuMesh:
-        if not self.has_mesh(settings):
-            self.add_mesh(settings, self.build_mesh(settings))
-        key = self._mesh_key(settings)
-        self._meshes.move_to_end(key)
-        return self._meshes[key]
+        return self._meshes.get(self._mesh_key(settings), lambda: _GpuMesh(self.ctx, self.build_mesh(settings)))
 
     def use_slopes(self, du: np.ndarray, dv: np.ndarray) -> None:
         """Shade per-pixel normals from these slopes ``dh/du, dh/dv`` (H, W) instead of the heightfield's,
@@ -201,7 +230,7 @@ class Renderer:
         tex.build_mipmaps()
         tex.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
         tex.repeat_x = tex.repeat_y = False
-        for old in self._gradients.values():
+        for old in set(self._gradients.values()):  # an earlier use_slopes' one texture stands for every filter
             old.release()
         self._gradients = {f: tex for f in ("central", "sobel", "scharr", "paper")}
 
@@ -255,8 +284,7 @@ class Renderer:
         return settings.replace(mode="normal" if settings.pixel_normals else "texture", grid=1)
 
     def _target(self, size: tuple[int, int], samples: int):
-        key = (size, samples)
-        if key not in self._targets:
+        def make():
             color = self.ctx.texture(size, 4, samples=samples, internal_format=GL_SRGB8_ALPHA8)
             depth = self.ctx.depth_renderbuffer(size, samples=samples)
             fbo = self.ctx.framebuffer([color], depth)
@@ -264,16 +292,13 @@ class Renderer:
             if samples:
                 rcol = self.ctx.texture(size, 4, internal_format=GL_SRGB8_ALPHA8)
                 resolve = self.ctx.framebuffer([rcol])
-            self._targets[key] = (fbo, resolve)
-            while len(self._targets) > _KEEP:  # a resized window asks for many sizes: keep the recent ones
-                self._bind_default_framebuffer()
-                self._release_target(*self._targets.popitem(last=False)[1])
-        self._targets.move_to_end(key)
-        return self._targets[key]
+            return fbo, resolve
 
-    @staticmethod
-    def _release_target(fbo, resolve):
-        for f in (fbo, resolve):
+        return self._targets.get((size, samples), make)
+
+    def _release_target(self, target):
+        self._bind_default_framebuffer()  # never free the framebuffer that is bound
+        for f in target:
             if f is not None:
                 for a in f.color_attachments:
                     a.release()
@@ -340,38 +365,29 @@ class Renderer:
         point = isinstance(light, PointLight)
         vector = tuple(light.position if point else light.direction)
         key = (point, vector, float(settings.height_scale), float(settings.midlevel), float(settings.light_size))
-        if key not in self._visibility:
-            tex = self._texel_pass("visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
-                                   u_light=vector, u_height_scale=float(settings.height_scale),
-                                   u_midlevel=float(settings.midlevel), u_aspect=float(self.aspect),
-                                   u_z_max=self._z_max(settings),
-                                   u_light_radius=float(np.radians(settings.light_size) / 2.0),
-                                   u_max_steps=int(SHADOW_MAX_STEPS))
-            self._visibility[key] = tex
-            while len(self._visibility) > _KEEP:
-                self._visibility.popitem(last=False)[1].release()
-        self._visibility.move_to_end(key)
-        return self._visibility[key]
+        return self._visibility.get(key, lambda: self._texel_pass(
+            "visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
+            u_light=vector, u_height_scale=float(settings.height_scale), u_midlevel=float(settings.midlevel),
+            u_aspect=float(self.aspect), u_z_max=self._z_max(settings),
+            u_light_radius=float(np.radians(settings.light_size) / 2.0), u_max_steps=int(SHADOW_MAX_STEPS)))
 
     def occlusion(self, settings: RenderSettings):
         """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy
         :func:`~impasto.heightfield.ambient_occlusion` on the GPU), made once per height scale."""
         key = float(settings.height_scale)
-        if key not in self._occlusions:
+
+        def make():
             hh, hw = self.height.shape
             table = occlusion_offsets(hh, hw, self.aspect)
             offsets = self.ctx.texture((table.shape[1], table.shape[0]), 3, table.astype(np.float32).tobytes(), dtype="f4")
             offsets.filter = (self._mgl.NEAREST, self._mgl.NEAREST)
             try:
-                tex = self._texel_pass("occlusion.frag", (), {"u_height": self.height_texture, "u_offsets": offsets},
-                                       u_height_scale=key)
+                return self._texel_pass("occlusion.frag", (), {"u_height": self.height_texture, "u_offsets": offsets},
+                                        u_height_scale=key)
             finally:
                 offsets.release()
-            self._occlusions[key] = tex
-            while len(self._occlusions) > _KEEP:
-                self._occlusions.popitem(last=False)[1].release()
-        self._occlusions.move_to_end(key)
-        return self._occlusions[key]
+
+        return self._occlusions.get(key, make)
 
     def _texel_pass(self, fragment: str, defines: tuple[str, ...], textures: dict, components: int = 1, **uniforms):
         """A float texture the heightfield's size (``components`` channels), one fragment per texel of
@@ -513,19 +529,15 @@ class Renderer:
 
     def release(self):
         """Free the GPU resources (the context itself is shared and stays)."""
-        for gm in self._meshes.values():
-            gm.release()
-        for tex in [*set(self._gradients.values()), *self._visibility.values(), *self._occlusions.values()]:
+        for cache in (self._meshes, self._visibility, self._occlusions, self._targets):
+            cache.clear()
+        for tex in set(self._gradients.values()):  # (use_slopes shares one texture among the filters)
             tex.release()
-        self._visibility, self._occlusions = OrderedDict(), OrderedDict()
-        self._bind_default_framebuffer()
-        for fbo, resolve in self._targets.values():
-            self._release_target(fbo, resolve)
         for p in self._programs.values():
             p.release()
         self.decal.release()
         self.height_texture.release()
-        self._meshes, self._gradients, self._targets, self._programs = OrderedDict(), {}, OrderedDict(), {}
+        self._gradients, self._programs = {}, {}
 
     def __enter__(self):
         return self
