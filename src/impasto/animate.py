@@ -33,7 +33,8 @@ from .scene import Light, RenderSettings, light_angles
 from .validate import check_choice, check_number
 
 __all__ = ["MOTIONS", "VIDEO_SUFFIXES", "frame_settings", "film_length", "animate", "render_film", "film_size",
-           "write_film", "gif_bytes", "gif_durations", "output_kind", "VIDEO_COLOUR_TAGS"]
+           "write_film", "gif_bytes", "gif_durations", "output_kind", "VIDEO_COLOUR_TAGS", "FILM_RANGES", "DEFAULT_SECONDS",
+           "DEFAULT_FPS"]
 
 MOTIONS = ("light", "orbit", "height")
 VIDEO_SUFFIXES = (".mp4", ".webm", ".gif")
@@ -46,15 +47,23 @@ _FRAME_NAME = re.compile(r"^frame_\d{4,}\.png$")
 _INSTALL = "writing .mp4 and .webm needs imageio-ffmpeg: pip install 'impasto[video]' (or write .gif or a folder of PNGs)"
 
 
-def film_length(frames: int | None = None, fps: float = 24.0, seconds: float | None = None) -> tuple[int, float]:
-    """(frames, fps) from ``frames`` or ``seconds`` (default 4 s) at ``fps`` (1..120)."""
-    fps = check_number("fps", fps, minimum=1, maximum=120)
+#: A film's length and rate: the bounds of each (keyword bounds for :func:`impasto.validate.check_number`),
+#: and the defaults. The command line and the viewer's record button take them from here.
+FILM_RANGES = {"frames": dict(minimum=1, maximum=100_000, integer=True), "fps": dict(minimum=1, maximum=120),
+               "seconds": dict(minimum=0, exclusive_minimum=True, maximum=3600)}
+DEFAULT_SECONDS, DEFAULT_FPS = 4.0, 24.0
+
+
+def film_length(frames: int | None = None, fps: float = DEFAULT_FPS, seconds: float | None = None) -> tuple[int, float]:
+    """(frames, fps) from ``frames`` or ``seconds`` (default :data:`DEFAULT_SECONDS`) at ``fps``, within
+    :data:`FILM_RANGES`."""
+    fps = check_number("fps", fps, **FILM_RANGES["fps"])
     if frames is not None and seconds is not None:
         raise InputError("give frames or seconds, not both")
     if frames is None:
-        seconds = 4.0 if seconds is None else check_number("seconds", seconds, minimum=0, exclusive_minimum=True, maximum=3600)
+        seconds = DEFAULT_SECONDS if seconds is None else check_number("seconds", seconds, **FILM_RANGES["seconds"])
         frames = max(1, int(round(seconds * fps)))
-    frames = int(check_number("frames", frames, minimum=1, maximum=100_000, integer=True))
+    frames = int(check_number("frames", frames, **FILM_RANGES["frames"]))
     return frames, fps
 
 

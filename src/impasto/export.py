@@ -29,7 +29,7 @@ import numpy as np
 
 from .errors import InputError
 from .folder import choose_height_scale, input_paths, resolve_inputs
-from .heightfield import _bilinear_clamped, ambient_occlusion, encode_normal_map, normals
+from .heightfield import DEFAULT_NORMAL_FILTER, SLOPE_FILTERS, _bilinear_clamped, ambient_occlusion, encode_normal_map, normals
 from .io import height_png_bytes, png_bytes
 from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, mesh_source, surface_gradients
 from .outputs import Outputs
@@ -168,7 +168,7 @@ class ExportSettings:
     size_cm: tuple[float, float] | None = None
     flat: bool = False
     mesh: str | Path = "plane"
-    normal_filter: str = "central"
+    normal_filter: str = DEFAULT_NORMAL_FILTER
     shininess: float = Material().shininess
 
     def __post_init__(self):
@@ -186,7 +186,7 @@ class ExportSettings:
             raise InputError(f"flat must be True or False; got {self.flat!r}")
         object.__setattr__(self, "flat", bool(self.flat))
         object.__setattr__(self, "mesh", mesh_source(self.mesh))
-        check_choice("normal_filter", self.normal_filter, ("central", "sobel", "scharr"))
+        check_choice("normal_filter", self.normal_filter, SLOPE_FILTERS)
         object.__setattr__(self, "shininess", check_range("shininess", self.shininess))
 
     def replace(self, **changes) -> "ExportSettings":
@@ -308,7 +308,7 @@ def gltf_files(asset: GltfAsset, out) -> dict[str, bytes | str]:
 
 def export_gltf(painting, height=None, out="painting.glb", *, grid: int | None = None, height_scale: float | None = None,
                 midlevel: float = 0.0, size_cm=None, flat: bool = False, mesh: str = "plane",
-                normal_filter: str = "central", material: Material | None = None, progress=None) -> list[Path]:
+                normal_filter: str = DEFAULT_NORMAL_FILTER, material: Material | None = None, progress=None) -> list[Path]:
     """Write ``painting`` + ``height`` as a glTF 2.0 asset; returns the files written (the .glb, or the
     .gltf with its .bin and textures): :class:`ExportSettings` checked, :func:`build_gltf` built,
     :func:`glb_bytes` or :func:`gltf_files` serialised, then written all at once (:class:`~impasto.outputs.Outputs`).
@@ -383,11 +383,11 @@ MAPS_FILES = ("basecolor.png", "normal_opengl.png", "normal_directx.png", "heigh
 
 
 def export_maps(painting, height=None, out_dir="maps", *, height_scale: float | None = None, midlevel: float = 0.0,
-                normal_filter: str = "central") -> list[Path]:
+                normal_filter: str = DEFAULT_NORMAL_FILTER) -> list[Path]:
     """Write the texture set :data:`MAPS_FILES` (:data:`_MAPS_README` says what each is) into the folder
     ``out_dir``, made if missing; returns the files. The folder is checked before any work and written
     as a whole or not at all; other files in it are kept."""
-    check_choice("normal_filter", normal_filter, ("central", "sobel", "scharr"))
+    check_choice("normal_filter", normal_filter, SLOPE_FILTERS)
     with Outputs(inputs=input_paths(painting, height)) as outputs:
         out = outputs.folder(out_dir, owned=MAPS_FILES)
         inputs = resolve_inputs(painting, height)

@@ -24,6 +24,8 @@ from .validate import as_height, check_choice, check_number
 
 __all__ = [
     "NORMAL_FILTERS",
+    "SLOPE_FILTERS",
+    "DEFAULT_NORMAL_FILTER",
     "PAPER_OFFSET",
     "gradient_uv",
     "paper_normals",
@@ -36,6 +38,10 @@ __all__ = [
 
 #: The normal filters a user can name. ``paper`` is the paper's listing, flaws included.
 NORMAL_FILTERS = ("central", "sobel", "scharr", "paper")
+#: The filters that measure slopes (``paper`` is the paper's whole normal formula, with its flaws).
+SLOPE_FILTERS = NORMAL_FILTERS[:3]
+#: The normal filter every part uses unless told otherwise.
+DEFAULT_NORMAL_FILTER = "central"
 
 #: The paper's fixed offset ``d`` in texture coordinates.
 PAPER_OFFSET = 0.01
@@ -66,7 +72,7 @@ def _correlate3(h: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     return out
 
 
-def gradient_uv(height, normal_filter: str = "central") -> tuple[np.ndarray, np.ndarray]:
+def gradient_uv(height, normal_filter: str = DEFAULT_NORMAL_FILTER) -> tuple[np.ndarray, np.ndarray]:
     """Derivatives of a heightfield per texture-coordinate unit.
 
     Parameters
@@ -126,7 +132,8 @@ def paper_normals(height) -> np.ndarray:
     return n / np.linalg.norm(n, axis=-1, keepdims=True)
 
 
-def normals(height, height_scale: float = DEFAULT_HEIGHT_SCALE, normal_filter: str = "central", aspect: float | None = None) -> np.ndarray:
+def normals(height, height_scale: float = DEFAULT_HEIGHT_SCALE, normal_filter: str = DEFAULT_NORMAL_FILTER,
+            aspect: float | None = None) -> np.ndarray:
     """Unit normals of the displaced plane ``z = height_scale * h``, in tangent (= object) space.
 
     Parameters
@@ -193,7 +200,7 @@ def encode_normal_map(n: np.ndarray, convention: str = "opengl", bits: int = 8) 
 _NORMAL_MAP_ROWS = 512
 
 
-def normal_map(height, height_scale: float = DEFAULT_HEIGHT_SCALE, normal_filter: str = "central",
+def normal_map(height, height_scale: float = DEFAULT_HEIGHT_SCALE, normal_filter: str = DEFAULT_NORMAL_FILTER,
                convention: str = "opengl", bits: int = 8) -> np.ndarray:
     """``encode_normal_map(normals(height, height_scale, normal_filter), convention, bits)``, the same
     numbers, made a band of rows at a time so that a phone photo's map needs no float image of it.

@@ -15,7 +15,7 @@ from typing import ClassVar
 import numpy as np
 
 from .errors import InputError
-from .heightfield import DEFAULT_HEIGHT_SCALE, NORMAL_FILTERS
+from .heightfield import DEFAULT_HEIGHT_SCALE, DEFAULT_NORMAL_FILTER, NORMAL_FILTERS
 from .mesh import mesh_source
 from .validate import RANGES, check_choice, check_range, check_vector, parse_size
 
@@ -269,7 +269,7 @@ class RenderSettings:
     mode: str = "both"
     height_scale: float = DEFAULT_HEIGHT_SCALE
     midlevel: float = 0.0
-    normal_filter: str = "central"
+    normal_filter: str = DEFAULT_NORMAL_FILTER
     grid: int | None = None
     mesh: str | Path = "plane"
     size: tuple[int, int] | None = None

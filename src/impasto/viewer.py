@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .animate import MOTIONS
+from .animate import DEFAULT_FPS, DEFAULT_SECONDS, MOTIONS
 from .errors import ImpastoError
 from .gl.screen import Presenter, raw_bytes, read_rgb
 from .heightfield import NORMAL_FILTERS
@@ -389,10 +389,10 @@ class Viewer:
         self.wnd.fbo.use()
         return write_png(path, img)
 
-    def record(self, motion: str = "light", path=None, seconds: float = 4.0, fps: float = 24.0) -> Path:
+    def record(self, motion: str = "light", path=None, seconds: float = DEFAULT_SECONDS, fps: float = DEFAULT_FPS) -> Path:
         """Write a film of ``motion`` from the view on screen (``impasto animate``'s frames, through this
         window's renderer): .mp4 when imageio-ffmpeg is installed, else .gif; returns the file."""
-        from .animate import write_film
+        from .animate import film_length, write_film
 
         if path is None:
             try:
@@ -402,7 +402,7 @@ class Viewer:
             except ImportError:
                 suffix = ".gif"
             path = Path(f"impasto-{motion}-{time.strftime('%Y%m%d-%H%M%S')}{suffix}")
-        frames = max(1, int(round(seconds * fps)))
+        frames, fps = film_length(seconds=seconds, fps=fps)
         try:
             return write_film(None, self.drawn, motion, frames, fps, path, renderer=self.renderer)[0]
         finally:

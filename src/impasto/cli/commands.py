@@ -421,7 +421,7 @@ def cmd_demo(args) -> int:
         folder = out.folder(args.output, owned=FOLDER_FILES + ("render_oblique.png",) + FIGURE_FILES + (DEMO_SWEEP,))
         _say(f"painting {photo.name} (bundled, CC0) ...")
         with _Progress() as bar:
-            result = paint(photo, style="impressionist", seed=0, progress=bar)
+            result = paint(photo, seed=0, progress=bar)  # the default style
         contents = folder_contents(result, source=f"impasto/data/{photo.name}",
                                    preview=lambda: preview_image(result.painting, result.height, result.height_scale))
         _say("rendering ...")

@@ -7,12 +7,12 @@ import argparse
 import functools
 import re
 
-from ..animate import MOTIONS
+from ..animate import DEFAULT_FPS, DEFAULT_SECONDS, FILM_RANGES, MOTIONS
 from ..folder import FOLDER_FILES
-from ..heightfield import NORMAL_FILTERS
+from ..heightfield import DEFAULT_NORMAL_FILTER, NORMAL_FILTERS, SLOPE_FILTERS
 from ..mesh import BUILTIN_MESHES
 from ..navigation import KEY_BINDINGS
-from ..painter.params import BRUSHES, STYLES, PaintParams
+from ..painter.params import BRUSHES, DEFAULT_STYLE, STYLES, PaintParams
 from ..scene import DEFAULT_HEIGHT_SCALE, Material
 from ..validate import parse_size, parse_vector
 from .options import _add_painting, _arg, _int, _num, _on_off, _param, _radii, _ranged, add_render_options
@@ -35,7 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "leaves (Hertzmann 2002). Writes " + ", ".join(FOLDER_FILES) + " to DIR.")
     p.add_argument("photo", metavar="PHOTO", help="any image Pillow reads (grey and RGBA are fine)")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write (created if missing; its other files are kept)")
-    p.add_argument("--style", choices=tuple(STYLES), default="impressionist", help="Hertzmann's style presets (default impressionist)")
+    p.add_argument("--style", choices=tuple(STYLES), default=DEFAULT_STYLE, help=f"Hertzmann's style presets (default {DEFAULT_STYLE})")
     p.add_argument("--seed", type=_param("--seed"), metavar="N", help="random seed; the same seed gives the same painting (default 0)")
     p.add_argument("--params", metavar="FILE", help="params.json of an earlier painting: repaint with exactly its parameters")
     p.add_argument("--no-preview", action="store_true", help="skip preview.png (the rendered painting under a raking light)")
@@ -98,11 +98,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="film.mp4, film.webm, film.gif, or a folder for PNG frames")
     p.add_argument("--motion", choices=MOTIONS, default="light",
                    help="light (a raking-light sweep) | orbit (a turntable; camera oblique unless given) | height (default light)")
-    p.add_argument("--frames", type=_int("--frames", minimum=1, maximum=100_000), metavar="N",
+    p.add_argument("--frames", type=_num("--frames", **FILM_RANGES["frames"]), metavar="N",
                    help="frames in the film (default: --seconds x --fps)")
-    p.add_argument("--seconds", type=_num("--seconds", minimum=0, exclusive_minimum=True, maximum=3600), metavar="S",
-                   help="length (default 4)")
-    p.add_argument("--fps", type=_num("--fps", minimum=1, maximum=120), default=24.0, metavar="F", help="frames per second (default 24)")
+    p.add_argument("--seconds", type=_num("--seconds", **FILM_RANGES["seconds"]), metavar="S",
+                   help=f"length (default {DEFAULT_SECONDS:g})")
+    p.add_argument("--fps", type=_num("--fps", **FILM_RANGES["fps"]), default=DEFAULT_FPS, metavar="F",
+                   help=f"frames per second (default {DEFAULT_FPS:g})")
     p.add_argument("--settings", metavar="FILE",
                    help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
     add_render_options(p)
@@ -165,7 +166,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="output .png")
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
                    help=f"relief in object units, the painting 1 unit tall (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
-    p.add_argument("--normal-filter", choices=NORMAL_FILTERS, default="central", help=f"{' | '.join(NORMAL_FILTERS)} (default central)")
+    p.add_argument("--normal-filter", choices=NORMAL_FILTERS, default=DEFAULT_NORMAL_FILTER,
+                   help=f"{' | '.join(NORMAL_FILTERS)} (default {DEFAULT_NORMAL_FILTER})")
     p.add_argument("--convention", choices=("opengl", "directx"), default="opengl", help="green = +v (opengl, glTF) or flipped (directx)")
     p.add_argument("--bits", type=int, choices=(8, 16), default=8, help="bits per channel, 8 or 16 (default 8)")
     p.add_argument("--aspect", type=_num("--aspect", minimum=0, exclusive_minimum=True), metavar="A",
@@ -187,7 +189,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "of its shape (glTF is in metres; default: 1 unit = 1 m)")
     p.add_argument("--flat", action="store_true", help="an undisplaced surface that the normal map alone lights (a plane: 4 vertices)")
     p.add_argument("--mesh", default="plane", metavar="|".join(BUILTIN_MESHES) + "|FILE", help="surface to paint on (default plane)")
-    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central",
+    p.add_argument("--normal-filter", choices=SLOPE_FILTERS, default=DEFAULT_NORMAL_FILTER,
                    help="central | sobel | scharr (default central)")
     p.add_argument("--shininess", type=_ranged("--shininess"), default=Material().shininess, metavar="N",
                    help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
@@ -200,7 +202,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
                    help=f"relief in object units (default {DEFAULT_HEIGHT_SCALE:g}, or the folder's)")
     p.add_argument("--midlevel", type=_ranged("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
-    p.add_argument("--normal-filter", choices=("central", "sobel", "scharr"), default="central",
+    p.add_argument("--normal-filter", choices=SLOPE_FILTERS, default=DEFAULT_NORMAL_FILTER,
                    help="central | sobel | scharr (default central)")
 
     p = command("glsl", help="write impasto.glsl: the paper's displacement, normal-from-height and Blinn-Phong for your own shaders",

@@ -23,7 +23,7 @@ import numpy as np
 from ..camera import View, frame_camera
 from ..color import srgb_to_linear
 from ..errors import ImpastoError, InputError
-from ..heightfield import SHADOW_MAX_STEPS, occlusion_offsets
+from ..heightfield import NORMAL_FILTERS, SHADOW_MAX_STEPS, occlusion_offsets
 from ..mesh import BUILTIN_MESHES, Mesh, build_mesh
 from ..scene import DirectionalLight, PointLight, RenderSettings, default_grid
 from ..validate import as_height, as_painting
@@ -232,7 +232,7 @@ class Renderer:
         tex.repeat_x = tex.repeat_y = False
         for old in set(self._gradients.values()):  # an earlier use_slopes' one texture stands for every filter
             old.release()
-        self._gradients = {f: tex for f in ("central", "sobel", "scharr", "paper")}
+        self._gradients = {f: tex for f in NORMAL_FILTERS}
 
     def gradient(self, normal_filter: str):
         """The heightfield's slope texture for ``normal_filter`` (RG32F, heightfield size, mipmapped)."""

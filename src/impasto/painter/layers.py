@@ -39,7 +39,7 @@ from ..errors import InputError
 from ..io import height_16bit, read_painting
 from ..validate import as_height, as_painting
 from .brush import brush_textures
-from .params import MAX_PAINT_PIXELS, PaintParams, style_params
+from .params import DEFAULT_STYLE, MAX_PAINT_PIXELS, PaintParams, style_params
 from .ribbons import ribbon_chunks
 from .strokes import DirectionField, StrokeLayer, blurred, jitter_colors, luminance_gradient, path_colors, place_strokes, trace_strokes
 
@@ -177,7 +177,7 @@ def _load_photo(photo, max_side: int | None = None) -> np.ndarray:
     return img
 
 
-def paint(photo, style: str = "impressionist", seed: int | None = None, *, params: PaintParams | None = None,
+def paint(photo, style: str = DEFAULT_STYLE, seed: int | None = None, *, params: PaintParams | None = None,
           progress: Callable[[str, dict], None] | None = None, **overrides) -> Painting:
     """Paint ``photo`` with brush strokes and record the relief they leave.
 

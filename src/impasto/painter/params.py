@@ -25,11 +25,13 @@ from dataclasses import dataclass
 from ..errors import InputError
 from ..validate import check_choice, check_number
 
-__all__ = ["PaintParams", "STYLES", "BRUSHES", "RADII_UNITS", "MAX_PAINT_PIXELS", "style_params"]
+__all__ = ["PaintParams", "STYLES", "DEFAULT_STYLE", "BRUSHES", "RADII_UNITS", "MAX_PAINT_PIXELS", "style_params"]
 
 #: Brush textures impasto makes (see :mod:`impasto.painter.brush`).
 BRUSHES = ("bristle", "round", "knife")
 
+#: The style a painting takes unless told otherwise.
+DEFAULT_STYLE = "impressionist"
 #: How colour jitter is applied (:func:`impasto.painter.strokes.jitter_colors`), as ``params.json`` says it.
 JITTER_RULE = ("added: hue + j_h (u - 1/2) turns; saturation, value, R, G and B + j (u - 1/2) of their full range, "
                "then clipped; u uniform in [0, 1) per stroke and channel")
@@ -74,7 +76,7 @@ class PaintParams:
     notes), other lengths in brush radii or control points; colours are sRGB values 0..255 as in the paper.
     """
 
-    style: str = "impressionist"
+    style: str = DEFAULT_STYLE
     threshold: float = 100.0  # T: area error (RGB distance, 0..441) above which a cell is repainted (see layer_threshold)
     radii: tuple[float, ...] = (2.0, 1.0, 0.5)  # brush radii, painted largest first, in radii_unit
     radii_unit: str = "%"  # "%": percent of the photo's shorter side; "px": pixels
@@ -187,7 +189,7 @@ STYLES: dict[str, dict] = {
 }
 
 
-def style_params(style: str = "impressionist", **overrides) -> PaintParams:
+def style_params(style: str = DEFAULT_STYLE, **overrides) -> PaintParams:
     """The preset ``style`` with ``overrides`` (parameters left None keep the preset's value).
 
     ``radii`` given without ``radii_unit`` are pixels (``radii=(16, 8, 4)``); the presets' are relative.
