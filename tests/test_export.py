@@ -227,12 +227,11 @@ def test_bounds_equal_the_height_scale_and_folders_give_theirs(tmp_path):
 
 
 def test_vertex_count_known_before_building():
-    from impasto.export import _grid_vertices
-    from impasto.mesh import build_mesh
+    from impasto.mesh import build_mesh, grid_vertex_count
 
     for mesh in ("plane", "sphere", "cylinder", "torus"):
         for grid in (3, 17):
-            assert _grid_vertices(mesh, grid, 1.5) == len(build_mesh(mesh, grid, 1.5).positions), (mesh, grid)
+            assert grid_vertex_count(mesh, grid, 1.5) == len(build_mesh(mesh, grid, 1.5).positions), (mesh, grid)
 
 
 def test_build_then_serialise_without_files(tmp_path, monkeypatch):

@@ -31,7 +31,7 @@ from .errors import InputError
 from .folder import choose_height_scale, input_paths, resolve_inputs
 from .heightfield import DEFAULT_NORMAL_FILTER, SLOPE_FILTERS, _bilinear_clamped, ambient_occlusion, encode_normal_map, normals
 from .io import height_png_bytes, png_bytes
-from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, mesh_source, surface_gradients
+from .mesh import BUILTIN_MESHES, MAX_VERTICES, Mesh, build_mesh, grid_vertex_count, mesh_source, surface_gradients
 from .outputs import Outputs
 from .scene import Material
 from .validate import check_choice, check_number, check_range, check_vector
@@ -49,17 +49,6 @@ def roughness_from_shininess(shininess: float) -> float:
     """glTF roughness for a Blinn-Phong exponent: ``(2 / (n + 2)) ** 0.25`` (n = 32: 0.49)."""
     n = check_range("shininess", shininess)
     return float((2.0 / (n + 2.0)) ** 0.25)
-
-
-def _grid_vertices(mesh: str, grid: int, aspect: float) -> int:
-    """Vertices of a built-in mesh at ``grid`` (as mesh.py builds them), 0 for a file (its own size)."""
-    if mesh == "plane":
-        return (grid + 1) * (max(1, int(round(grid * aspect))) + 1)
-    if mesh == "cylinder":
-        return (grid + 1) * (max(3, int(round(grid * aspect))) + 1)
-    if mesh in BUILTIN_MESHES:  # sphere, torus: twice as many segments around as along
-        return (grid + 1) * (2 * grid + 1)
-    return 0
 
 
 def displaced_mesh(mesh: Mesh, height: np.ndarray, height_scale: float, midlevel: float = 0.0) -> np.ndarray:
@@ -216,7 +205,7 @@ def build_gltf(painting: np.ndarray, height: np.ndarray, settings: ExportSetting
     rows = settings.grid
     if rows is None:  # a flat plane needs no grid: two triangles carry the normal map
         rows = 1 if flat and mesh == "plane" else max(1, min(height.shape[0], 256))
-    count = _grid_vertices(mesh, rows, aspect)
+    count = grid_vertex_count(mesh, rows, aspect) if mesh in BUILTIN_MESHES else 0  # a file has its own size
     if count > MAX_VERTICES:
         raise InputError(f"grid {rows} makes {count:,} vertices, over the export limit of {MAX_VERTICES:,}; choose a smaller grid")
 

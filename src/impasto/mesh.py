@@ -21,7 +21,8 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["Mesh", "BUILTIN_MESHES", "plane", "sphere", "cylinder", "torus", "load_mesh", "mesh_source", "build_mesh", "surface_gradients"]
+__all__ = ["Mesh", "BUILTIN_MESHES", "plane", "sphere", "cylinder", "torus", "load_mesh", "mesh_source", "build_mesh", "surface_gradients",
+           "grid_columns", "grid_vertex_count"]
 
 BUILTIN_MESHES = ("plane", "sphere", "cylinder", "torus")
 
@@ -105,10 +106,25 @@ def _parametric(name: str, rows: int, cols: int, f) -> Mesh:
     return Mesh(f32(p), f32(n), f32(np.stack([u, v], 1)), f32(gu), f32(gv), _grid_triangles(rows, cols), (1.0 / cols, 1.0 / rows), name)
 
 
+def grid_columns(mesh: str, rows: int, aspect: float) -> int:
+    """Segments round (along u) the built-in ``mesh`` at ``rows`` segments along v: square cells on the
+    plane and the cylinder (at least 3 round the cylinder), twice the rows round the sphere and the torus."""
+    if mesh == "plane":
+        return max(1, int(round(rows * aspect)))
+    if mesh == "cylinder":
+        return max(3, int(round(rows * aspect)))
+    return 2 * rows
+
+
+def grid_vertex_count(mesh: str, rows: int, aspect: float) -> int:
+    """The vertices the built-in ``mesh`` has at ``rows``, known before it is built."""
+    return (rows + 1) * (grid_columns(mesh, rows, aspect) + 1)
+
+
 def plane(aspect: float, rows: int) -> Mesh:
     """The painting's plane: x in [-a/2, a/2], y in [-1/2, 1/2], z = 0; ``rows`` segments tall and
     ``round(rows * aspect)`` wide (square cells)."""
-    cols = max(1, int(round(rows * aspect)))
+    cols = grid_columns("plane", rows, aspect)
 
     def f(u, v):
         p = np.stack([(u - 0.5) * aspect, v - 0.5, np.zeros_like(u)], 1)
@@ -125,13 +141,13 @@ def sphere(rows: int, radius: float = 0.5) -> Mesh:
         n = np.stack([np.cos(phi) * np.sin(lam), np.sin(phi), np.cos(phi) * np.cos(lam)], 1)
         return radius * n, n
 
-    return _parametric("sphere", rows, 2 * rows, f)
+    return _parametric("sphere", rows, grid_columns("sphere", rows, 1.0), f)
 
 
 def cylinder(rows: int, aspect: float) -> Mesh:
     """An open cylinder about the y axis, 1 unit tall, whose circumference is the painting's width."""
     radius = aspect / (2 * math.pi)
-    cols = max(3, int(round(rows * aspect)))
+    cols = grid_columns("cylinder", rows, aspect)
 
     def f(u, v):
         lam = 2 * math.pi * (u - 0.5)
@@ -150,7 +166,7 @@ def torus(rows: int, major: float = 0.35, minor: float = 0.15) -> Mesh:
         centre = np.stack([major * np.cos(lam), major * np.sin(lam), np.zeros_like(u)], 1)
         return centre + minor * n, n
 
-    return _parametric("torus", rows, 2 * rows, f)
+    return _parametric("torus", rows, grid_columns("torus", rows, 1.0), f)
 
 
 def load_mesh(path) -> Mesh:
