@@ -29,7 +29,14 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     # options are taken only as written: --radi is no --radii (argparse's prefix matching is off)
     command = functools.partial(sub.add_parser, allow_abbrev=False)
+    for add in (_paint_command, _render_command, _view_command, _animate_command, _capture_command, _batch_command,
+                _figures_command, _normals_command, _export_command, _maps_command, _glsl_command, _demo_command):
+        add(command)  # in the order --help lists them
+    return parser
 
+
+def _paint_command(command) -> None:
+    """``impasto paint``'s options."""
     p = command("paint", help="paint a photo with brush strokes and record their relief",
                        description="Paint PHOTO with curved brush strokes (Hertzmann 1998) and record the height each stroke "
                                    "leaves (Hertzmann 2002). Writes " + ", ".join(FOLDER_FILES) + " to DIR.")
@@ -62,6 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"how far a layer's later strokes rise above its earlier ones (each layer lies on the one below), in units of "
                         f"their relief (default {PaintParams().buildup:g})")
 
+
+def _render_command(command) -> None:
+    """``impasto render``'s options."""
     p = command("render", help="render a painting and its heightfield to an image",
                        description="Render PAINTING with the relief HEIGHT (or an 'impasto paint' folder) to OUT.")
     _add_painting(p)
@@ -71,6 +81,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--save-settings", metavar="FILE", help="also write the settings this render used (.json or .toml)")
     add_render_options(p)
 
+
+def _view_command(command) -> None:
+    """``impasto view``'s options."""
     p = command("view", help="open the painting in a window: orbit, zoom, move the light, change every setting",
                        description="The painting in real time, through the same renderer as 'impasto render'. "
                                    "Keys: " + ", ".join(f"{k} {t.split(':')[0]}" for k, (_, t) in KEY_BINDINGS.items()) + ".")
@@ -88,6 +101,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "0: always the full view (default 64)")
     add_render_options(p, view=True)
 
+
+def _animate_command(command) -> None:
+    """``impasto animate``'s options."""
     p = command("animate", help="a film of the painting: a light sweep, a turntable or growing relief",
                        description="Render a film of PAINTING with HEIGHT (or an 'impasto paint' folder): the light's azimuth "
                                    "turning a full circle (light), the camera turning round the painting (orbit), or the "
@@ -108,6 +124,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
     add_render_options(p)
 
+
+def _capture_command(command) -> None:
+    """``impasto capture``'s options."""
     p = command("capture", help="a real painting's relief and colour from photos under moving light (photometric stereo)",
                        description="Photos of one painting from one fixed camera, each under a light from another direction "
                                    "(an RTI capture), become a painting folder: the albedo as painting.png, the relief as "
@@ -130,6 +149,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
                    help="the relief's height scale, object units (default: the one recovered, the painting 1 unit tall)")
 
+
+def _batch_command(command) -> None:
+    """``impasto batch``'s options."""
     p = command("batch", help="run a command over many inputs on Dask workers (this machine or a cluster)",
                        description="Run 'impasto JOB' for every input on Dask workers, each into OUT/<name>/ (the folder appears "
                                    "whole), then the --then steps on it; OUT/manifest.jsonl lists every item. A rerun skips "
@@ -150,6 +172,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--retries", type=_int("--retries", minimum=0, maximum=100), default=0, metavar="K",
                    help="tries again for failed items (default 0)")
 
+
+def _figures_command(command) -> None:
+    """``impasto figures``'s options."""
     p = command("figures", help="remake the paper's figures on a painting",
                        description="Figures 2, 3, 4, 5, 8 and 9 of the paper, and a contact sheet, on your painting.")
     _add_painting(p)
@@ -159,6 +184,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="width of each panel in pixels (default 480)")
     add_render_options(p, figures=True)
 
+
+def _normals_command(command) -> None:
+    """``impasto normals``'s options."""
     p = command("normals", help="write the normal map of a heightfield",
                        description="The normal map the renderer shades with, as an RGB PNG.")
     p.add_argument("height", metavar="HEIGHT",
@@ -173,6 +201,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--aspect", type=_num("--aspect", minimum=0, exclusive_minimum=True), metavar="A",
                    help="width/height of the surface in object units (default: the heightfield's)")
 
+
+def _export_command(command) -> None:
+    """``impasto export``'s options."""
     p = command("export", help="write the painting as a glTF 2.0 asset (.glb or .gltf) for engines and 3D tools",
                        description="The displaced mesh (positions, normals, tangents, UVs), the painting as baseColorTexture and "
                                    "the heightfield's normal map as normalTexture, lit the way impasto's 'both' mode lights it.")
@@ -194,6 +225,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--shininess", type=_ranged("--shininess"), default=Material().shininess, metavar="N",
                    help="Blinn-Phong exponent; written as roughness (2/(N+2))^0.25")
 
+
+def _maps_command(command) -> None:
+    """``impasto maps``'s options."""
     p = command("maps", help="write the texture set engines expect: base colour, normal (OpenGL, DirectX), height, AO",
                        description="basecolor.png, normal_opengl.png, normal_directx.png, 16-bit height.png, ao.png, maps.json "
                                    "(scale, midlevel) and README.txt (Blender, three.js, Unity, Unreal).")
@@ -205,15 +239,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--normal-filter", choices=SLOPE_FILTERS, default=DEFAULT_NORMAL_FILTER,
                    help="central | sobel | scharr (default central)")
 
+
+def _glsl_command(command) -> None:
+    """``impasto glsl``'s options."""
     p = command("glsl", help="write impasto.glsl: the paper's displacement, normal-from-height and Blinn-Phong for your own shaders",
                        description="The standalone GLSL library impasto's renderer is built from (functions only, GLSL 3.30+).")
     p.add_argument("-o", "--output", metavar="FILE", help="where to write it (default: print it)")
 
+
+def _demo_command(command) -> None:
+    """``impasto demo``'s options."""
     p = command("demo", help="paint the bundled photo and write a gallery of the paper's figures",
                        description="Paints the photo that ships with impasto (as 'impasto paint' does), then renders it "
                                    "and remakes the paper's figures on it.")
     p.add_argument("-o", "--output", default="impasto-demo", metavar="DIR", help="folder to write (default ./impasto-demo)")
-    return parser
 
 
 def _as_options(message: str, parser: argparse.ArgumentParser, command: str, argv: list[str]) -> str:
