@@ -284,18 +284,32 @@ class Viewer:
         self.gui.render(imgui.get_draw_data())
 
     def _panel(self):
+        """The settings panel, a section at a time: each returns the settings it changed."""
         imgui, nav = self.imgui, self.nav
         s = nav.settings
         imgui.text(f"{self.clock.frame_ms:6.1f} ms  {self.clock.fps:5.1f} fps  {self._render_size()[0]}x{self._render_size()[1]}")
         if self.message:
             imgui.text_wrapped(self.message)
-        changes = {}
+        changes = self._surface_section(s)
+        imgui.separator()
+        changes["material"] = self._material_section(s.material)
+        imgui.separator()
+        light = self._light_section(s, changes)
+        imgui.separator()
+        self._view_section()
+        s2 = nav.settings  # (a camera preset or reset may have changed the view meanwhile)
+        nav.settings = s2.replace(**{k: v for k, v in changes.items() if getattr(s2, k) != v})
+        if light is not None:
+            nav.set_light(*light)
 
-        def combo(label, value, options):
-            changed, index = imgui.combo(label, options.index(value), list(options))
-            return options[index] if changed else value
+    def _combo(self, label, value, options):
+        changed, index = self.imgui.combo(label, options.index(value), list(options))
+        return options[index] if changed else value
 
-        changes["mode"] = combo("mode", s.mode, MODES)
+    def _surface_section(self, s: RenderSettings) -> dict:
+        """Mode, relief, normals, wireframe, shading, grid and mesh."""
+        imgui, combo = self.imgui, self._combo
+        changes = {"mode": combo("mode", s.mode, MODES)}
         vertex = imgui.checkbox("vertex normals (displacement)", s.mode == "displacement")
         if vertex[0]:
             changes["mode"] = "displacement" if vertex[1] else "both"
@@ -319,8 +333,11 @@ class Viewer:
                 changes["mesh"] = Path(self.mesh_file)
             else:
                 self.message = f"mesh file {self.mesh_file!r} does not exist"
-        imgui.separator()
-        m = s.material
+        return changes
+
+    def _material_section(self, m: Material) -> Material:
+        """The paper's Blinn-Phong terms, and two looks at once: specular enhancement and the painting."""
+        imgui = self.imgui
         mat = dict(
             ambient=imgui.slider_float("ambient", m.ambient, 0.0, 1.0)[1],
             diffuse=tuple(imgui.color_edit3("diffuse", list(m.diffuse))[1]),
@@ -334,9 +351,13 @@ class Viewer:
         imgui.same_line()
         if imgui.button("painting"):
             mat = dict(vars(Material()))
-        changes["material"] = Material(**mat)
-        imgui.separator()
-        az, el = nav.light_angles()
+        return Material(**mat)
+
+    def _light_section(self, s: RenderSettings, changes: dict):
+        """The light's angles and raking presets (returned as the new (azimuth, elevation), or None),
+        shadows, occlusion and the light's size (into ``changes``)."""
+        imgui = self.imgui
+        az, el = self.nav.light_angles()
         ch_az, az2 = imgui.slider_float("light azimuth", az % 360.0, 0.0, 360.0, "%.0f")
         ch_el, el2 = imgui.slider_float("light elevation", el, 1.0, 90.0, "%.0f")
         for label, elev in (("raking 10", 10.0), ("raking 25", 25.0), ("overhead", 90.0)):
@@ -349,7 +370,11 @@ class Viewer:
         imgui.same_line()
         changes["occlusion"] = imgui.checkbox("occlusion", s.occlusion)[1]
         changes["light_size"] = imgui.slider_float("light size", s.light_size, 0.0, 20.0, "%.1f deg")[1]
-        imgui.separator()
+        return (az2, el2) if ch_az or ch_el else None
+
+    def _view_section(self) -> None:
+        """Camera presets, reset, help, and what the view writes: a screenshot, a film."""
+        imgui, nav = self.imgui, self.nav
         for preset in CAMERA_PRESETS:
             if imgui.button(preset):
                 nav.camera_preset(preset)
@@ -366,11 +391,6 @@ class Viewer:
         imgui.same_line()
         if imgui.button("record 4 s"):  # the same film impasto animate writes, from this view
             self.message = self._record_message(MOTIONS[self.record_motion])
-        s2 = nav.settings
-        updated = s2.replace(**{k: v for k, v in changes.items() if getattr(s2, k) != v})
-        nav.settings = updated
-        if ch_az or ch_el:
-            nav.set_light(az2, el2)
 
     # ------------------------------------------------------------------ outputs
     def _screenshot_message(self) -> str:
