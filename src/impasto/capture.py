@@ -517,16 +517,40 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
 
     ``dichromatic``: fit each coloured pixel on its colour's distance from grey, which a white highlight
     does not change (highlights on dielectric paint and varnish have the light's colour: the photos must be
-    white-balanced), and only grey pixels on their luminance; False fits every pixel on its luminance."""
+    white-balanced), and only grey pixels on their luminance; False fits every pixel on its luminance.
+
+    The passes: the photos decoded (:func:`_decode`), the lights (:func:`_capture_lights`), the normals
+    fitted (:func:`_fit_normals`), the albedo with the normals fixed (:func:`_fit_albedo`), and the
+    heights integrated from the normals (:func:`integrate_normals`)."""
     paths = [Path(i) for i in images] if all(isinstance(i, (str, os.PathLike)) for i in images) else None
     if len(images) < 3:
         raise InputError(f"photometric stereo needs at least 3 photos under different lights; got {len(images)}")
-    shape = None
     names = names or ([p.name for p in paths] if paths else [f"image {k + 1}" for k in range(len(images))])
-    # pass 1: each photo decoded once into 16-bit linear luminance and distance from grey (memory: N x H x W x 4 bytes); the
-    # decoded photos are kept for the albedo pass while they are small, else read again there
+    lum, chroma, kept_photos = _decode(images, paths, names, dichromatic, progress)
+    L, sphere, lights_from, warnings = _capture_lights(lum, lights, sphere, names)
+    normals, confidence, sq, kept, colour_pixels = _fit_normals(lum, chroma, L, progress)
+    albedo = _fit_albedo(images, paths, kept_photos, lum, normals, L, dichromatic, progress)
+    z = integrate_normals(normals, confidence)
+    zmin, zmax = float(z.min()), float(z.max())
+    scale = max(zmax - zmin, 0.0)
+    height = ((z - zmin) / scale if scale > 0 else np.zeros_like(z)).astype(np.float32)
+    midlevel = -zmin / scale if scale > 0 else 0.0  # z = scale (height - midlevel): the mean surface at 0
+    h, w = normals.shape[:2]
+    return Capture(albedo=np.clip(albedo, 0, 1).astype(np.float32), normals=normals, height=height, height_scale=scale,
+                   midlevel=float(midlevel), confidence=confidence, lights=L,
+                   residuals=np.sqrt(sq / np.maximum(kept, 1)), excluded=1.0 - kept / float(h * w), names=list(names),
+                   sphere=None if sphere is None else tuple(float(v) for v in sphere), lights_from=lights_from,
+                   colour_fitted=colour_pixels / float(h * w), warnings=warnings, dichromatic=bool(dichromatic))
+
+
+def _decode(images, paths, names, dichromatic: bool, progress):
+    """Each photo decoded once into 16-bit linear luminance and, with ``dichromatic``, distance from grey
+    (memory: N x H x W x 4 bytes): ``(lum, chroma or None, kept_photos)``, the decoded photos kept for the
+    albedo pass while they are small (else read again there)."""
     kept_photos: list = []
     kept_bytes = 0
+    shape = None
+    lum = chroma = None
     for k, item in enumerate(images):
         arr = _read_photo(item) if paths else np.asarray(item)
         kept_bytes += arr.nbytes
@@ -544,12 +568,19 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
         if float(y.max()) <= 0.0:
             raise InputError(f"photo {names[k]} is all black: it shows no light")
         lum[k] = np.clip(np.rint(y * 65535), 0, 65535).astype(np.uint16)
-        if dichromatic:  # the distance from grey: |c - mean(c)|^2 = |c|^2 - (sum c)^2 / 3
+        if chroma is not None:  # the distance from grey: |c - mean(c)|^2 = |c|^2 - (sum c)^2 / 3
             total = lin.sum(axis=2)
             away = np.einsum("hwc,hwc->hw", lin, lin) - total * total * np.float32(1 / 3)
             chroma[k] = np.rint(np.sqrt(np.clip(away, 0, 1)) * 65535).astype(np.uint16)
         if progress:
             progress("read", k + 1, len(images))
+    return lum, chroma, kept_photos
+
+
+def _capture_lights(lum, lights, sphere, names):
+    """The unit light directions, given or from a sphere's highlights (given or found in ``lum``):
+    ``(L, sphere, lights_from, warnings)``."""
+    n_img = lum.shape[0]
     lights_from = "given"
     if lights is None:
         lights_from = "sphere given" if sphere is not None else "sphere found"
@@ -560,31 +591,37 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
                              "per photo inside a round outline): give the directions (an .lp file, --lights) or the "
                              "sphere's circle (--sphere X,Y,R)")
         # from the luminance already decoded: the photos are not read again, nor held all at once
-        lights = sphere_lights((lum[k] * np.float32(1 / 65535) for k in range(len(images))), sphere, names)
+        lights = sphere_lights((lum[k] * np.float32(1 / 65535) for k in range(n_img)), sphere, names)
     else:
         sphere = None
     L = _unit_lights(lights, "the light directions", names)
-    if len(L) != len(images):
-        raise InputError(f"{len(L)} light directions for {len(images)} photos")
+    if len(L) != n_img:
+        raise InputError(f"{len(L)} light directions for {n_img} photos")
     warnings = []
     sv = np.linalg.svd(L, compute_uv=False)
     if sv[-1] < FLAT_LIGHTS * sv[0]:
         warnings.append(f"the lights lie nearly in one plane (smallest spread {sv[-1] / sv[0]:.3f} of the largest, "
                         f"under {FLAT_LIGHTS:g}): the normals will be noisy across it; light the painting from more sides")
-    h, w = shape
-    n_img = len(images)
+    return L, sphere, lights_from, warnings
+
+
+def _fit_normals(lum, chroma, L, progress):
+    """Unit normals and confidence per pixel, in tiles of rows; coloured pixels fitted on their colour
+    (``chroma``, free of white highlights), grey ones on their luminance: ``(normals, confidence, squared
+    residuals per photo, samples kept per photo, coloured pixels)``."""
+    n_img, h, w = lum.shape
     normals = np.zeros((h, w, 3), np.float32)
     confidence = np.zeros((h, w), np.float32)
     sq = np.zeros(n_img)
     kept = np.zeros(n_img)
     colour_pixels = 0
-    rows = max(1, TILE_VALUES // max(1, n_img * w))
+    rows = _tile_rows(n_img, w)
     for r0 in range(0, h, rows):
         r1 = min(h, r0 + rows)
         y = lum[:, r0:r1].reshape(n_img, -1)
         if chroma is None:
             g, keep, conf, resid = photometric_stereo(y * np.float32(1 / 65535.0), L)
-        else:  # coloured pixels on their colour, free of white highlights; grey ones on their luminance
+        else:
             c = chroma[:, r0:r1].reshape(n_img, -1)
             grey = c.sum(axis=0, dtype=np.uint32) < CHROMA_SHARE * y.sum(axis=0, dtype=np.uint32)
             g, keep, conf, resid = photometric_stereo(c * np.float32(1 / 65535.0), L)
@@ -602,12 +639,23 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
         kept += keep.sum(axis=1)
         if progress:
             progress("fit", r1, h)
-    # pass 2: colour albedo per channel, the normals fixed: rho_c = sum(w I_c (n.l)) / sum(w (n.l)^2); with
-    # dichromatic, only the colour's difference from luminance so (white highlights cancel in it) and
-    # the luminance albedo from the ratios Y / (n.l), of which highlights raise some and shadows lower some
-    rho_y = _luminance_albedo(lum, normals, L, rows) if dichromatic else None
+    return normals, confidence, sq, kept, colour_pixels
+
+
+def _tile_rows(n_img: int, w: int) -> int:
+    """Rows of the photos a tile of the fit takes (:data:`TILE_VALUES` samples at most)."""
+    return max(1, TILE_VALUES // max(1, n_img * w))
+
+
+def _fit_albedo(images, paths, kept_photos, lum, normals, L, dichromatic: bool, progress):
+    """The colour albedo per channel, the normals fixed: rho_c = sum(w I_c (n.l)) / sum(w (n.l)^2); with
+    ``dichromatic``, only the colour's difference from luminance so (white highlights cancel in it) and
+    the luminance albedo from the ratios Y / (n.l), of which highlights raise some and shadows lower some."""
+    n_img, h, w = lum.shape
+    rho_y = _luminance_albedo(lum, normals, L, _tile_rows(n_img, w)) if dichromatic else None
     num = np.zeros((h, w, 3), np.float32)
     den = np.zeros((h, w), np.float32)
+    upper = None
     if rho_y is None:  # each pixel's brightest samples (highlights) are left out here too: the largest one kept
         hi = n_img - int(math.floor(BRIGHT_SHARE * n_img))
         upper = np.sort(lum, axis=0)[hi - 1]
@@ -630,16 +678,7 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
     albedo = np.where(den[..., None] > 1e-9, num / np.maximum(den, 1e-12)[..., None], 0.0)
     if rho_y is not None:
         albedo += rho_y[..., None]
-    z = integrate_normals(normals, confidence)
-    zmin, zmax = float(z.min()), float(z.max())
-    scale = max(zmax - zmin, 0.0)
-    height = ((z - zmin) / scale if scale > 0 else np.zeros_like(z)).astype(np.float32)
-    midlevel = -zmin / scale if scale > 0 else 0.0  # z = scale (height - midlevel): the mean surface at 0
-    return Capture(albedo=np.clip(albedo, 0, 1).astype(np.float32), normals=normals, height=height, height_scale=scale,
-                   midlevel=float(midlevel), confidence=confidence, lights=L,
-                   residuals=np.sqrt(sq / np.maximum(kept, 1)), excluded=1.0 - kept / float(h * w), names=list(names),
-                   sphere=None if sphere is None else tuple(float(v) for v in sphere), lights_from=lights_from,
-                   colour_fitted=colour_pixels / float(h * w), warnings=warnings, dichromatic=bool(dichromatic))
+    return albedo
 
 
 # ---------------------------------------------------------------------- the folder
