@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scene import Camera, direction_from_angles
+from .scene import Camera, CameraPose, direction_from_angles
 
 __all__ = ["View", "frame_camera", "look_at", "orthographic", "perspective"]
 
@@ -119,51 +119,80 @@ def frame_camera(camera: Camera, bounds_min, bounds_max, size: tuple[int, int], 
     center = (lo + hi) / 2.0
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     radius = max(float(np.linalg.norm(hi - lo)) / 2.0, 1e-6) + abs(depth_margin)
-    aspect = size[0] / size[1]
-    to_eye, right, up = _basis(c.azimuth, c.elevation)
-    forward = -to_eye
-    pan = right * c.pan[0] + up * c.pan[1]
-    target = center + pan
-    rel = corners - center
-    if c.orthographic:
-        half_w = max(float(np.abs(rel @ right).max()), 1e-6)
-        half_h = max(float(np.abs(rel @ up).max()), 1e-6)
-        if half_w / half_h < aspect:
-            half_w = half_h * aspect
-        else:
-            half_h = half_w / aspect
-        half_w, half_h = half_w / c.zoom, half_h / c.zoom
-        dist = 2.0 * radius + 1.0
-        eye = target + to_eye * dist
-        proj = orthographic(-half_w, half_w, -half_h, half_h, dist - radius * 1.05 - 1e-3, dist + radius * 1.05 + 1e-3)
-        return View(look_at(eye, forward, up), proj, eye, forward, True, target, 2.0 * half_h / size[1], None)
+    frame = _Frame(c, center, corners, radius, size[0] / size[1], *_basis(c.azimuth, c.elevation))
+    return _orthographic_view(frame, size) if c.orthographic else _perspective_view(frame, size)
 
-    tan_y = math.tan(math.radians(c.fov) / 2.0)
-    tan_x = tan_y * aspect
+
+@dataclass(frozen=True)
+class _Frame:
+    """What framing a box needs: the resolved camera, the box (centre, corners, bounding radius), the
+    output's aspect, and the camera's basis (towards the eye, right, up)."""
+
+    c: CameraPose
+    center: np.ndarray
+    corners: np.ndarray
+    radius: float
+    aspect: float
+    to_eye: np.ndarray
+    right: np.ndarray
+    up: np.ndarray
+
+    @property
+    def pan(self) -> np.ndarray:
+        return self.right * self.c.pan[0] + self.up * self.c.pan[1]
+
+
+def _orthographic_view(f: _Frame, size) -> View:
+    """The box's extent across the view, grown along one axis to the output's aspect, divided by the zoom."""
+    c, forward, target = f.c, -f.to_eye, f.center + f.pan
+    rel = f.corners - f.center
+    half_w = max(float(np.abs(rel @ f.right).max()), 1e-6)
+    half_h = max(float(np.abs(rel @ f.up).max()), 1e-6)
+    if half_w / half_h < f.aspect:
+        half_w = half_h * f.aspect
+    else:
+        half_h = half_w / f.aspect
+    half_w, half_h = half_w / c.zoom, half_h / c.zoom
+    dist = 2.0 * f.radius + 1.0
+    eye = target + f.to_eye * dist
+    proj = orthographic(-half_w, half_w, -half_h, half_h, dist - f.radius * 1.05 - 1e-3, dist + f.radius * 1.05 + 1e-3)
+    return View(look_at(eye, forward, f.up), proj, eye, forward, True, target, 2.0 * half_h / size[1], None)
+
+
+def _framing_distance(f: _Frame, tan_x: float, tan_y: float) -> float:
+    """The nearest eye distance at which the box fills at most :data:`PERSPECTIVE_FILL` of the view (bisected)."""
+    forward = -f.to_eye
 
     def fits(d: float) -> bool:
-        p = corners - (center + to_eye * d)
+        p = f.corners - (f.center + f.to_eye * d)
         z = p @ forward
         if (z <= 1e-6).any():
             return False
-        x, y = p @ right, p @ up
+        x, y = p @ f.right, p @ f.up
         return bool((np.abs(x) / z <= PERSPECTIVE_FILL * tan_x).all() and (np.abs(y) / z <= PERSPECTIVE_FILL * tan_y).all())
 
-    lo_d, hi_d = 1e-3, 1e4 * radius
+    lo_d, hi_d = 1e-3, 1e4 * f.radius
     for _ in range(80):
         mid_d = math.sqrt(lo_d * hi_d)
         if fits(mid_d):
             hi_d = mid_d
         else:
             lo_d = mid_d
-    framed = hi_d
+    return hi_d
+
+
+def _perspective_view(f: _Frame, size) -> View:
+    """The framed distance, its image's centre and scale kept in clip space at every distance and zoom."""
+    c, forward, target = f.c, -f.to_eye, f.center + f.pan
+    tan_y = math.tan(math.radians(c.fov) / 2.0)
+    framed = _framing_distance(f, tan_y * f.aspect, tan_y)
 
     def projected(d: float):
         """The box's image at eye distance ``d``: the projection, and the centre and half-extent in NDC."""
-        eye = center + to_eye * d
-        near = max(d - radius * 1.05, d * 1e-3, 1e-4)
-        proj = perspective(c.fov, aspect, near, d + radius * 1.05)
-        clip = (proj @ look_at(eye, forward, up) @ np.c_[corners, np.ones(len(corners))].T).T
+        eye = f.center + f.to_eye * d
+        near = max(d - f.radius * 1.05, d * 1e-3, 1e-4)
+        proj = perspective(c.fov, f.aspect, near, d + f.radius * 1.05)
+        clip = (proj @ look_at(eye, forward, f.up) @ np.c_[f.corners, np.ones(len(f.corners))].T).T
         w = np.maximum(clip[:, 3:4], 1e-9)  # corners behind the eye (very near cameras) do not flip
         ndc = clip[:, :2] / w
         return eye, proj, (ndc.min(0) + ndc.max(0)) / 2.0, float(((ndc.max(0) - ndc.min(0)) / 2.0).max())
@@ -177,4 +206,5 @@ def frame_camera(camera: Camera, bounds_min, bounds_max, size: tuple[int, int], 
     fit[0, 0] = fit[1, 1] = scale
     fit[0, 3], fit[1, 3] = -scale * mid[0], -scale * mid[1]
     units_per_px = 2.0 * dist * tan_y / scale / size[1]
-    return View(look_at(eye + pan, forward, up), fit @ proj, eye + pan, forward, False, target, units_per_px, framed)
+    pan = f.pan
+    return View(look_at(eye + pan, forward, f.up), fit @ proj, eye + pan, forward, False, target, units_per_px, framed)
