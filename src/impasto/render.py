@@ -68,7 +68,7 @@ def build_settings(settings: RenderSettings | None = None, **options) -> RenderS
 
 
 def view_settings(inputs, settings: RenderSettings | None = None, **options) -> RenderSettings:
-    """The settings a view of ``inputs`` (:func:`impasto.io.resolve_inputs`) asks for: ``options`` over
+    """The settings a view of ``inputs`` (:func:`impasto.folder.resolve_inputs`) asks for: ``options`` over
     ``settings``, where settings given bring their own height scale; without them the height scale is
     the one given, else the one the painting folder records (its ``params.json``), else the default.
     Every caller that renders a painting it was handed (render, animate, figures, the command line)

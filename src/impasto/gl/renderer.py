@@ -135,9 +135,9 @@ class Renderer:
     Parameters
     ----------
     painting : array_like
-        The decal, as accepted by :func:`impasto.io.as_painting` (sRGB, row 0 at the top).
+        The decal, as accepted by :func:`impasto.validate.as_painting` (sRGB, row 0 at the top).
     height : array_like of shape (H, W)
-        The heightfield, as accepted by :func:`impasto.io.as_height`; it may differ in size from the
+        The heightfield, as accepted by :func:`impasto.validate.as_height`; it may differ in size from the
         painting (both cover the whole surface).
     ctx : moderngl.Context, optional
         Default: this thread's shared headless context.
