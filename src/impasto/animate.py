@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import re
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Any, Callable, Iterator
 
 import numpy as np
 
@@ -49,7 +49,7 @@ _INSTALL = "writing .mp4 and .webm needs imageio-ffmpeg: pip install 'impasto[vi
 
 #: A film's length and rate: the bounds of each (keyword bounds for :func:`impasto.validate.check_number`),
 #: and the defaults. The command line and the viewer's record button take them from here.
-FILM_RANGES = {"frames": dict(minimum=1, maximum=100_000, integer=True), "fps": dict(minimum=1, maximum=120),
+FILM_RANGES: dict[str, dict[str, Any]] = {"frames": dict(minimum=1, maximum=100_000, integer=True), "fps": dict(minimum=1, maximum=120),
                "seconds": dict(minimum=0, exclusive_minimum=True, maximum=3600)}
 DEFAULT_SECONDS, DEFAULT_FPS = 4.0, 24.0
 

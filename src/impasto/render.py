@@ -127,8 +127,8 @@ def preview_image(painting: np.ndarray, height: np.ndarray, height_scale: float)
     if max(h, w) > PREVIEW_MAX_SIDE:
         k = PREVIEW_MAX_SIDE / max(h, w)
         size = (max(1, round(w * k)), max(1, round(h * k)))
-        painting = np.asarray(Image.fromarray(np.ascontiguousarray(painting)).resize(size, Image.LANCZOS))
-        height = np.asarray(Image.fromarray(np.asarray(height, np.float32), mode="F").resize(size, Image.BOX))
+        painting = np.asarray(Image.fromarray(np.ascontiguousarray(painting)).resize(size, Image.Resampling.LANCZOS))
+        height = np.asarray(Image.fromarray(np.asarray(height, np.float32), mode="F").resize(size, Image.Resampling.BOX))
     az, el = PREVIEW_LIGHT
     return render(painting, height, height_scale=height_scale, camera="top", mode="both",
                   light_azimuth=az, light_elevation=el)

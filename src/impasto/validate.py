@@ -8,7 +8,7 @@ valid value looks like and what came, e.g. ``height must be a 2-D array of shape
 from __future__ import annotations
 
 import math
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
 
@@ -33,7 +33,7 @@ __all__ = [
 #: :func:`check_vector`, for each coordinate). Written once: the settings classes, the exports and the
 #: command line's options all check against these, and the wide ones only keep results from
 #: overflowing, vanishing or making no picture.
-RANGES = {
+RANGES: dict[str, dict[str, Any]] = {
     "height_scale": dict(minimum=-100.0, maximum=100.0),  # object units per unit of height; the painting is 1 unit tall
     "midlevel": dict(minimum=-1000.0, maximum=1000.0),  # height that stays on the surface
     "azimuth": dict(minimum=-1e6, maximum=1e6),  # degrees, counter-clockwise from +x

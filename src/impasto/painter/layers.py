@@ -167,7 +167,7 @@ def _load_photo(photo, max_side: int | None = None) -> np.ndarray:
 
         k = max_side / max(h, w)
         size = (max(1, round(w * k)), max(1, round(h * k)))
-        img = np.asarray(Image.fromarray(img).resize(size, Image.LANCZOS))
+        img = np.asarray(Image.fromarray(img).resize(size, Image.Resampling.LANCZOS))
         h, w = img.shape[:2]
     if min(h, w) < MIN_PAINT_SIDE:
         raise InputError(f"{name} is {w}x{h} pixels; painting needs at least {MIN_PAINT_SIDE}x{MIN_PAINT_SIDE}")

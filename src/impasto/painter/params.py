@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any
 
 from ..errors import InputError
 from ..validate import check_choice, check_number
@@ -48,7 +49,7 @@ MAX_PAINT_PIXELS = 36_000_000
 
 #: The range of every numeric paint parameter (keyword bounds for :func:`impasto.validate.check_number`),
 #: written once: :class:`PaintParams` and the ``impasto paint`` options both check against it.
-PARAM_RANGES = {
+PARAM_RANGES: dict[str, dict[str, Any]] = {
     "threshold": dict(minimum=0, maximum=1000),
     "curvature": dict(minimum=0, maximum=1),
     "blur": dict(minimum=0, maximum=16),
