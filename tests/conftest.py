@@ -3,7 +3,6 @@ outside CI when no context can be made, and fail in CI."""
 
 import os
 
-import numpy as np
 import pytest
 
 
@@ -43,37 +42,6 @@ def renderer(gl):
     yield make
     for r in made:
         r.release()
-
-
-def srgb_encode(x):
-    x = np.asarray(x, dtype=np.float64)
-    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(np.maximum(x, 0), 1 / 2.4) - 0.055)
-
-
-def srgb_decode(c):
-    c = np.asarray(c, dtype=np.float64)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
-
-
-def sine_height(rows=96, cols=128, periods=(2.0, 3.0), amplitude=0.5):
-    """h = 0.5 + A sin(2 pi px u) sin(2 pi py v) at texel centres (row 0 at the top, v up).
-
-    Returns h and its analytic slopes dh/du, dh/dv per texture-coordinate unit, all (rows, cols).
-    """
-    v = 1.0 - (np.arange(rows) + 0.5) / rows  # texture v of each row (row 0 at the top)
-    u = (np.arange(cols) + 0.5) / cols
-    U, V = np.meshgrid(u, v)
-    kx, ky = 2 * np.pi * periods[0], 2 * np.pi * periods[1]
-    h = 0.5 + amplitude * np.sin(kx * U) * np.sin(ky * V)
-    dh_du = amplitude * kx * np.cos(kx * U) * np.sin(ky * V)
-    dh_dv = amplitude * ky * np.sin(kx * U) * np.cos(ky * V)
-    return h, dh_du, dh_dv
-
-
-def angle_deg(a, b):
-    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
-    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
-    return np.degrees(np.arccos(np.clip((a * b).sum(-1), -1, 1)))
 
 
 # ---------------------------------------------------------------- robustness tally

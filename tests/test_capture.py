@@ -5,7 +5,7 @@ import re
 
 import numpy as np
 import pytest
-from conftest import srgb_encode
+from helpers.references import srgb_encode
 from PIL import Image
 
 from impasto import Light, Material, RenderSettings

@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from conftest import angle_deg, sine_height
+from helpers.references import angle_deg, sine_height
 
 from impasto import InputError
 from impasto.heightfield import decode_normal_map, encode_normal_map, gradient_uv, normals, paper_normals

@@ -8,7 +8,7 @@ handedness of a mirrored UV mapping.
 
 import numpy as np
 import pytest
-from conftest import angle_deg, sine_height, srgb_decode, srgb_encode
+from helpers.references import angle_deg, sine_height, srgb_decode, srgb_encode
 
 from impasto import Camera, Light, Material, RenderSettings
 from impasto.heightfield import NORMAL_FILTERS

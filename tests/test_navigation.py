@@ -107,7 +107,7 @@ def test_top_view_zoom_and_pan_in_pixels(gl):
     """A wide painting in a square view: one wheel step up enlarges it by the step, and a drag of 12 px
     moves it 12 px (both were wrong: the zoom shrank it to a fifth, the pan moved it 4 px)."""
     import numpy as np
-    from conftest import srgb_decode
+    from helpers.references import srgb_decode
 
     from impasto import render
 

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import angle_deg, sine_height, srgb_decode, srgb_encode
+from helpers.references import angle_deg, sine_height, srgb_decode, srgb_encode
 
 import impasto
 from impasto import Camera, InputError, Light, Material, RenderSettings
@@ -180,7 +180,7 @@ def test_decal_and_heightfield_may_differ_in_size(renderer):
     img = r.render(RenderSettings(mode="both", shading="normals", height_scale=s, samples=1))
     assert img.shape == (96, 128, 3)
     # analytic slope at the output pixels' texture coordinates (same aspect, 128/96 = 64/48)
-    from conftest import sine_height as sh
+    from helpers.references import sine_height as sh
 
     _, du2, dv2 = sh(96, 128, amplitude=0.5)
     a = 128 / 96
