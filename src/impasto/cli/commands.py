@@ -339,12 +339,12 @@ class _Progress:
 
     def __call__(self, event: str, info: dict) -> None:
         with self.lock:
-            self.state = (event, info)
+            first, self.state = self.state is None, (event, info)
             line = self._line(event, info)
             if self.tty:
                 print("\r" + line.ljust(80), end="\n" if event == "layer" else "", file=self.stream, flush=True)
-            elif event == "layer":
-                self._print(line)
+            elif event == "layer" or first or time.perf_counter() - self.last >= self.every:
+                self._print(line)  # (the heartbeat may wait for the GIL behind a long OpenGL call: say it here too)
 
     def _print(self, line: str) -> None:
         self.last = time.perf_counter()
@@ -392,6 +392,7 @@ def cmd_paint(args) -> int:
         with _Progress() as bar:
             result = paint(args.photo, params=params, progress=bar)
         painted = time.perf_counter() - t
+        _say(f"writing {folder}{'' if args.no_preview else ' (rendering preview.png)'} ...")
         preview = None if args.no_preview else lambda: preview_image(result.painting, result.height, result.height_scale)
         files = write_painting_folder(result, folder, source=str(args.photo), preview=preview, outputs=out)
     h, w = result.painting.shape[:2]

@@ -27,6 +27,9 @@ __all__ = ["StrokeCanvas"]
 
 _ROW = 4096  # texels per row of the per-stroke data texture (matches stroke.vert)
 _CHUNK = 1 << 14  # strokes tessellated and drawn at a time, to bound memory on large photos
+#: Canvases larger than this many pixels draw fewer strokes a chunk (brushes grow with the photo), and
+#: wait for each chunk, so that progress is said every few seconds while a layer paints.
+_CHUNK_PIXELS = 1_000_000
 
 
 class StrokeCanvas:
@@ -145,7 +148,9 @@ class StrokeCanvas:
             self.below.use(2)
             table.use(0)
             # tessellate and draw in chunks of whole strokes, in order, to bound memory on large photos
-            for hi, vertices, triangles in ribbons(layer, _CHUNK):
+            pixels = self.width * self.height
+            chunk = _CHUNK if pixels <= _CHUNK_PIXELS else max(256, int(_CHUNK * _CHUNK_PIXELS / pixels))
+            for hi, vertices, triangles in ribbons(layer, chunk):
                 vbo = ctx.buffer(vertices.tobytes())
                 ibo = ctx.buffer(triangles.tobytes())
                 vao = ctx.vertex_array(self.program, [(vbo, "2f 3f 1f", "in_position", "in_sv", "in_stroke")],
@@ -154,6 +159,8 @@ class StrokeCanvas:
                 vao.release()
                 vbo.release()
                 ibo.release()
+                if chunk < _CHUNK:
+                    ctx.finish()  # the same draws in the same order: only the wait moves here, from the read-back
                 if progress is not None:
                     progress(hi)
         finally:
