@@ -33,14 +33,14 @@ from .scene import Light, RenderSettings, light_angles
 from .validate import check_choice, check_number
 
 __all__ = ["MOTIONS", "VIDEO_SUFFIXES", "frame_settings", "film_length", "animate", "render_film", "film_size",
-           "write_film", "gif_bytes", "gif_durations", "output_kind", "VIDEO_COLOUR_TAGS", "FILM_RANGES", "DEFAULT_SECONDS",
+           "write_film", "gif_bytes", "gif_durations", "output_kind", "VIDEO_COLOUR", "FILM_RANGES", "DEFAULT_SECONDS",
            "DEFAULT_FPS"]
 
 MOTIONS = ("light", "orbit", "height")
 VIDEO_SUFFIXES = (".mp4", ".webm", ".gif")
-#: The colour tags of every video impasto writes: BT.709 matrix and primaries (those of sRGB), limited range,
-#: the sRGB transfer curve.
-VIDEO_COLOUR_TAGS = ("-colorspace", "bt709", "-color_primaries", "bt709", "-color_trc", "iec61966-2-1", "-color_range", "tv")
+#: The colour of every video impasto writes, as ffmpeg's frame parameters: BT.709 matrix and primaries
+#: (those of sRGB), the sRGB transfer curve, limited range. The frames are converted so and tagged so.
+VIDEO_COLOUR = {"colorspace": "bt709", "color_primaries": "bt709", "color_trc": "iec61966-2-1", "range": "tv"}
 _CODECS = {".mp4": ("libx264", "yuv420p"), ".webm": ("libvpx-vp9", "yuv420p")}
 _FRAME = "frame_{:04d}.png"
 _FRAME_NAME = re.compile(r"^frame_\d{4,}\.png$")
@@ -227,8 +227,9 @@ def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:
     target.parent.mkdir(parents=True, exist_ok=True)
     # frames are sRGB: converted to YUV by the BT.709 matrix in limited range, and tagged so (matrix, range,
     # primaries, transfer), so that players do not guess (ffmpeg's default is BT.601, untagged)
-    params = ["-f", "mp4" if kind == ".mp4" else "webm", "-vf", "scale=out_color_matrix=bt709:out_range=tv,setparams="
-              "colorspace=bt709:color_primaries=bt709:color_trc=iec61966-2-1:range=tv", *VIDEO_COLOUR_TAGS]
+    tags = ":".join(f"{k}={v}" for k, v in VIDEO_COLOUR.items())
+    scale = f"scale=out_color_matrix={VIDEO_COLOUR['colorspace']}:out_range={VIDEO_COLOUR['range']}"
+    params = ["-f", "mp4" if kind == ".mp4" else "webm", "-vf", f"{scale},setparams={tags}"]
     if kind == ".mp4":
         params += ["-movflags", "+faststart", "-preset", "superfast"]
     writer = ffmpeg.write_frames(str(target), size, fps=fps, codec=codec, pix_fmt_out=pix_fmt, quality=None,
