@@ -130,3 +130,23 @@ print(sorted(set(sys.modules) - before))
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_scaled_down_keeps_what_fits_and_shrinks_the_longer_side():
+    from impasto.io import scaled_down
+
+    rgb = np.random.default_rng(0).integers(0, 256, (30, 90, 3)).astype(np.uint8)
+    assert scaled_down(rgb, 90) is rgb
+    small = scaled_down(rgb, 45)
+    assert small.shape == (15, 45, 3) and small.dtype == np.uint8
+    h = np.random.default_rng(1).random((40, 20)).astype(np.float32)
+    box = scaled_down(h, 10)  # float data by box means: each value the mean of its 4x4 block
+    assert box.shape == (10, 5) and np.allclose(box, h.reshape(10, 4, 5, 4).mean(axis=(1, 3)), atol=1e-5)
+
+
+def test_a_large_paintings_preview_is_at_most_the_preview_side(gl):
+    from impasto.render import PREVIEW_MAX_SIDE, preview_image
+
+    w = PREVIEW_MAX_SIDE + 500
+    img = preview_image(np.full((60, w, 3), 128, np.uint8), np.zeros((60, w), np.float32), 0.05)
+    assert img.shape == (round(60 * PREVIEW_MAX_SIDE / w), PREVIEW_MAX_SIDE, 3)

@@ -45,6 +45,7 @@ __all__ = [
     "image_bytes",
     "height_png_bytes",
     "height_16bit",
+    "scaled_down",
     "IMAGE_SUFFIXES",
     "MAX_PIXELS",
 ]
@@ -247,6 +248,19 @@ def image_bytes(rgb: np.ndarray, suffix: str = ".png", name: str = "image") -> b
     buf = io.BytesIO()
     Image.fromarray(arr).save(buf, format=_IMAGE_FORMATS[suffix], **({"quality": 95} if suffix in (".jpg", ".jpeg") else {}))
     return buf.getvalue()
+
+
+def scaled_down(image: np.ndarray, max_side: int) -> np.ndarray:
+    """``image`` (H, W[, C]), uint8 sRGB or float32 data, with its longer side scaled down to ``max_side``
+    (Lanczos for pictures, a box filter for float data such as heights); as it is when it already fits."""
+    h, w = image.shape[:2]
+    if max(h, w) <= max_side:
+        return image
+    k = max_side / max(h, w)
+    size = (max(1, round(w * k)), max(1, round(h * k)))
+    if image.dtype == np.uint8:
+        return np.asarray(Image.fromarray(np.ascontiguousarray(image)).resize(size, Image.Resampling.LANCZOS))
+    return np.asarray(Image.fromarray(np.asarray(image, np.float32), mode="F").resize(size, Image.Resampling.BOX))
 
 
 def height_16bit(height: np.ndarray, name: str = "heights") -> np.ndarray:

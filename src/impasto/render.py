@@ -6,6 +6,7 @@ import numpy as np
 
 from .errors import InputError
 from .folder import choose_height_scale, resolve_inputs
+from .io import scaled_down
 from .scene import DEFAULT_LIGHT_AZIMUTH, DEFAULT_LIGHT_ELEVATION, Camera, Light, Material, RenderSettings
 
 __all__ = ["build_settings", "view_settings", "render", "preview_image", "RENDER_OPTIONS", "PREVIEW_LIGHT", "PREVIEW_MAX_SIDE"]
@@ -121,14 +122,7 @@ def preview_image(painting: np.ndarray, height: np.ndarray, height_scale: float)
     uint8 sRGB, or at most :data:`PREVIEW_MAX_SIDE` on the longer side for larger paintings (both maps
     scaled down first: a preview is for a screen, and its shadows at 12 MP cost seconds). A painted or a
     captured painting: whatever a folder holds."""
-    from PIL import Image
-
-    h, w = height.shape[:2]
-    if max(h, w) > PREVIEW_MAX_SIDE:
-        k = PREVIEW_MAX_SIDE / max(h, w)
-        size = (max(1, round(w * k)), max(1, round(h * k)))
-        painting = np.asarray(Image.fromarray(np.ascontiguousarray(painting)).resize(size, Image.Resampling.LANCZOS))
-        height = np.asarray(Image.fromarray(np.asarray(height, np.float32), mode="F").resize(size, Image.Resampling.BOX))
+    painting, height = scaled_down(painting, PREVIEW_MAX_SIDE), scaled_down(height, PREVIEW_MAX_SIDE)
     az, el = PREVIEW_LIGHT
     return render(painting, height, height_scale=height_scale, camera="top", mode="both",
                   light_azimuth=az, light_elevation=el)

@@ -36,7 +36,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from ..errors import InputError
-from ..io import height_16bit, read_painting
+from ..io import height_16bit, read_painting, scaled_down
 from ..validate import as_height, as_painting
 from .brush import brush_textures
 from .params import DEFAULT_STYLE, MAX_PAINT_PIXELS, PaintParams, style_params
@@ -161,14 +161,9 @@ def _load_photo(photo, max_side: int | None = None) -> np.ndarray:
         img, name = as_painting(photo, "photo"), "photo array"
     else:
         img, name = read_painting(photo, role="photo"), f"photo {str(photo)!r}"
+    if max_side is not None:
+        img = scaled_down(img, max_side)
     h, w = img.shape[:2]
-    if max_side is not None and max(h, w) > max_side:
-        from PIL import Image
-
-        k = max_side / max(h, w)
-        size = (max(1, round(w * k)), max(1, round(h * k)))
-        img = np.asarray(Image.fromarray(img).resize(size, Image.Resampling.LANCZOS))
-        h, w = img.shape[:2]
     if min(h, w) < MIN_PAINT_SIDE:
         raise InputError(f"{name} is {w}x{h} pixels; painting needs at least {MIN_PAINT_SIDE}x{MIN_PAINT_SIDE}")
     if h * w > MAX_PAINT_PIXELS:
