@@ -32,12 +32,12 @@ import json
 import os
 import shutil
 import socket
-import sys
 import time
 from pathlib import Path
 
 from ..errors import ImpastoError, InputError
 from ..folder import HEIGHT_FILE, PAINTING_FILE, PARAMS_FILE, is_painting_folder
+from ..io import IMAGE_SUFFIXES
 from .commands import _say
 
 __all__ = ["JOBS", "items_from", "run", "run_item", "MANIFEST"]
@@ -74,8 +74,6 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
     Inputs that are not the job's (a file that is no image for ``paint``, anything but a painting folder
     for the others: an earlier batch's ``manifest.jsonl`` in ``OUT/*``) come last, as rows of status
     ``ignored`` with a ``note`` saying why, and are not run."""
-    from ..io import IMAGE_SUFFIXES
-
     if job not in JOBS:
         raise InputError(f"--job must be one of {', '.join(JOBS)}; got {job!r}")
     for step in then:
@@ -86,7 +84,7 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
     ignored: list[dict] = []
 
     def take(path: Path) -> None:
-        why = _not_an_input(path, job, IMAGE_SUFFIXES)
+        why = _not_an_input(path, job)
         if why:
             ignored.append({"input": str(path), "status": "ignored", "note": why})
         else:
@@ -131,16 +129,14 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
     return items + ignored
 
 
-def _not_an_input(path: Path, job: str, image_suffixes) -> str | None:
+def _not_an_input(path: Path, job: str) -> str | None:
     """Why ``path`` (which exists) is no input of ``job``, or None: ``paint`` takes images, the other
     jobs painting folders (an earlier batch's ``OUT/*`` holds its manifest and such beside them)."""
-    if job == "paint":
-        if path.is_dir():
-            return "a folder, not a photo (name the folder itself to paint the photos in it)"
-        return None if path.suffix.lower() in image_suffixes else "not an image"
-    if path.is_dir():
+    if job != "paint":
         return None if is_painting_folder(path) else "not a painting folder"
-    return "not a painting folder"
+    if path.is_dir():
+        return "a folder, not a photo (name the folder itself to paint the photos in it)"
+    return None if path.suffix.lower() in IMAGE_SUFFIXES else "not an image"
 
 
 def _step_argv(step: str, folder: Path) -> list[str]:
@@ -278,9 +274,8 @@ def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, wo
             exc.add_note("nothing was written")
         else:  # resumable: the finished items stay, and the manifest says what was not run
             _write_manifest(out, [rows[i["name"]] for i in items] + ignored)
-            rest = sum(r["status"] != "done" and r["status"] != "skipped" for r in rows.values())
             exc.add_note(f"{len(kept)} finished item(s) kept in {out} ({MANIFEST})"
-                         + ("; the same command again does the rest" if rest else ""))
+                         + ("; the same command again does the rest" if len(kept) < len(rows) else ""))
         raise
     finally:
         if own:
@@ -343,9 +338,9 @@ def _main_progress():
         if event == "start":
             state.update(total=info["total"], skipped=info["skipped"])
             for row in info.get("ignored", ()):
-                print(f"impasto batch: ignoring {row['input']}: {row['note']}", file=sys.stderr, flush=True)
+                _say(f"impasto batch: ignoring {row['input']}: {row['note']}")
             if info.get("dashboard"):
-                print(f"impasto batch: Dask dashboard at {info['dashboard']}", file=sys.stderr, flush=True)
+                _say(f"impasto batch: Dask dashboard at {info['dashboard']}")
             return
         state["done" if info["status"] == "done" else "failed"] += 1
         finished = state["done"] + state["failed"]
@@ -357,7 +352,7 @@ def _main_progress():
                 f"{state['skipped']} skipped, {rate:.1f} items/min, {eta:.0f} s left")
         if info["status"] == "failed":
             line += f"  [{info['name']}: {info.get('error', '')}]"
-        print(line, file=sys.stderr, flush=True)
+        _say(line)
 
     return report
 

@@ -30,9 +30,15 @@ def _inputs(args) -> dict:
     return roles
 
 
+def _warning(command: str):
+    """A function that says a warning of ``impasto command`` on stderr."""
+    return lambda note: _say(f"impasto {command}: warning: {note}")
+
+
 def _warn(command: str, inputs) -> None:
+    say = _warning(command)
     for note in inputs.warnings:
-        _say(f"impasto {command}: warning: {note}")
+        say(note)
 
 
 def _scale_note(settings, inputs, given: bool) -> str:
@@ -213,7 +219,7 @@ def cmd_capture(args) -> int:
         _say(f"impasto capture: {len(photos)} photos, {how}")
         c = capture(photos, lights, sphere=args.sphere, dichromatic=args.dichromatic, progress=progress)
         for note in c.warnings:
-            _say(f"impasto capture: warning: {note}")
+            _warning("capture")(note)
         if c.lights_from == "sphere found":
             how = "lights from the shiny sphere found at " + ",".join(f"{v:.1f}" for v in c.sphere)
             _say(f"impasto capture: {how} (x,y,r in pixels; if that is not the sphere, give --sphere X,Y,R or --lights)")
@@ -303,7 +309,7 @@ def cmd_figures(args) -> int:
 
     files = make_figures(args.painting, args.height, args.output, panel_width=args.panel_width,
                          progress=lambda name: _say(f"rendering {name} ..."),
-                         warn=lambda note: _say(f"impasto figures: warning: {note}"), inputs=_inputs(args),
+                         warn=_warning("figures"), inputs=_inputs(args),
                          **_render_options(args))
     for f in files:
         print(f)
@@ -314,8 +320,7 @@ class _Progress:
     """The painting's progress on stderr: one line redrawn on a terminal; elsewhere (a log, a pipe) a line
     per layer and, while a layer takes long, a line every :attr:`every` seconds saying where it is."""
 
-    STAGES = {"prepare": "blurring and finding directions", "trace": "tracing strokes", "strokes": "painting strokes",
-              "layer": "done"}
+    STAGES = {"prepare": "blurring and finding directions", "trace": "tracing strokes", "strokes": "painting strokes"}
 
     def __init__(self, width: int = 24, every: float = 5.0, stream=None):
         self.width, self.every = width, every
