@@ -42,10 +42,10 @@ _RENDERER = ["src/impasto/gl/*.py", "src/impasto/shaders/*", "src/impasto/shader
              "src/impasto/color.py", "src/impasto/folder.py", "tools/pictures.py"]
 #: Each picture in docs/ and the files (globs, from the repository's root) it is made from.
 PICTURES = {
-    "render_oblique.png": _PAINTER + _RENDERER + ["src/impasto/cli/commands.py"],
-    "fig3.png": _PAINTER + _RENDERER + ["src/impasto/figures.py"],
-    "fig4.png": _PAINTER + _RENDERER + ["src/impasto/figures.py"],
-    "contact_sheet.png": _PAINTER + _RENDERER + ["src/impasto/figures.py"],
+    "render_oblique.png": _PAINTER + _RENDERER + ["src/impasto/demo.py"],
+    "fig3.png": _PAINTER + _RENDERER + ["src/impasto/figures.py", "src/impasto/demo.py"],
+    "fig4.png": _PAINTER + _RENDERER + ["src/impasto/figures.py", "src/impasto/demo.py"],
+    "contact_sheet.png": _PAINTER + _RENDERER + ["src/impasto/figures.py", "src/impasto/demo.py"],
     "paint_crop.png": _PAINTER + _RENDERER,
     "paint_styles.png": _PAINTER + _RENDERER,
     "paint_face.png": _PAINTER + _RENDERER,

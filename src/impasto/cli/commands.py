@@ -408,42 +408,18 @@ def cmd_paint(args) -> int:
     return 0
 
 
-#: The demo's film: a light sweeping round the painting 20 degrees high.
-DEMO_SWEEP = "light_sweep.gif"
-
-
 def cmd_demo(args) -> int:
-    from ..animate import animate, gif_bytes
-    from ..figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
-    from ..folder import FOLDER_FILES, folder_contents
-    from ..io import png_bytes
+    from ..demo import DEMO_FILES, demo_contents
     from ..outputs import Outputs
-    from ..painter import paint
-    from ..render import build_settings, preview_image, render
     from ..samples import demo_photo_path
 
-    photo = demo_photo_path()
     with Outputs() as out:
-        folder = out.folder(args.output, owned=FOLDER_FILES + ("render_oblique.png",) + FIGURE_FILES + (DEMO_SWEEP,))
-        _say(f"painting {photo.name} (bundled, CC0) ...")
+        folder = out.folder(args.output, owned=DEMO_FILES)
         with _Progress() as bar:
-            result = paint(photo, seed=0, progress=bar)  # the default style
-        contents = folder_contents(result, source=f"impasto/data/{photo.name}",
-                                   preview=lambda: preview_image(result.painting, result.height, result.height_scale))
-        _say("rendering ...")
-        # from the arrays in memory: the folder's files hold the same painting and heights (16-bit, as painted)
-        contents["render_oblique.png"] = png_bytes(render(result.painting, result.height, camera="oblique", size=(960, 640),
-                                                          height_scale=result.height_scale))
-        images = figure_images(result.painting, result.height,
-                               settings=build_settings(height_scale=result.height_scale, **FIGURE_DEFAULTS),
-                               progress=lambda name: _say(f"rendering {name} ..."))
-        contents.update((name, png_bytes(img)) for name, img in images.items())
-        _say("rendering the light sweep ...")
-        contents[DEMO_SWEEP] = gif_bytes(animate(result.painting, result.height, motion="light", frames=24, fps=12,
-                                                 height_scale=result.height_scale, light_elevation=20.0, size=(360, 240)),
-                                         fps=12)
+            result, contents = demo_contents(progress=bar, say=_say)
         files = [out.write(folder / name, data) for name, data in contents.items()]
-    print(f"impasto demo painted {photo.name} with {result.stroke_count} strokes and wrote {len(files)} files to {folder.resolve()}:")
+    print(f"impasto demo painted {demo_photo_path().name} with {result.stroke_count} strokes and wrote {len(files)} files "
+          f"to {folder.resolve()}:")
     for f in files:
         print(f"  {f}")
     print(f"look at it in 3D: impasto view {folder}    (the viewer extra: pip install '.[viewer]' in impasto's folder)")
