@@ -37,7 +37,7 @@ def _run(args, w, h, work: Path) -> None:
     from PIL import Image
 
     from impasto import Light, Material, RenderSettings
-    from impasto.capture import _read_photo, capture, write_lp
+    from impasto.capture import capture, read_photo, write_lp
     from impasto.cli import main as cli
     from impasto.folder import resolve_inputs
     from impasto.gl import Renderer
@@ -70,7 +70,7 @@ def _run(args, w, h, work: Path) -> None:
 
     t = time.perf_counter()
     for p in names:
-        _read_photo(p)
+        read_photo(p)
     floor = time.perf_counter() - t
     t = time.perf_counter()
     capture(names, np.array(lights))

@@ -9,7 +9,17 @@ from helpers.references import srgb_encode
 from PIL import Image
 
 from impasto import Light, Material, RenderSettings
-from impasto.capture import _linear, _luminance, capture, find_sphere, integrate_normals, read_lp, sphere_lights, write_lp
+from impasto.capture import (
+    capture,
+    capture_inputs,
+    find_sphere,
+    integrate_normals,
+    linear_light,
+    linear_luminance,
+    read_lp,
+    sphere_lights,
+    write_lp,
+)
 from impasto.cli import main
 from impasto.errors import InputError
 from impasto.heightfield import normals as np_normals
@@ -52,7 +62,7 @@ def _errors(c, painting, h, s):
     def srgb(a):
         return np.clip(srgb_encode(np.clip(a, 0, 1)) * 255, 0, 255)
 
-    albedo = np.abs(srgb(c.albedo) - srgb(_linear(painting)))[inner].mean()
+    albedo = np.abs(srgb(c.albedo) - srgb(linear_light(painting)))[inner].mean()
     return angle, corr, albedo
 
 
@@ -144,7 +154,7 @@ def test_lights_from_a_spheres_highlight_are_within_two_degrees():
     angles = np.degrees(np.arccos(np.clip((found * true).sum(1), -1, 1)))
     assert angles.max() <= 2.0, angles
     # capture hands it the linear luminance it has already decoded: the same lights
-    assert np.allclose(sphere_lights([_luminance(i) for i in images], (48.0, 48.0, 40.0)), found, atol=1e-6)
+    assert np.allclose(sphere_lights([linear_luminance(i) for i in images], (48.0, 48.0, 40.0)), found, atol=1e-6)
 
 
 def _with_sphere(photos, lights, centre, radius, ground=None):
@@ -174,7 +184,7 @@ def test_a_shiny_sphere_beside_the_painting_is_found_and_gives_the_lights(gl, gr
     painting, h = _surface()
     photos, lights = _photos(gl, painting, h, 0.05)
     shots = _with_sphere(photos, lights, (128 + 44, 48), 40.0, ground=ground)  # on a panel 88 pixels wide
-    x, y, r = find_sphere(np.stack([_luminance(p) for p in shots]))
+    x, y, r = find_sphere(np.stack([linear_luminance(p) for p in shots]))
     assert abs(x - 172) < 0.3 and abs(y - 48) < 0.3 and abs(r - 40) < 0.6, (x, y, r)
     c = capture(shots)
     assert c.lights_from == "sphere found" and c.sphere == pytest.approx((x, y, r), abs=0.05)
@@ -186,12 +196,12 @@ def test_a_shiny_sphere_beside_the_painting_is_found_and_gives_the_lights(gl, gr
 def test_a_sphere_over_a_glossy_shadowed_relief_is_found_and_none_where_there_is_none(gl):
     painting, h = _surface(192, 256)
     photos, lights = _photos(gl, painting, h, 0.15, specular=0.25, shadows=True)
-    stack = np.stack([_luminance(p) for p in photos])
+    stack = np.stack([linear_luminance(p) for p in photos])
     assert find_sphere(stack) is None  # glints and cast shadows of the relief are no sphere
     with pytest.raises(InputError, match="no shiny sphere was found"):
         capture(photos)
     shots = _with_sphere(photos, lights, (214, 150), 32.0)
-    x, y, r = find_sphere(np.stack([_luminance(p) for p in shots]))
+    x, y, r = find_sphere(np.stack([linear_luminance(p) for p in shots]))
     assert abs(x - 214) < 0.3 and abs(y - 150) < 0.3 and abs(r - 32) < 0.5, (x, y, r)
     assert _angles(sphere_lights(shots, (x, y, r)), lights).max() <= 2.0
 
@@ -276,6 +286,41 @@ def test_without_lights_the_command_takes_the_lp_file_beside_the_photos_or_finds
     err = capsys.readouterr().err
     assert "no shiny sphere was found" in err and "--lights" in err and "--sphere" in err
     assert not (tmp_path / "e").exists()
+
+
+def test_photos_and_a_lights_file_are_paired_by_name_in_the_photos_order(tmp_path):
+    photos = tmp_path / "photos"
+    photos.mkdir()
+    names = ["c.png", "a.jpg", "b.tif"]
+    for n in names:
+        Image.fromarray(np.full((4, 5, 3), 100, np.uint8)).save(photos / n)
+    (photos / "notes.txt").write_text("not a photo")
+    lights = np.array([L.direction for L in _lights(3)])
+    write_lp(tmp_path / "rig.lp", [photos / n for n in names], lights)  # listed c, a, b
+    (tmp_path / "rig.lp").write_text((tmp_path / "rig.lp").read_text().replace("c.png", "photos/c.png")
+                                     .replace("a.jpg", "photos/a.jpg").replace("b.tif", "photos/b.tif"))
+    given = capture_inputs([photos], tmp_path / "rig.lp")
+    assert [p.name for p in given.photos] == ["a.jpg", "b.tif", "c.png"]  # the folder's images, in name order
+    assert np.allclose(given.lights, lights[[1, 2, 0]]) and not given.found_beside
+    assert given.lights_from() == f"lights from {tmp_path / 'rig.lp'}"
+    # no photos given: the file's own, in its order
+    alone = capture_inputs([], tmp_path / "rig.lp")
+    assert [p.name for p in alone.photos] == names and np.allclose(alone.lights, lights)
+    # beside the photos, found when neither lights nor a sphere is given; a sphere given skips the search
+    write_lp(photos / "here.lp", names, lights)
+    found = capture_inputs([photos])
+    assert found.lights_file == photos / "here.lp" and found.found_beside
+    assert found.lights_from().endswith("(found beside the photos)")
+    assert capture_inputs([photos], sphere=(2, 2, 1)).lights is None
+    # a photo the file does not name is refused, naming both
+    Image.fromarray(np.full((4, 5, 3), 100, np.uint8)).save(photos / "d.png")
+    with pytest.raises(InputError, match=r"here\.lp' \(found beside the photos\) gives no direction for 'd\.png'"):
+        capture_inputs([photos])
+    (photos / "here.lp").unlink()
+    assert capture_inputs([photos]).lights is None  # lights to come from a sphere
+    assert capture_inputs([photos], sphere=(3, 2, 1)).lights_from((3, 2, 1)) == "lights from the sphere at 3,2,1"
+    with pytest.raises(InputError, match="no photos"):
+        capture_inputs([tmp_path / "rig.lp"][:0])
 
 
 def test_bad_captures_are_refused_by_name(tmp_path):

@@ -11,7 +11,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..painter.params import PARAM_NAMES, PaintParams
 from ..scene import Material
-from .options import VIEW_DEFAULTS, _csv, _render_options
+from .options import VIEW_DEFAULTS, _render_options
 
 
 def _say(msg: str) -> None:
@@ -156,49 +156,14 @@ def cmd_glsl(args) -> int:
     return 0
 
 
-def _lights_beside(given: list[str], photos: list[Path]) -> Path | None:
-    """The one ``.lp`` file in the folder the photos were given as, or that holds them all; None if there
-    is none (an :class:`InputError` if there are several: which one is meant is the user's to say)."""
-    folders = {Path(g) for g in given if Path(g).is_dir()} or {p.parent for p in photos}
-    if len(folders) != 1:
-        return None
-    folder = folders.pop()
-    found = sorted(q for q in folder.iterdir() if q.suffix.lower() == ".lp" and q.is_file())
-    if len(found) > 1:
-        raise InputError(f"{len(found)} lights files beside the photos in {str(folder)!r} ({', '.join(q.name for q in found)}): "
-                         "choose one with --lights")
-    return found[0] if found else None
-
-
 def cmd_capture(args) -> int:
-    from ..capture import CAPTURE_FILES, capture, capture_folder_contents, low_confidence_pixels, read_lp, write_lp
-    from ..io import IMAGE_SUFFIXES
+    from ..capture import CAPTURE_FILES, capture, capture_folder_contents, capture_inputs, low_confidence_pixels, write_lp
     from ..outputs import Outputs
 
     t = time.perf_counter()
-    photos = []
-    for item in args.photos:
-        p = Path(item)
-        photos += sorted(q for q in p.iterdir() if q.suffix.lower() in IMAGE_SUFFIXES) if p.is_dir() else [p]
-    lights = None
-    lp_found = None
-    if not args.lights and args.sphere is None and photos:
-        lp_found = _lights_beside(args.photos, photos)
-    lights_file = args.lights or lp_found
-    if lights_file:
-        named, lp_lights = read_lp(lights_file)
-        if not photos:
-            photos, lights = named, lp_lights
-        else:
-            by_name = {n.name: d for n, d in zip(named, lp_lights)}
-            missing = [p.name for p in photos if p.name not in by_name]
-            if missing:
-                what = f"--lights {args.lights!r}" if args.lights else f"the lights file found beside the photos, {str(lp_found)!r},"
-                raise InputError(f"{what} gives no direction for {missing[0]!r}")
-            lights = [by_name[p.name] for p in photos]
-    if not photos:
-        raise InputError("no photos: give PHOTOS (files or a folder) or a --lights file that names them")
-    inputs = {"photo": photos} | ({"lights file": [Path(lights_file)]} if lights_file else {})
+    given = capture_inputs(args.photos, args.lights, sphere=args.sphere)
+    photos = given.photos
+    inputs = {"photo": photos} | ({"lights file": [given.lights_file]} if given.lights_file else {})
     with Outputs(inputs=inputs) as out:
         folder = out.folder(args.output, owned=CAPTURE_FILES)
         if args.lights_out:
@@ -210,18 +175,12 @@ def cmd_capture(args) -> int:
                 end = "\n" if done == total or not sys.stderr.isatty() else ""
                 print(f"\r{stages[stage]} {done}/{total}".ljust(40), end=end, file=sys.stderr, flush=True)
 
-        if lights_file:
-            how = f"lights from {lights_file}" + (" (found beside the photos)" if lp_found else "")
-        elif args.sphere is not None:
-            how = f"lights from the sphere at {_csv(args.sphere)}"
-        else:
-            how = "lights from a shiny sphere in the photos (none given: looking for one)"
-        _say(f"impasto capture: {len(photos)} photos, {how}")
-        c = capture(photos, lights, sphere=args.sphere, dichromatic=args.dichromatic, progress=progress)
+        _say(f"impasto capture: {len(photos)} photos, {given.lights_from(args.sphere)}")
+        c = capture(photos, given.lights, sphere=args.sphere, dichromatic=args.dichromatic, progress=progress)
         for note in c.warnings:
             _warning("capture")(note)
+        how = given.lights_from(args.sphere, found=c.sphere if c.lights_from == "sphere found" else None)
         if c.lights_from == "sphere found":
-            how = "lights from the shiny sphere found at " + ",".join(f"{v:.1f}" for v in c.sphere)
             _say(f"impasto capture: {how} (x,y,r in pixels; if that is not the sphere, give --sphere X,Y,R or --lights)")
         files = capture_folder_contents(c, photos, height_scale=args.height_scale, lights_from=how)
         written = [out.write(folder / name, data) for name, data in files.items()]

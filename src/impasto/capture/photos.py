@@ -1,0 +1,44 @@
+"""Photos decoded for the capture: sRGB to linear light (16-bit and float kept), and their luminance."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..color import srgb_to_linear
+
+
+def linear_light(img: np.ndarray) -> np.ndarray:
+    """An image as linear light in [0, 1], float32 (H, W, 3): sRGB decoded; 16-bit and float kept."""
+    a = np.asarray(img)
+    if a.ndim == 2:
+        a = np.repeat(a[..., None], 3, axis=2)
+    a = a[..., :3]
+    if a.dtype == np.uint8:
+        return _SRGB_TABLE[8][a]
+    if a.dtype == np.uint16:
+        return _SRGB_TABLE[16][a]
+    return np.clip(a.astype(np.float32), 0, None)  # float: taken as linear already
+
+
+#: sRGB decoding of every 8- and 16-bit value, looked up instead of computed per pixel.
+_SRGB_TABLE = {bits: srgb_to_linear(np.arange(2 ** bits) / (2 ** bits - 1)).astype(np.float32) for bits in (8, 16)}
+
+
+#: Rec. 709 luminance of linear RGB.
+LUMA = np.array([0.2126, 0.7152, 0.0722], np.float32)
+
+
+def linear_luminance(img: np.ndarray) -> np.ndarray:
+    return linear_light(img) @ LUMA
+
+
+def read_photo(path) -> np.ndarray:
+    from ..io import _image_to_array, _open_image
+
+    img = _open_image(Path(path), "photo")
+    try:
+        return _image_to_array(img)
+    finally:
+        img.close()
