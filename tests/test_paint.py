@@ -737,7 +737,7 @@ def test_the_direction_field_looked_up_equals_the_whole_field():
     pts = rng.uniform((-3, -3), (603, 443), (5000, 2)).astype(np.float32)
     for radius in (5.0, 12.0, 20.0):  # a full-size field, and two kept on coarse grids
         field = DirectionField(luminance_gradient(blurred(photo, 0.5 * radius)), radius)
-        assert (field.grids is None) == (radius < 12)
+        assert (field.field is not None) == (radius < 12)  # made whole, or kept on coarse grids
         whole = field.array()
         c = np.clip(pts[:, 0].astype(int), 0, 599)
         r = np.clip(pts[:, 1].astype(int), 0, 439)

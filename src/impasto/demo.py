@@ -3,7 +3,7 @@ an oblique render and a light sweep beside it (:data:`DEMO_FILES`)."""
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Any, Callable
 
 from .animate import animate, gif_bytes
 from .figures import FIGURE_DEFAULTS, FIGURE_FILES, figure_images
@@ -16,9 +16,9 @@ from .samples import demo_photo_path
 __all__ = ["DEMO_FILES", "DEMO_RENDER", "DEMO_SWEEP", "demo_contents"]
 
 #: The demo's render of its painting, and the file it goes to.
-DEMO_RENDER = ("render_oblique.png", dict(camera="oblique", size=(960, 640)))
+DEMO_RENDER: tuple[str, dict[str, Any]] = ("render_oblique.png", dict(camera="oblique", size=(960, 640)))
 #: The demo's film: a light sweeping round the painting 20 degrees high, and the file it goes to.
-DEMO_SWEEP = ("light_sweep.gif", dict(motion="light", frames=24, fps=12, light_elevation=20.0, size=(360, 240)))
+DEMO_SWEEP: tuple[str, dict[str, Any]] = ("light_sweep.gif", dict(motion="light", frames=24, fps=12, light_elevation=20.0, size=(360, 240)))
 #: Every file ``impasto demo`` writes.
 DEMO_FILES = FOLDER_FILES + (DEMO_RENDER[0],) + FIGURE_FILES + (DEMO_SWEEP[0],)
 

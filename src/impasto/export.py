@@ -73,7 +73,7 @@ def _tangents(mesh: Mesh) -> np.ndarray:
     bad = ~(length > 1e-6)
     if bad.any():  # degenerate points (a sphere's poles): any unit vector normal to N
         nb = n[bad]
-        axis = np.where(np.abs(nb[:, :1]) < 0.9, np.float32([[1, 0, 0]]), np.float32([[0, 1, 0]]))
+        axis = np.where(np.abs(nb[:, :1]) < 0.9, np.array([[1, 0, 0]], np.float32), np.array([[0, 1, 0]], np.float32))
         t[bad] = np.cross(nb, axis)
         length[bad] = np.sqrt((t[bad] * t[bad]).sum(1))
     t /= length[:, None]
@@ -393,7 +393,7 @@ def export_maps(painting, height=None, out_dir="maps", *, height_scale: float | 
                 "normal_conventions": {"normal_opengl.png": "green = +v (up)", "normal_directx.png": "green = -v"},
                 "height": "16-bit, h = value / 65535; offset = height_scale * (h - midlevel), painting 1 unit tall"}
         text = _MAPS_README.format(name=Path(inputs.painting_name).name, scale=s, midlevel=mid, bias=-s * mid, width_units=aspect)
-        contents = {
+        contents: dict[str, bytes | str] = {
             "basecolor.png": png_bytes(inputs.painting),
             "normal_opengl.png": png_bytes(encode_normal_map(n, "opengl", 8)),
             "normal_directx.png": png_bytes(encode_normal_map(n, "directx", 8)),

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
@@ -34,7 +35,7 @@ __all__ = ["FIGURES", "FIGURE_FILES", "FIGURE_DEFAULTS", "make_figures", "figure
 #: The height scale the paper's "0.3" and "0.7" multiply: relief as a fraction of the painting's height.
 PAPER_SCALE_UNIT = 0.1
 #: What the figures' settings default to where the renderer's differ: the paper's light, which casts no shadows.
-FIGURE_DEFAULTS = {"shadows": False, "occlusion": False}
+FIGURE_DEFAULTS: dict[str, Any] = {"shadows": False, "occlusion": False}
 #: The raking light of the ``shadow`` figure (azimuth, elevation in degrees).
 SHADOW_FIGURE_LIGHT = (135.0, 15.0)
 

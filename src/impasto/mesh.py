@@ -95,8 +95,8 @@ def _parametric(name: str, rows: int, cols: int, f) -> Mesh:
     """A (rows x cols)-segment grid over (u, v) in [0, 1]^2 mapped by ``f(u, v) -> (P, N)``."""
     if (rows + 1) * (cols + 1) > MAX_VERTICES:
         raise InputError(f"grid {rows}x{cols} has more than {MAX_VERTICES:,} vertices; choose a smaller --grid")
-    v, u = np.meshgrid(np.linspace(0.0, 1.0, rows + 1), np.linspace(0.0, 1.0, cols + 1), indexing="ij")
-    u, v = u.reshape(-1), v.reshape(-1)
+    grid_v, grid_u = np.meshgrid(np.linspace(0.0, 1.0, rows + 1), np.linspace(0.0, 1.0, cols + 1), indexing="ij")
+    u, v = grid_u.reshape(-1), grid_v.reshape(-1)
     p, n = f(u, v)
     eps = 1e-5
     tu = (f(u + eps, v)[0] - f(u - eps, v)[0]) / (2 * eps)

@@ -86,7 +86,7 @@ class Navigator:
         cam = self.settings.camera
         r = cam.resolved()
         lo, hi = ELEVATION_RANGE
-        changes = dict(azimuth=(r.azimuth - ORBIT_DEG_PER_PX * dx + 180.0) % 360.0 - 180.0,
+        changes: dict[str, object] = dict(azimuth=(r.azimuth - ORBIT_DEG_PER_PX * dx + 180.0) % 360.0 - 180.0,
                        elevation=min(hi, max(lo, r.elevation - ORBIT_DEG_PER_PX * dy)))
         if cam.preset == "top":  # orbiting leaves the orthographic top view, at the same angles and zoom
             changes["preset"] = "oblique"
@@ -102,6 +102,7 @@ class Navigator:
             self._set_camera(zoom=min(hi, max(lo, r.zoom / ZOOM_STEP ** steps)))
             return
         framed = self.frame(self.settings).framed_distance
+        assert framed is not None  # a perspective view is framed at a distance
         distance = r.distance if r.distance is not None else framed
         # apparent size = zoom * framed / distance: keep the distance within the same range of sizes
         d = min(r.zoom * framed / lo, max(r.zoom * framed / hi, distance * ZOOM_STEP ** steps))

@@ -72,7 +72,7 @@ def _alive(pid: int) -> bool:
 
 def clean_leftovers(folder) -> list[Path]:
     """Remove the staging files and folders in ``folder`` left by impasto processes that are gone."""
-    removed = []
+    removed: list[Path] = []
     try:
         entries = list(os.scandir(folder))
     except OSError:

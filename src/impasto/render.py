@@ -49,8 +49,8 @@ def build_settings(settings: RenderSettings | None = None, **options) -> RenderS
     if cam_changes or camera is not None:
         changes["camera"] = Camera(cam.preset, **{k: cam_changes.get(k, getattr(cam, k)) for k in _CAMERA})
 
-    given = [k for k in ("light_dir", "light_pos") if k in opts]
-    angles = [k for k in ("light_azimuth", "light_elevation") if k in opts]
+    given: list[str] = [k for k in ("light_dir", "light_pos") if k in opts]
+    angles: list[str] = [k for k in ("light_azimuth", "light_elevation") if k in opts]
     if len(given) + (1 if angles else 0) > 1:
         raise InputError("give one light: light_dir, light_pos, or light_azimuth/light_elevation; got " + ", ".join(given + angles))
     if "light_dir" in opts:

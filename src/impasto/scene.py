@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -193,7 +193,7 @@ class Camera:
     pan: tuple[float, float] | None = None
     zoom: float | None = None
 
-    _DEFAULTS = {
+    _DEFAULTS: ClassVar[dict[str, dict[str, Any]]] = {
         "top": dict(azimuth=-90.0, elevation=90.0, fov=30.0, orthographic=True),
         "oblique": dict(azimuth=-90.0, elevation=45.0, fov=30.0, orthographic=False),
         "grazing": dict(azimuth=-90.0, elevation=20.0, fov=30.0, orthographic=False),

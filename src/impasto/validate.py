@@ -169,14 +169,14 @@ def parse_color255(name: str, value) -> tuple[float, float, float]:
         if len(text) != 6:
             raise InputError(f"{name} must be R,G,B in 0..255 or #rrggbb; got {value!r}")
         try:
-            rgb = [int(text[i : i + 2], 16) for i in (0, 2, 4)]
+            r, g, b = (float(int(text[i : i + 2], 16)) for i in (0, 2, 4))
         except ValueError:
             raise InputError(f"{name} must be R,G,B in 0..255 or #rrggbb; got {value!r}") from None
     else:
-        rgb = check_vector(name, value, 3, minimum=0.0)
-        if max(rgb) > 255:
+        r, g, b = check_vector(name, value, 3, minimum=0.0)
+        if max(r, g, b) > 255:
             raise InputError(f"{name} must be R,G,B in 0..255 or #rrggbb; got {value!r}")
-    return tuple(float(c) / 255.0 for c in rgb)
+    return r / 255.0, g / 255.0, b / 255.0
 
 
 def check_finite_array(name: str, array: np.ndarray, *, ndim: Sequence[int], what: str) -> np.ndarray:

@@ -230,12 +230,13 @@ class Viewer:
 
     def frame(self) -> None:
         t0 = time.perf_counter()
-        settings = self._settings_to_draw().replace(size=self._render_size())
+        size = self._render_size()
+        settings = self._settings_to_draw().replace(size=size)
         self.drawn = settings  # the view at full quality: what a screenshot and --save-settings record
         self.shown = self._while_dragging(settings)  # what this frame draws
         target = self.renderer.render_target(self.shown)
         screen = self.wnd.fbo
-        self.presenter.show(target, screen, self._scene_x(), settings.size, settings.background)
+        self.presenter.show(target, screen, self._scene_x(), size, settings.background)
         screen.use()
         if self.show_panel or self.show_help:
             self._gui()

@@ -157,7 +157,7 @@ def _job_argv(item: dict, staging: Path) -> list[str]:
     return [job, source, "-o", str(target), *rest]
 
 
-def run_item(item: dict, out: str) -> dict:
+def run_item(item: dict, out: str | Path) -> dict:
     """Run one item in this process (a worker): the job and its steps into a staging folder, then one
     rename to ``OUT/<name>``. Returns its manifest row; an item that fails says why and leaves nothing."""
     import contextlib
@@ -165,9 +165,8 @@ def run_item(item: dict, out: str) -> dict:
 
     from .run import run_command
 
-    out = Path(out)
-    final = out / item["name"]
-    staging = out / f".impasto-batch-{item['name']}-{os.getpid()}"
+    final = Path(out) / item["name"]
+    staging = Path(out) / f".impasto-batch-{item['name']}-{os.getpid()}"
     row = {"input": item["input"], "name": item["name"], "worker": f"{socket.gethostname()}:{os.getpid()}"}
     t = time.perf_counter()
     shutil.rmtree(staging, ignore_errors=True)
@@ -179,7 +178,7 @@ def run_item(item: dict, out: str) -> dict:
                 try:
                     code = run_command(argv)
                 except SystemExit as exc:  # a usage error
-                    code = exc.code
+                    code = exc.code if isinstance(exc.code, int) else 0 if exc.code is None else 1
             if code != 0:
                 message = err.getvalue().strip().splitlines()
                 raise ImpastoError(message[-1] if message else f"impasto {argv[0]} exited with {code}")

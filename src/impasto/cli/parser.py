@@ -277,7 +277,8 @@ def _as_options(message: str, parser: argparse.ArgumentParser, command: str, arg
 
 def _value_options(parser: argparse.ArgumentParser) -> set[str]:
     """Every option string, of the parser and its subcommands, that takes a value."""
-    names, stack = set(), [parser]
+    names: set[str] = set()
+    stack = [parser]
     while stack:
         p = stack.pop()
         for action in p._actions:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import signal
 import threading
+from typing import Any
 
 from ..errors import GLLimitError, GLUnavailableError
 
@@ -78,7 +79,8 @@ def create_context():
     except ImportError as exc:  # pragma: no cover - moderngl is a core dependency
         raise GLUnavailableError(f"moderngl could not be imported ({exc}). {_INSTALL_HINT}") from None
     errors = []
-    for kwargs in ({"backend": "egl"}, {}):
+    backends: tuple[dict[str, Any], ...] = ({"backend": "egl"}, {})
+    for kwargs in backends:
         try:
             with signals_deferred(), _stop_signals_blocked():
                 return moderngl.create_standalone_context(require=330, **kwargs)

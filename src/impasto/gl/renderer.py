@@ -17,6 +17,7 @@ linear light. Output arrays are ``uint8 (H, W, 3)`` sRGB with row 0 at the top.
 from __future__ import annotations
 
 from collections import OrderedDict
+from typing import Any
 
 import numpy as np
 
@@ -101,7 +102,7 @@ class _GpuMesh:
         self.vbo = ctx.buffer(mesh.interleaved().tobytes())
         self.ibo = ctx.buffer(np.ascontiguousarray(mesh.triangles, dtype=np.uint32).tobytes())
         self.ebo = None
-        self._vaos = {}
+        self._vaos: dict[tuple[int, bool], Any] = {}  # moderngl vertex arrays
 
     def vao(self, program, lines: bool = False):
         key = (id(program), lines)
@@ -363,7 +364,7 @@ class Renderer:
         per light, light size, height scale and midlevel (the last few are kept: a dragged light)."""
         light = settings.light
         point = isinstance(light, PointLight)
-        vector = tuple(light.position if point else light.direction)
+        vector = tuple(light.position) if isinstance(light, PointLight) else tuple(light.direction)
         key = (point, vector, float(settings.height_scale), float(settings.midlevel), float(settings.light_size))
         return self._visibility.get(key, lambda: self._texel_pass(
             "visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
@@ -448,7 +449,7 @@ class Renderer:
             self._common_uniforms(surface, settings, view, gm)
             self.decal.use(1)
             set_uniform(surface, "u_decal", 1)
-            if settings.pixel_normals:
+            if slope is not None:  # pixel normals
                 slope.use(2)
                 set_uniform(surface, "u_gradient", 2)
             if visibility is not None:

@@ -15,15 +15,9 @@ For each brush radius R, largest first:
 4. after the first layer, cells with a pixel no stroke reached get more strokes until none is left.
 
 Heights: each stroke carries the brush's opacity and height maps, its own bristle layout (variant and
-side), paint load and a slow pressure wave along it. Within a layer its height at a pixel is
-``below + base + load * pressure * relief * R * brush_height`` (pixels), composited "over" by the
-stroke's opacity (:mod:`impasto.gl.canvas`): a stroke hidden under later ones of its layer leaves no
-relief, as in Hertzmann (2002). ``below`` is the paint of the layers before, dried (its valleys narrower
-than R/2 bridged), so a small stroke on a thick one sits on top of it: paint builds up, bounded by the
-number of layers, not of strokes. ``base`` rises with paint order within the layer to
-``buildup * relief * R``, so a stroke laid over a neighbour shows its edge as a step. The heightfield
-written is that height divided by the photo's height in pixels (object units: the painting is 1 unit
-tall), normalised to [0, 1]; ``height_scale`` is the factor that restores it.
+side), paint load and a slow pressure wave along it, composited "over" the canvas as
+:data:`~impasto.painter.params.COMPOSITING` says: a stroke hidden under later ones of its layer leaves no
+relief, as in Hertzmann (2002), and paint builds up bounded by the number of layers, not of strokes.
 """
 
 from __future__ import annotations
@@ -110,8 +104,8 @@ def _layer_errors(photo, rgba, height, before_rgba, before_height) -> tuple[floa
         total += float(np.linalg.norm(photo[rows].astype(np.float32) - rgba[rows, :, :3] * 255.0, axis=2).sum(dtype=np.float64))
         if before_rgba is not None:
             changed = (np.abs(rgba[rows] - before_rgba[rows]).max(axis=2) > 1e-6) | (np.abs(height[rows] - before_height[rows]) > 1e-6)
-            covered += np.count_nonzero(changed)
-            lowered += np.count_nonzero(changed & (height[rows] < before_height[rows] - 1e-4))
+            covered += int(np.count_nonzero(changed))
+            lowered += int(np.count_nonzero(changed & (height[rows] < before_height[rows] - 1e-4)))
     return total / (photo.shape[0] * photo.shape[1]), lowered / max(1, covered)
 
 
@@ -220,7 +214,8 @@ class _Painter:
         # each layer's reference and direction field are the photo's alone: they are made on a worker
         # thread one layer ahead (numpy releases the GIL), the first while the brush and canvas are made
         self.pool = concurrent.futures.ThreadPoolExecutor(max_workers=1)
-        self.jobs = [self.pool.submit(self._prepare, self.radii[0])]
+        # each layer's reference and directions, made one layer ahead (None once used, or when not ahead)
+        self.jobs: list[concurrent.futures.Future | None] = [self.pool.submit(self._prepare, self.radii[0])]
         # ahead by one layer only where it costs little memory: making a direction field takes ~80 bytes a
         # pixel, which on a large photo would raise the painting's peak memory while a layer paints
         self.ahead = h * w <= _LOOKAHEAD_PIXELS
@@ -258,13 +253,14 @@ class _Painter:
         params, canvas, rng, result = self.params, self.canvas, self.rng, self.result
         img = self.img
         h, w = h_w = img.shape[:2]
-        rgba = None
+        rgba: np.ndarray | None = None  # the canvas read back after each layer
         height = np.zeros((h, w), np.float32)
         jobs = self.jobs
         for li, radius in enumerate(self.radii):
             t0 = time.perf_counter()
             self._report("prepare", li, 0)
-            ref, directions = jobs[li].result() if jobs[li] is not None else self._prepare(radius)
+            job = jobs[li]
+            ref, directions = job.result() if job is not None else self._prepare(radius)
             self._report("trace", li, 0)
             if li + 1 < len(self.radii):  # one layer ahead, no more: its arrays are the size of the photo
                 jobs.append(self.pool.submit(self._prepare, self.radii[li + 1]) if self.ahead else None)
@@ -276,6 +272,7 @@ class _Painter:
                 canvas_rgb = None
                 starts = place_strokes(None, step, threshold, rng, shape=(h, w))
             else:
+                assert rgba is not None  # read after the first layer
                 canvas_rgb = rgba[..., :3] * 255.0
                 starts = place_strokes(_distance(ref, canvas_rgb), step, threshold, rng)
                 # the layer below has dried: new paint lies on it, bridging its valleys narrower than the brush
@@ -296,6 +293,7 @@ class _Painter:
             result.stats.append(LayerStats(radius, count, time.perf_counter() - t0, err, lowered))
             self._report("layer", li, count, seconds=result.stats[-1].seconds)
             jobs[li] = None  # this layer's reference is done with
+        assert rgba is not None  # there is at least one radius (PaintParams checks)
         result.coverage = np.ascontiguousarray(rgba[..., 3])
         result.painting = np.clip(np.rint(rgba[..., :3] * 255.0), 0, 255).astype(np.uint8)
         units = np.maximum(height, 0.0) / float(h)

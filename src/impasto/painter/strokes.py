@@ -48,7 +48,7 @@ class StrokeLayer:
     def __len__(self) -> int:
         return int(self.count.shape[0])
 
-    def take(self, order: np.ndarray) -> "StrokeLayer":
+    def take(self, order: np.ndarray | slice) -> "StrokeLayer":
         return StrokeLayer(self.points[order], self.count[order], self.color[order], self.radius)
 
 
@@ -162,11 +162,11 @@ class DirectionField:
         gx, gy = (np.asarray(g, np.float32) for g in gradient)
         self.shape = gx.shape
         j = np.stack([gx * gx, gx * gy, gy * gy], axis=2)
-        self.grids = None
+        self.grids: list[tuple[float, int, np.ndarray]] = []  # (weight, factor, coarse tensors) when kept coarse
+        self.field: np.ndarray | None = None  # the whole field when made at full size
         if all(k * radius >= _COARSE_SIGMA for k, _ in self._SCALES):
             self.grids = [(weight, f, _coarse(j, sigma, f)) for k, weight in self._SCALES
                           for sigma, f in [(k * radius, int(k * radius // 4))]]
-            self.field = None
         else:
             total = np.zeros_like(j)
             for k, weight in self._SCALES:
@@ -189,7 +189,7 @@ class DirectionField:
         """A field given whole, (H, W, 2) unit (x, y)."""
         self = cls.__new__(cls)
         self.field = np.asarray(field, np.float32)
-        self.shape, self.grids = self.field.shape[:2], None
+        self.shape, self.grids = self.field.shape[:2], []
         return self
 
     def array(self) -> np.ndarray:
@@ -197,7 +197,9 @@ class DirectionField:
         if self.field is not None:
             return self.field
         h, w = self.shape
-        total = sum(self._normalised(_upsample(small, f, h, w), weight) for weight, f, small in self.grids)
+        total = np.zeros((h, w, 3), np.float32)
+        for weight, f, small in self.grids:
+            total = total + self._normalised(_upsample(small, f, h, w), weight)
         return self._directions(total)
 
     def at(self, points: np.ndarray) -> np.ndarray:
@@ -207,7 +209,7 @@ class DirectionField:
         h, w = self.shape
         c = np.clip(points[:, 0].astype(np.int64), 0, w - 1)
         r = np.clip(points[:, 1].astype(np.int64), 0, h - 1)
-        total = 0
+        total = np.zeros((len(points), 3), np.float32)
         for weight, f, small in self.grids:
             y0, y1, wy = _bilinear_axis(r, f, small.shape[0])
             x0, x1, wx = _bilinear_axis(c, f, small.shape[1])
@@ -306,6 +308,8 @@ def place_strokes(error: np.ndarray | None, step: int, threshold: float, rng: np
         score = np.where(cells[rows, cols], -dist[None, :], -np.inf)
         return _cell_pixels(score.argmax(axis=1), rows, cols, step)
     if error is None:
+        if shape is None:
+            raise ValueError("place_strokes needs shape for the unpainted canvas (error=None)")
         h, w = shape
         hc, wc = -(-h // step), -(-w // step)
         rows, cols = np.divmod(np.arange(hc * wc), wc)
@@ -330,7 +334,7 @@ def _sample(img: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.ndarray, canvas: np.ndarray | None,
-                  directions: "DirectionField | None", *, curvature: float, min_length: int, max_length: int,
+                  directions: "DirectionField | np.ndarray | None", *, curvature: float, min_length: int, max_length: int,
                   departure: float | None = None, max_turn: float | None = None) -> StrokeLayer:
     """Grow curved strokes from ``starts`` (the paper's ``makeSplineStroke``, for all at once).
 
@@ -369,6 +373,7 @@ def trace_strokes(starts: np.ndarray, color: np.ndarray, radius: float, ref: np.
             done = np.linalg.norm(r - _sample(canvas, p), axis=1) < np.linalg.norm(r - color[active], axis=1)
             keep = ~done
             active, p = active[keep], p[keep]
+        assert directions is not None  # strokes longer than a dot have directions (checked above)
         d = directions.at(p)
         lp = last[active]
         d = np.where((np.sum(lp * d, axis=1) < 0)[:, None], -d, d)
