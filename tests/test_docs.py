@@ -51,3 +51,13 @@ def test_the_readme_is_short_and_speaks_of_the_project_alone():
     for page in [ROOT / "README.md", *(ROOT / "docs").glob("*.md")]:
         words = re.findall(r"\b(?:issue \d+|this task|sessions?|lent)\b", page.read_text(encoding="utf-8"), re.I)
         assert not words, (page.name, words)
+
+
+def test_the_painter_page_states_the_compositing_the_painter_records():
+    """docs/painter.md shows the two rules params.json records (impasto.painter.params), word for word."""
+    from impasto.painter.params import COLOUR_OVER, COMPOSITING, HEIGHT_OVER
+
+    page = (ROOT / "docs" / "painter.md").read_text(encoding="utf-8")
+    shown = {line.strip() for line in page.splitlines() if "<-" in line}
+    assert shown == {COLOUR_OVER, HEIGHT_OVER}
+    assert COLOUR_OVER in COMPOSITING and HEIGHT_OVER in COMPOSITING

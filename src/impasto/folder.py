@@ -31,7 +31,7 @@ from .heightfield import normal_map
 from .io import height_png_bytes, png_bytes, read_data_file, read_height, read_painting_mode
 from .outputs import Outputs
 from .painter.layers import CANVAS_COLOR
-from .painter.params import JITTER_RULE, PaintParams
+from .painter.params import COMPOSITING, JITTER_RULE, PaintParams
 from .painter.strokes import bspline_beziers
 from .scene import DEFAULT_HEIGHT_SCALE
 from .validate import as_height, as_painting, check_range
@@ -195,16 +195,6 @@ def paint_params_file(path) -> "PaintParams":
 
 
 # ---------------------------------------------------------------------- writing
-
-COMPOSITING = (
-    "Strokes are composited in paint order with the 'over' operator by their opacity a = alpha * coverage * "
-    "brush opacity: colour <- (1 - a) colour + a paint; height <- (1 - a) height + a (below + base + load * "
-    "pressure * relief * R * brush_height). below is the paint of the earlier layers, dried (valleys narrower "
-    "than R/2 bridged), so later paint lies on it and never engraves it; base rises with paint order within the "
-    "layer from 0 to buildup * relief * R, so a stroke over a neighbour shows its edge as a step; a stroke hidden "
-    "under later ones of its layer leaves no relief (Hertzmann 2002). Heights are in pixels, divided by the "
-    "photo's height in pixels (object units) and normalised to [0, 1]; height_scale restores object units."
-)
 
 
 def _strokes_json_header(p: "Painting") -> dict:

@@ -4,10 +4,8 @@ Each stroke comes tessellated by the painter (:func:`impasto.painter.ribbons.rib
 into a ribbon along its B-spline centre line, one pixel wider than its radius, with a square extension
 at both ends for the round caps; the fragment shader turns
 the distance to the centre line into anti-aliased coverage and samples the brush texture. Two float
-attachments receive the same "over" compositing by the fragment's opacity ``a``::
-
-    colour <- (1 - a) colour + a paint          coverage <- (1 - a) coverage + a
-    height <- (1 - a) height + a (base + thickness * brush_height)
+attachments (colour with coverage, and height) are blended "over" by the same opacity ``a`` of the
+fragment, ``x <- (1 - a) x + a value``: the painter's rule, :data:`impasto.painter.params.COMPOSITING`.
 
 Depth keeps a stroke from blending over itself where its ribbon folds: strokes are drawn nearer and
 nearer (each at its own depth, test LESS), so a pixel takes each stroke once, and later strokes over

@@ -36,6 +36,20 @@ DEFAULT_STYLE = "impressionist"
 #: How colour jitter is applied (:func:`impasto.painter.strokes.jitter_colors`), as ``params.json`` says it.
 JITTER_RULE = ("added: hue + j_h (u - 1/2) turns; saturation, value, R, G and B + j (u - 1/2) of their full range, "
                "then clipped; u uniform in [0, 1) per stroke and channel")
+#: How strokes combine on the canvas (:mod:`impasto.gl.canvas` does it), both channels by one opacity
+#: ``a = alpha * coverage * brush opacity``: the colour, and the height in pixels (``below``: the dried paint of
+#: the layers before; ``base``: rising with paint order within the layer to ``buildup * relief * R``).
+COLOUR_OVER = "colour <- (1 - a) colour + a paint"
+HEIGHT_OVER = "height <- (1 - a) height + a (below + base + load * pressure * relief * R * brush_height)"
+#: The compositing as ``params.json`` says it.
+COMPOSITING = (
+    f"Strokes are composited in paint order with the 'over' operator by their opacity a = alpha * coverage * "
+    f"brush opacity: {COLOUR_OVER}; {HEIGHT_OVER}. below is the paint of the earlier layers, dried (valleys narrower "
+    "than R/2 bridged), so later paint lies on it and never engraves it; base rises with paint order within the "
+    "layer from 0 to buildup * relief * R, so a stroke over a neighbour shows its edge as a step; a stroke hidden "
+    "under later ones of its layer leaves no relief (Hertzmann 2002). Heights are in pixels, divided by the "
+    "photo's height in pixels (object units) and normalised to [0, 1]; height_scale restores object units."
+)
 #: How ``radii`` are given: percent of the photo's shorter side, or pixels.
 RADII_UNITS = ("%", "px")
 #: The shorter side (pixels) at which relative radii are the paper's: the presets' 2, 1, 0.5 % are 8, 4, 2 px.
