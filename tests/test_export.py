@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.files import glb_accessor, glb_json
 from PIL import Image
 
 from impasto.cli import main
@@ -105,10 +106,10 @@ def test_tangent_frame_and_green_channel_follow_gltf(tmp_path):
     ramp = np.repeat(v[:, None], cols, axis=1)  # rises towards the top of the painting
     out = export_gltf(np.full((rows, cols, 3), 128, np.uint8), ramp, tmp_path / "r.glb", grid=8, height_scale=0.2)[0]
     assert_valid(out)
-    doc = _gltf_json(out)
+    doc = glb_json(out)
     prim = doc["meshes"][0]["primitives"][0]
     assert set(prim["attributes"]) == {"POSITION", "NORMAL", "TANGENT", "TEXCOORD_0"}
-    tangents = _accessor(out, doc, prim["attributes"]["TANGENT"])
+    tangents = glb_accessor(out, doc, prim["attributes"]["TANGENT"])
     assert np.allclose(tangents, [1, 0, 0, 1], atol=1e-6)  # +x, w = +1 on the plane (PITFALLS)
     g = load(out)
     nmap = np.asarray(g.visual.material.normalTexture.convert("RGB"))
@@ -116,23 +117,6 @@ def test_tangent_frame_and_green_channel_follow_gltf(tmp_path):
     green = (1 - 0.2 / np.sqrt(1.04)) / 2 * 255
     assert np.all(np.abs(nmap[4:-4, 4:-4, 1] - green) <= 1)
     assert abs(nmap[4:-4, 4:-4, 0].astype(float).mean() - 128) < 2
-
-
-def _gltf_json(path):
-    data = Path(path).read_bytes()
-    length = int.from_bytes(data[12:16], "little")
-    return json.loads(data[20:20 + length])
-
-
-def _accessor(path, doc, index):
-    data = Path(path).read_bytes()
-    jlen = int.from_bytes(data[12:16], "little")
-    blob = data[20 + jlen + 8:]
-    acc = doc["accessors"][index]
-    view = doc["bufferViews"][acc["bufferView"]]
-    n = {"VEC4": 4, "VEC3": 3, "VEC2": 2, "SCALAR": 1}[acc["type"]]
-    arr = np.frombuffer(blob, np.float32, count=acc["count"] * n, offset=view["byteOffset"])
-    return arr.reshape(acc["count"], n)
 
 
 def test_flat_export_renders_like_the_heightfield(gl, inputs, tmp_path):
@@ -219,7 +203,7 @@ def test_bounds_equal_the_height_scale_and_folders_give_theirs(tmp_path):
     g = load(out)
     lo, hi = g.vertices.min(0), g.vertices.max(0)
     assert lo[2] == pytest.approx(0.0, abs=1e-7) and hi[2] == pytest.approx(0.037, abs=1e-7)  # the folder's relief
-    assert _gltf_json(out)["extras"]["impasto"]["height_scale"] == 0.037
+    assert glb_json(out)["extras"]["impasto"]["height_scale"] == 0.037
     out2 = tmp_path / "g.glb"
     assert main(["export", str(folder), "-o", str(out2), "--grid", "10", "--height-scale", "0.2", "--size-cm", "30,30"]) == 0
     hi2 = load(out2).vertices.max(0)

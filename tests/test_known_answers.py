@@ -8,6 +8,7 @@ handedness of a mirrored UV mapping.
 
 import numpy as np
 import pytest
+from helpers.files import glb_accessor, glb_json, square_obj
 from helpers.references import angle_deg, sine_height, srgb_decode, srgb_encode
 
 from impasto import Camera, Light, Material, RenderSettings
@@ -126,45 +127,33 @@ def test_back_faces_are_lit_by_their_own_side(renderer):
     assert expected - unflipped > 100
 
 
-def _obj_with_uvs(path, mirror: bool):
-    """A unit square (two triangles) in the x-y plane, facing +z, with u along +x or, mirrored, along -x."""
-    u = (lambda x: 1 - x) if mirror else (lambda x: x)
-    corners = [(0, 0), (1, 0), (1, 1), (0, 1)]
-    lines = [f"v {x - 0.5} {y - 0.5} 0" for x, y in corners] + [f"vt {u(x)} {y}" for x, y in corners]
-    faces = ["f 1/1 2/2 3/3", "f 1/1 3/3 4/4"]
-    path.write_text("\n".join(lines + faces) + "\n")
-    return path
-
-
 @pytest.mark.parametrize("mirror, w", [(False, 1.0), (True, -1.0)])
 def test_gltf_tangent_handedness_follows_the_uv_mapping(tmp_path, mirror, w):
     """glTF's bitangent is cross(N, T) * w: a UV mapping mirrored in u must export w = -1 (tangent -x)."""
     pytest.importorskip("trimesh")
-    from test_export import _accessor, _gltf_json
 
     from impasto.export import export_gltf
 
-    mesh = _obj_with_uvs(tmp_path / ("mirrored.obj" if mirror else "plain.obj"), mirror)
+    mesh = square_obj(tmp_path / ("mirrored.obj" if mirror else "plain.obj"), mirror)
     out = export_gltf(np.full((8, 8, 3), 128, np.uint8), np.zeros((8, 8)), tmp_path / "m.glb", mesh=str(mesh),
                       height_scale=0.0)[0]
-    doc = _gltf_json(out)
+    doc = glb_json(out)
     prim = doc["meshes"][0]["primitives"][0]
-    tangents = _accessor(out, doc, prim["attributes"]["TANGENT"])
+    tangents = glb_accessor(out, doc, prim["attributes"]["TANGENT"])
     assert np.allclose(tangents[:, 3], w)
     assert np.allclose(tangents[:, 0], 1.0 if not mirror else -1.0, atol=1e-5)  # T = dP/du
 
 
 def test_gltf_positions_keep_the_midlevel_on_the_surface(tmp_path):
     """Exported positions are displaced by height_scale * (h - midlevel) along the normal."""
-    from test_export import _accessor, _gltf_json
 
     from impasto.export import export_gltf
 
     h = np.linspace(0.0, 1.0, 8 * 8).reshape(8, 8)
     out = export_gltf(np.full((8, 8, 3), 128, np.uint8), h, tmp_path / "mid.glb", grid=7, height_scale=0.5,
                       midlevel=0.25)[0]
-    doc = _gltf_json(out)
-    z = _accessor(out, doc, doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"])[:, 2]
+    doc = glb_json(out)
+    z = glb_accessor(out, doc, doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"])[:, 2]
     assert z.min() == pytest.approx(0.5 * (0.0 - 0.25), abs=1e-6)
     assert z.max() == pytest.approx(0.5 * (1.0 - 0.25), abs=1e-6)
 

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from helpers.files import square_obj
 
 from impasto import Camera, Light, Material, RenderSettings
 from impasto.heightfield import ambient_occlusion, light_visibility
@@ -150,13 +151,12 @@ def test_the_lighting_only_view_is_not_blown_out(renderer):
 def test_curved_meshes_march_in_the_tangent_frame_and_agree_with_the_plane(renderer, tmp_path):
     """The per-fragment shadow of a mesh file (here a flat square, so the tangent frame is exact) matches
     the plane's precomputed one, and a sphere's relief casts shadows too."""
-    from test_known_answers import _obj_with_uvs
 
     h = _wall(64, 64, 32).astype(np.float32)
     r = renderer(np.full((64, 64, 3), 200, np.uint8), h)
     base = RenderSettings(mode="normal", height_scale=0.1, light=Light.raking(0.0, 30.0), light_size=0.0,
                           occlusion=False, samples=1)
-    square = _obj_with_uvs(tmp_path / "square.obj", mirror=False)
+    square = square_obj(tmp_path / "square.obj", mirror=False)
     plane = r.render(base).astype(int)
     from_file = r.render(base.replace(mesh=square)).astype(int)
     assert (np.abs(plane - from_file).max(axis=-1) > 2).mean() < 0.01
