@@ -109,12 +109,12 @@ def main():
         t = []
         for k in range(5):
             s = RenderSettings(height_scale=0.05 + 1e-4 * k, **extra)  # a new scale: a new texture each time
-            t += gpu_times(ctx, lambda s=s: r.visibility(s), 1, warmup=0)
+            t += gpu_times(ctx, lambda s=s: r.relief.visibility(s), 1, warmup=0)
         print(f"| {label} | {statistics.median(t) * 1000:.1f} |")
     t = []
     for k in range(3):
         s = RenderSettings(height_scale=0.05 + 1e-4 * k)
-        t += gpu_times(ctx, lambda s=s: r.occlusion(s), 1, warmup=0)
+        t += gpu_times(ctx, lambda s=s: r.relief.occlusion(s), 1, warmup=0)
     print(f"| occlusion | {statistics.median(t) * 1000:.1f} |")
     r.release()
 

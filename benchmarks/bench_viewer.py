@@ -47,7 +47,7 @@ def main(argv=None) -> int:
     from _common import gpu_times, synthetic_inputs
 
     from impasto.gl.programs import build_program
-    from impasto.gl.renderer import _set
+    from impasto.gl.programs import set_uniform as _set
     from impasto.scene import Camera, RenderSettings
     from impasto.viewer import Viewer
 

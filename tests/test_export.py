@@ -132,7 +132,7 @@ def test_flat_export_renders_like_the_heightfield(gl, inputs, tmp_path):
     settings = RenderSettings(mode="normal", height_scale=s, samples=1, shadows=False, occlusion=False)  # the normals alone
     direct = Renderer(painting, height)
     shipped = Renderer(painting, np.zeros_like(height))
-    shipped.use_slopes(du, dv)
+    shipped.relief.use_slopes(du, dv)
     try:
         a, b = direct.render(settings), shipped.render(settings)
     finally:

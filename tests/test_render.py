@@ -218,7 +218,7 @@ def test_api_render_and_bad_inputs(gl, tmp_path):
 def test_renderer_keeps_only_recent_meshes_and_targets(gl):
     """A viewer's grid slider and window resizes ask for many meshes and sizes: the renderer keeps a few."""
     from impasto.gl import Renderer
-    from impasto.gl.renderer import _KEEP
+    from impasto.gl.recent import KEEP_RECENT
     from impasto.scene import Camera, RenderSettings
 
     r = Renderer(np.full((16, 16, 3), 100, np.uint8), np.zeros((16, 16)))
@@ -227,7 +227,7 @@ def test_renderer_keeps_only_recent_meshes_and_targets(gl):
             for size in ((8 + grid, 8), (9, 9)):
                 img = r.render(RenderSettings(grid=grid, size=size, samples=1, mode="texture", camera=Camera("oblique")))
                 assert img.shape == (size[1], size[0], 3)
-        assert len(r._meshes) == _KEEP and len(r._targets) <= _KEEP
+        assert len(r._meshes) == KEEP_RECENT and len(r._targets) <= KEEP_RECENT
         assert r.has_mesh(RenderSettings(grid=11)) and not r.has_mesh(RenderSettings(grid=1))
         assert r._targets and ((9, 9), 0) in r._targets  # the size used all along stayed
     finally:

@@ -89,7 +89,7 @@ def test_the_gpu_visibility_is_the_numpy_reference(renderer, light, size):
     h = (0.6 * _bump(40, 56, 5.0) + 0.4 * rng.random((40, 56)) * _wall(40, 56, 20)).astype(np.float32)
     r = renderer(np.full((40, 56, 3), 128, np.uint8), h)
     settings = RenderSettings(height_scale=0.15, midlevel=0.2, light=light, light_size=size)
-    gpu = _read_r32f(r.visibility(settings))
+    gpu = _read_r32f(r.relief.visibility(settings))
     kind = {"direction": light.direction} if hasattr(light, "direction") else {"position": light.position}
     ref = light_visibility(h, 0.15, midlevel=0.2, light_size=size, **kind)
     assert 0.05 < (ref < 0.5).mean() < 0.9  # the case has light and shadow
@@ -101,7 +101,7 @@ def test_the_gpu_occlusion_is_the_numpy_reference(renderer):
     rng = np.random.default_rng(5)
     h = rng.random((36, 50)).astype(np.float32)
     r = renderer(np.full((36, 50, 3), 128, np.uint8), h)
-    gpu = _read_r32f(r.occlusion(RenderSettings(height_scale=0.05)))
+    gpu = _read_r32f(r.relief.occlusion(RenderSettings(height_scale=0.05)))
     ref = ambient_occlusion(h, 0.05)
     assert ref.min() < 0.9 and np.abs(gpu - ref).max() < 1e-4
 

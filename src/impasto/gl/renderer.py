@@ -2,8 +2,9 @@
 
 Passes, each small:
 
-1. ``gradient``: a full-screen pass over the heightfield writes its slope ``(dh/du, dh/dv)`` with the
-   chosen filter into an RG32F texture (once per heightfield and filter, then cached).
+1. the heightfield's own passes (:class:`~impasto.gl.relief.ReliefPasses`, ``relief``): its slope with
+   the chosen normal filter, the light's visibility past the relief and ambient occlusion, each a float
+   texture the heightfield's size, made once for what it depends on and kept.
 2. ``surface``: the mesh, displaced in the vertex shader by the heightfield (vertex texture fetch),
    shaded per pixel with Blinn-Phong; the normal comes from the mode (docs/DESIGN.md's table).
 3. ``wire``: the mesh's edges, displaced the same way, over the surface (polygon offset) or alone
@@ -16,7 +17,6 @@ linear light. Output arrays are ``uint8 (H, W, 3)`` sRGB with row 0 at the top.
 
 from __future__ import annotations
 
-from collections import OrderedDict
 from typing import Any
 
 import numpy as np
@@ -24,7 +24,6 @@ import numpy as np
 from ..camera import View, frame_camera
 from ..color import srgb_to_linear
 from ..errors import ImpastoError, InputError
-from ..heightfield import NORMAL_FILTERS, SHADOW_MAX_STEPS, occlusion_offsets
 from ..mesh import BUILTIN_MESHES, Mesh, build_mesh
 from ..scene import DirectionalLight, PointLight, RenderSettings, default_grid
 from ..validate import as_height, as_painting
@@ -37,12 +36,12 @@ from .context import (
     clear_errors,
     get_context,
 )
-from .programs import FullscreenPass, build_program, set_uniform
+from .programs import build_program, set_uniform
+from .recent import Recent
+from .relief import ReliefPasses
 
 __all__ = ["Renderer"]
 
-#: Meshes and render targets kept per renderer (least recently used go first).
-_KEEP = 4
 #: The most steps of a shadow ray marched per fragment (curved meshes; the plane's are precomputed).
 _FRAGMENT_SHADOW_STEPS = 64
 
@@ -53,41 +52,6 @@ _ATTRIBUTES = (("in_position", 3), ("in_normal", 3), ("in_uv", 2), ("in_grad_u",
 #: the linked program (:func:`~impasto.gl.programs.set_uniform`), so a misspelt name fails.
 _MATERIAL_UNIFORMS = {"ambient": "u_ambient", "diffuse": "u_diffuse", "specular": "u_specular",
                       "shininess": "u_shininess", "blend": "u_blend", "unpainted": "u_unpainted"}
-
-
-class _Recent:
-    """The last :data:`_KEEP` GPU resources made for some keys, least recently used first: ``get(key, make)``
-    makes one the first time it is asked for, and ``release(value)`` frees each one that falls out."""
-
-    def __init__(self, release):
-        self._items: OrderedDict = OrderedDict()
-        self._release = release
-
-    def __contains__(self, key) -> bool:
-        return key in self._items
-
-    def __len__(self) -> int:
-        return len(self._items)
-
-    def __iter__(self):
-        return iter(self._items)
-
-    def get(self, key, make):
-        if key not in self._items:
-            self._items[key] = make()
-            while len(self._items) > _KEEP:
-                self._release(self._items.popitem(last=False)[1])
-        self._items.move_to_end(key)
-        return self._items[key]
-
-    def put(self, key, value) -> None:
-        """Keep ``value`` (made elsewhere, e.g. on another thread) for ``key``, unless one is kept already."""
-        self.get(key, lambda: value)
-
-    def clear(self) -> None:
-        for value in self._items.values():
-            self._release(value)
-        self._items.clear()
 
 
 def _material_value(value):
@@ -143,7 +107,7 @@ class Renderer:
     ctx : moderngl.Context, optional
         Default: this thread's shared headless context.
 
-    Textures, meshes, slope maps and programs are made once and reused across renders, so one
+    Textures, meshes, the heightfield's passes and programs are made once and reused across renders, so one
     renderer serves a whole gallery of figures or a viewer's frames.
     """
 
@@ -154,7 +118,6 @@ class Renderer:
         self.ctx = ctx if ctx is not None else get_context()
         self.painting = as_painting(painting)
         self.height = as_height(height)
-        self._height_range = (float(self.height.min()), float(self.height.max()))
         ph, pw = self.painting.shape[:2]
         check_texture_size(self.ctx, "the painting", pw, ph)
         check_texture_size(self.ctx, "the heightfield", self.height.shape[1], self.height.shape[0])
@@ -166,16 +129,10 @@ class Renderer:
         self._no_mipmaps: list = []  # textures whose mipmaps are built when a view first minifies them
         self._lazy_mipmaps(self.decal)
         self.decal.repeat_x = self.decal.repeat_y = False
-        hh, hw = self.height.shape
-        self.height_texture = self.ctx.texture((hw, hh), 1, np.ascontiguousarray(self.height[::-1]).tobytes(), dtype="f4")
-        self.height_texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
-        self.height_texture.repeat_x = self.height_texture.repeat_y = False
+        self.relief = ReliefPasses(self.ctx, self.height, self.aspect, self._lazy_mipmaps)
         self._programs: dict = {}
-        self._meshes = _Recent(lambda gm: gm.release())  # a viewer's grid slider visits many grids
-        self._gradients: dict = {}
-        self._visibility = _Recent(lambda tex: tex.release())  # light, scale, midlevel, size -> R32F texture
-        self._occlusions = _Recent(lambda tex: tex.release())  # height scale -> R32F texture
-        self._targets = _Recent(self._release_target)  # (size, samples) -> (fbo, resolve): a resized window asks for many
+        self._meshes = Recent(lambda gm: gm.release())  # a viewer's grid slider visits many grids
+        self._targets = Recent(self._release_target)  # (size, samples) -> (fbo, resolve): a resized window asks for many
 
     # ------------------------------------------------------------------ resources
     @property
@@ -218,31 +175,6 @@ class Renderer:
 
     def mesh(self, settings: RenderSettings) -> _GpuMesh:
         return self._meshes.get(self._mesh_key(settings), lambda: _GpuMesh(self.ctx, self.build_mesh(settings)))
-
-    def use_slopes(self, du: np.ndarray, dv: np.ndarray) -> None:
-        """Shade per-pixel normals from these slopes ``dh/du, dh/dv`` (H, W) instead of the heightfield's,
-        for every normal filter: e.g. slopes recovered from a normal map
-        (:func:`impasto.heightfield.slopes_from_normals`), to render an exported asset as it ships."""
-        du, dv = np.asarray(du, np.float32), np.asarray(dv, np.float32)
-        if du.shape != dv.shape or du.ndim != 2:
-            raise InputError(f"slopes must be two (H, W) arrays of one shape; got {du.shape} and {dv.shape}")
-        data = np.ascontiguousarray(np.stack([du, dv], axis=-1)[::-1])  # texture row 0 is the bottom
-        tex = self.ctx.texture((du.shape[1], du.shape[0]), 2, data.tobytes(), dtype="f4")
-        tex.build_mipmaps()
-        tex.filter = (self._mgl.LINEAR_MIPMAP_LINEAR, self._mgl.LINEAR)
-        tex.repeat_x = tex.repeat_y = False
-        for old in set(self._gradients.values()):  # an earlier use_slopes' one texture stands for every filter
-            old.release()
-        self._gradients = {f: tex for f in NORMAL_FILTERS}
-
-    def gradient(self, normal_filter: str):
-        """The heightfield's slope texture for ``normal_filter`` (RG32F, heightfield size, mipmapped)."""
-        if normal_filter not in self._gradients:
-            tex = self._texel_pass("gradient.frag", (f"FILTER_{normal_filter.upper()}",),
-                                   {"u_height": self.height_texture}, components=2)
-            self._lazy_mipmaps(tex)
-            self._gradients[normal_filter] = tex
-        return self._gradients[normal_filter]
 
     def _lazy_mipmaps(self, tex) -> None:
         """Sample ``tex`` from level 0 until a view minifies it (:meth:`_magnified`): mipmaps cost llvmpipe
@@ -318,7 +250,7 @@ class Renderer:
     def view(self, settings: RenderSettings, size: tuple[int, int]) -> View:
         gm = self.mesh(settings)
         lo, hi = gm.mesh.bounds
-        lo_h, hi_h = self._height_range
+        lo_h, hi_h = self.relief.height_range
         margin = abs(settings.height_scale) * max(abs(lo_h - settings.midlevel), abs(hi_h - settings.midlevel))
         return frame_camera(settings.camera, lo, hi, size, depth_margin=margin)
 
@@ -349,67 +281,9 @@ class Renderer:
         made once (exact); on other meshes the ray is marched per fragment in the tangent frame."""
         return settings.shadows and settings.mode != "texture"
 
-    def _z_max(self, settings: RenderSettings) -> float:
-        """The highest paint above the surface, object units: ``s (max h - midlevel)`` (min h if s < 0)."""
-        lo_h, hi_h = self._height_range
-        s = float(settings.height_scale)
-        return s * ((hi_h if s >= 0 else lo_h) - float(settings.midlevel))
-
     @staticmethod
     def _occluded(settings: RenderSettings) -> bool:
         return settings.occlusion and settings.mode != "texture"
-
-    def visibility(self, settings: RenderSettings):
-        """The light's visibility past the relief per heightfield texel (R32F, visibility.frag), made once
-        per light, light size, height scale and midlevel (the last few are kept: a dragged light)."""
-        light = settings.light
-        point = isinstance(light, PointLight)
-        vector = tuple(light.position) if isinstance(light, PointLight) else tuple(light.direction)
-        key = (point, vector, float(settings.height_scale), float(settings.midlevel), float(settings.light_size))
-        return self._visibility.get(key, lambda: self._texel_pass(
-            "visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
-            u_light=vector, u_height_scale=float(settings.height_scale), u_midlevel=float(settings.midlevel),
-            u_aspect=float(self.aspect), u_z_max=self._z_max(settings),
-            u_light_radius=float(np.radians(settings.light_size) / 2.0), u_max_steps=int(SHADOW_MAX_STEPS)))
-
-    def occlusion(self, settings: RenderSettings):
-        """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy
-        :func:`~impasto.heightfield.ambient_occlusion` on the GPU), made once per height scale."""
-        key = float(settings.height_scale)
-
-        def make():
-            hh, hw = self.height.shape
-            table = occlusion_offsets(hh, hw, self.aspect)
-            offsets = self.ctx.texture((table.shape[1], table.shape[0]), 3, table.astype(np.float32).tobytes(), dtype="f4")
-            offsets.filter = (self._mgl.NEAREST, self._mgl.NEAREST)
-            try:
-                return self._texel_pass("occlusion.frag", (), {"u_height": self.height_texture, "u_offsets": offsets},
-                                        u_height_scale=key)
-            finally:
-                offsets.release()
-
-        return self._occlusions.get(key, make)
-
-    def _texel_pass(self, fragment: str, defines: tuple[str, ...], textures: dict, components: int = 1, **uniforms):
-        """A float texture the heightfield's size (``components`` channels), one fragment per texel of
-        ``fragment``, sampled linearly and clamped at the edges: the slope, visibility and occlusion passes."""
-        hh, hw = self.height.shape
-        tex = self.ctx.texture((hw, hh), components, dtype="f4")
-        tex.repeat_x = tex.repeat_y = False
-        fbo = self.ctx.framebuffer([tex])
-        previous = self.ctx.fbo
-        one = FullscreenPass(self.ctx, fragment, defines)
-        try:
-            fbo.use()
-            one.draw(textures, **uniforms)
-        finally:
-            one.release()
-            if previous is not None:
-                previous.use()
-            else:
-                self._bind_default_framebuffer()
-            fbo.release()
-        return tex
 
     def _common_uniforms(self, prog, settings: RenderSettings, view: View, gm: _GpuMesh):
         set_uniform(prog, "u_view_proj", view.view_proj)
@@ -427,11 +301,11 @@ class Renderer:
         settings = self.flat_equivalent(settings)
         view = self.view(settings, size)
         gm = self.mesh(settings)
-        slope = self.gradient(settings.normal_filter) if settings.pixel_normals else None
+        slope = self.relief.gradient(settings.normal_filter) if settings.pixel_normals else None
         # the passes over the heightfield bind their own textures: made before the surface's are bound
-        visibility = (self.visibility(settings) if self._shadowed(settings) and settings.mesh == "plane"
+        visibility = (self.relief.visibility(settings) if self._shadowed(settings) and settings.mesh == "plane"
                       and settings.wireframe != "only" else None)
-        occlusion = self.occlusion(settings) if self._occluded(settings) and settings.wireframe != "only" else None
+        occlusion = self.relief.occlusion(settings) if self._occluded(settings) and settings.wireframe != "only" else None
         if self._no_mipmaps and not self._magnified(settings, size):
             self._use_mipmaps()  # before the first draw that minifies: every such view samples them as always
         ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
@@ -440,7 +314,7 @@ class Renderer:
         ctx.enable(mgl.DEPTH_TEST)
         ctx.disable(mgl.CULL_FACE)
         ctx.depth_func = "<="
-        self.height_texture.use(0)
+        self.relief.height_texture.use(0)
 
         surface = None
         if settings.wireframe != "only":
@@ -456,7 +330,7 @@ class Renderer:
                 visibility.use(3)
                 set_uniform(surface, "u_visibility", 3)
             elif self._shadowed(settings):  # SHADOWS_TANGENT: the ray marched per fragment
-                set_uniform(surface, "u_z_max", self._z_max(settings))
+                set_uniform(surface, "u_z_max", self.relief.z_max(settings))
                 set_uniform(surface, "u_light_radius", float(np.radians(settings.light_size) / 2.0))
                 set_uniform(surface, "u_max_steps", _FRAGMENT_SHADOW_STEPS)
             if occlusion is not None:
@@ -530,15 +404,13 @@ class Renderer:
 
     def release(self):
         """Free the GPU resources (the context itself is shared and stays)."""
-        for cache in (self._meshes, self._visibility, self._occlusions, self._targets):
+        for cache in (self._meshes, self._targets):
             cache.clear()
-        for tex in set(self._gradients.values()):  # (use_slopes shares one texture among the filters)
-            tex.release()
+        self.relief.release()
         for p in self._programs.values():
             p.release()
         self.decal.release()
-        self.height_texture.release()
-        self._gradients, self._programs = {}, {}
+        self._programs = {}
 
     def __enter__(self):
         return self
