@@ -600,11 +600,11 @@ def test_the_painters_blur_is_scipys_bit_for_bit(shape, sigma):
     """The painter's own Gaussian (no scipy import at paint time) against scipy.ndimage, the reference:
     the same float32 numbers, including kernels longer than the image (mirrored again and again)."""
     ndimage = pytest.importorskip("scipy.ndimage")
-    from impasto.painter.strokes import _gaussian
+    from impasto.painter.strokes import gaussian_blur
 
     a = (np.random.default_rng(3).random(shape) * 255).astype(np.float32)
     ref = ndimage.gaussian_filter(a, sigma=sigma, mode="reflect", truncate=3.0)
-    assert np.array_equal(_gaussian(a, sigma), ref)
+    assert np.array_equal(gaussian_blur(a, sigma), ref)
 
 
 def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
@@ -651,7 +651,8 @@ def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
 def test_strokes_json_is_written_as_json_dumps_writes_it(gl):
     """The fast writer of strokes.json gives json.dumps's text character for character (same numbers,
     shortest form), for long strokes and for dots, and its number formatting is repr's on hard cases."""
-    from impasto.folder import _decimal_strings, _strokes_json_header, _strokes_json_text
+    from impasto.folder import strokes_json_text
+    from impasto.io import decimal_strings
 
     def reference(p):  # the straightforward way: a dict of lists of rounded floats, through json.dumps
         strokes, order = [], 0
@@ -663,15 +664,16 @@ def test_strokes_json_is_written_as_json_dumps_writes_it(gl):
                                 "opacity": p.params.alpha, "brush_variant": int(variant[k]),
                                 "points": pts[k, : batch.count[k]].tolist()})
                 order += 1
-        return json.dumps({**_strokes_json_header(p), "strokes": strokes}, separators=(",", ":"))
+        header = {k: v for k, v in json.loads(strokes_json_text(p)).items() if k != "strokes"}
+        return json.dumps({**header, "strokes": strokes}, separators=(",", ":"))
 
     for style in ("impressionist", "pointillist"):
         p = paint(shapes(), style=style, seed=1)
-        assert _strokes_json_text(p) == reference(p), style
+        assert strokes_json_text(p) == reference(p), style
     hard = np.array([-0.0, 0.0, 0.005, 0.015, 2.675, -1.005, 0.1, 123456.785, 99.995, -0.004, 1e-9, 640.0, 7.1])
     for decimals in (1, 2):
         expected = [repr(float(v)) for v in np.round(hard, decimals)]
-        assert _decimal_strings(hard, decimals).tolist() == expected, decimals
+        assert decimal_strings(hard, decimals).tolist() == expected, decimals
 
 
 # ---------------------------------------------------------------- brush sizes relative to the picture
@@ -749,7 +751,7 @@ def test_progress_reaches_a_log_every_few_seconds(gl, monkeypatch):
     import io
     import time as time_module
 
-    from impasto.cli.commands import _Progress
+    from impasto.cli.commands import PaintProgress
     from impasto.painter.strokes import DirectionField
 
     slow = DirectionField.__init__
@@ -760,7 +762,7 @@ def test_progress_reaches_a_log_every_few_seconds(gl, monkeypatch):
 
     monkeypatch.setattr(DirectionField, "__init__", slower)
     log = io.StringIO()
-    with _Progress(every=0.4, stream=log) as bar:
+    with PaintProgress(every=0.4, stream=log) as bar:
         paint(shapes(), radii=(8,), progress=bar)
     lines = log.getvalue().splitlines()
     assert any("layer 1/1" in line and "blurring and finding directions" in line for line in lines), lines

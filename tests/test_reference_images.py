@@ -31,14 +31,14 @@ TOLERANCE = (0.005, 2, 48)
 
 def panels() -> dict[str, object]:
     """``{file name: RenderSettings}`` of every rendered panel of the paper's figures, at PANEL_WIDTH."""
-    from impasto.figures import FIGURE_DEFAULTS, _panels
+    from impasto.figures import FIGURE_DEFAULTS, figure_panels
     from impasto.io import read_painting
     from impasto.scene import RenderSettings
 
     h, w = read_painting(REFERENCE / "painting.png").shape[:2]
     base = RenderSettings(height_scale=HEIGHT_SCALE, size=(PANEL_WIDTH, round(PANEL_WIDTH * h / w)), **FIGURE_DEFAULTS)
     out = {}
-    for name, (_, row) in _panels(base).items():
+    for name, (_, row) in figure_panels(base).items():
         for k, panel in enumerate(row):
             if panel.settings is not None:  # (the decal and heightfield panels show the inputs)
                 out[f"{name}_{'abcd'[k]}.png"] = panel.settings

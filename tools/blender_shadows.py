@@ -74,9 +74,9 @@ bpy.ops.render.render(write_still=True)
 
 
 def _blur(img: np.ndarray, sigma: float = 1.0) -> np.ndarray:
-    from impasto.painter.strokes import _gaussian_1d
+    from impasto.painter.strokes import gaussian_blur_1d
 
-    return _gaussian_1d(_gaussian_1d(img.astype(np.float64), sigma, 0), sigma, 1)
+    return gaussian_blur_1d(gaussian_blur_1d(img.astype(np.float64), sigma, 0), sigma, 1)
 
 
 def _grey(path) -> np.ndarray:

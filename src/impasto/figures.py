@@ -30,7 +30,7 @@ from .io import png_bytes
 from .outputs import Outputs
 from .scene import Camera, Light, RenderSettings
 
-__all__ = ["FIGURES", "FIGURE_FILES", "FIGURE_DEFAULTS", "make_figures", "figure_images", "contact_sheet"]
+__all__ = ["FIGURES", "FIGURE_FILES", "FIGURE_DEFAULTS", "make_figures", "figure_images", "figure_panels", "contact_sheet"]
 
 #: The height scale the paper's "0.3" and "0.7" multiply: relief as a fraction of the painting's height.
 PAPER_SCALE_UNIT = 0.1
@@ -47,7 +47,9 @@ class Panel:
     source: str = ""
 
 
-def _panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
+def figure_panels(base: RenderSettings) -> dict[str, tuple[str, list[Panel]]]:
+    """Each figure's title and row of panels by figure name, every rendered panel's settings made from
+    ``base`` (the panels that show the inputs themselves have none)."""
     oblique, grazing = Camera("oblique"), Camera("grazing")
     close = Camera("grazing", elevation=14.0, distance=1.15)  # near the bottom edge, where relief meets the sky
     s = base.height_scale
@@ -178,7 +180,7 @@ def figure_images(painting, height=None, *, settings: RenderSettings | None = No
     images_out: dict[str, np.ndarray] = {}
     renderer = Renderer(inputs.painting, inputs.height)
     try:
-        table = _panels(base)
+        table = figure_panels(base)
         for name in FIGURES:
             title, panels = table[name]
             if progress:

@@ -28,7 +28,7 @@ import numpy as np
 from ._version import __version__
 from .errors import InputError
 from .heightfield import normal_map
-from .io import height_png_bytes, png_bytes, read_data_file, read_height, read_painting_mode
+from .io import decimal_strings, height_png_bytes, png_bytes, read_data_file, read_height, read_painting_mode
 from .outputs import Outputs
 from .painter.layers import CANVAS_COLOR
 from .painter.params import COMPOSITING, JITTER_RULE, PaintParams
@@ -41,7 +41,7 @@ if TYPE_CHECKING:
 
 __all__ = ["FOLDER_FILES", "PAINTING_FILE", "HEIGHT_FILE", "PARAMS_FILE", "Inputs", "is_painting_folder", "folder_inputs",
            "read_params", "recorded_height_scale", "choose_height_scale", "resolve_inputs", "input_paths", "paint_params_file",
-           "write_painting_folder", "folder_contents"]
+           "write_painting_folder", "folder_contents", "strokes_json_text"]
 
 #: The two files every painting folder holds (painted or captured), and the one that records its height scale.
 PAINTING_FILE, HEIGHT_FILE, PARAMS_FILE = "painting.png", "height.png", "params.json"
@@ -209,29 +209,11 @@ def _strokes_json_header(p: "Painting") -> dict:
     }
 
 
-#: Strokes formatted at once by :func:`_strokes_json_text` (its temporary strings stay a few MB).
+#: Strokes formatted at once by :func:`strokes_json_text` (its temporary strings stay a few MB).
 _JSON_CHUNK = 2048
 
 
-def _decimal_strings(values: np.ndarray, decimals: int) -> np.ndarray:
-    """``repr(float(v))`` of every ``v`` of ``np.round(values, decimals)`` (what ``json.dumps`` writes for
-    it), same shape, as an object array of str. Each rounded value is the float nearest ``k / 10**decimals``
-    for a whole ``k``, whose shortest repr is that decimal without trailing zeros: its whole part and its
-    decimals come from two small tables instead of one float repr each (the bulk of writing strokes.json)."""
-    q = np.round(np.asarray(values, np.float64), decimals)
-    scale = 10**decimals
-    k = np.abs(np.rint(q * scale)).astype(np.int64)
-    whole, frac = np.divmod(k, scale)
-    wholes = np.array([str(i) for i in range(int(whole.max(initial=0)) + 1)], dtype=object)
-    fracs = np.array(["." + (f"{f:0{decimals}d}".rstrip("0") or "0") for f in range(scale)], dtype=object)
-    out = wholes[whole] + fracs[frac]
-    negative = np.signbit(q)  # -0.0 keeps its sign, as repr does
-    if negative.any():
-        out[negative] = "-" + out[negative]
-    return out
-
-
-def _strokes_json_text(p: "Painting") -> str:
+def strokes_json_text(p: "Painting") -> str:
     """strokes.json's text: the header of :func:`_strokes_json_header` and every stroke (order, layer,
     radius, colour to 0.1, opacity, brush variant, points to 0.01 px) in paint order. It is the text
     ``json.dumps(..., separators=(",", ":"))`` gives for that dict, character for character (a test
@@ -245,9 +227,9 @@ def _strokes_json_text(p: "Painting") -> str:
         fixed = f'"layer":{layer},"radius":{radius},'
         for first in range(0, len(batch), _JSON_CHUNK):  # a chunk at a time: the strings of a whole batch are big
             part = slice(first, first + _JSON_CHUNK)
-            pts = _decimal_strings(batch.points[part], 2)
+            pts = decimal_strings(batch.points[part], 2)
             pairs = ("[" + pts[..., 0] + "," + pts[..., 1] + "]").tolist()  # (strokes, L) of "[x,y]"
-            cols = _decimal_strings(batch.color[part], 1).tolist()
+            cols = decimal_strings(batch.color[part], 1).tolist()
             for k, n in enumerate(batch.count[part].tolist()):
                 points = ",".join(pairs[k][:n])
                 c = cols[k]
@@ -331,7 +313,7 @@ def folder_contents(p: "Painting", *, source: str = "array",
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
         jobs = {PAINTING_FILE: pool.submit(png_bytes, p.painting), HEIGHT_FILE: pool.submit(height_png_bytes, p.height),
                 "normal.png": pool.submit(normal_png),
-                "strokes.json": pool.submit(_strokes_json_text, p),
+                "strokes.json": pool.submit(strokes_json_text, p),
                 "strokes.svg": pool.submit(_strokes_svg, p),
                 PARAMS_FILE: pool.submit(lambda: json.dumps(_params_json(p, source), indent=2))}
         if preview is not None:

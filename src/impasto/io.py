@@ -46,6 +46,7 @@ __all__ = [
     "height_png_bytes",
     "height_16bit",
     "scaled_down",
+    "decimal_strings",
     "IMAGE_SUFFIXES",
     "MAX_PIXELS",
 ]
@@ -212,6 +213,24 @@ def read_data_file(path: PathLike, what: str) -> dict:
     if not isinstance(data, dict):
         raise InputError(f"{what} {str(path)!r} must hold a {kind} object of settings; got {type(data).__name__}")
     return data
+
+
+def decimal_strings(values: np.ndarray, decimals: int) -> np.ndarray:
+    """``repr(float(v))`` of every ``v`` of ``np.round(values, decimals)`` (what ``json.dumps`` writes for
+    it), same shape, as an object array of str. Each rounded value is the float nearest ``k / 10**decimals``
+    for a whole ``k``, whose shortest repr is that decimal without trailing zeros: its whole part and its
+    decimals come from two small tables instead of one float repr each (the bulk of writing strokes.json)."""
+    q = np.round(np.asarray(values, np.float64), decimals)
+    scale = 10**decimals
+    k = np.abs(np.rint(q * scale)).astype(np.int64)
+    whole, frac = np.divmod(k, scale)
+    wholes = np.array([str(i) for i in range(int(whole.max(initial=0)) + 1)], dtype=object)
+    fracs = np.array(["." + (f"{f:0{decimals}d}".rstrip("0") or "0") for f in range(scale)], dtype=object)
+    out = wholes[whole] + fracs[frac]
+    negative = np.signbit(q)  # -0.0 keeps its sign, as repr does
+    if negative.any():
+        out[negative] = "-" + out[negative]
+    return out
 
 
 def png_bytes(array: np.ndarray, name: str = "image", compress_level: int = 6) -> bytes:

@@ -275,7 +275,7 @@ def cmd_figures(args) -> int:
     return 0
 
 
-class _Progress:
+class PaintProgress:
     """The painting's progress on stderr: one line redrawn on a terminal; elsewhere (a log, a pipe) a line
     per layer and, while a layer takes long, a line every :attr:`every` seconds saying where it is."""
 
@@ -353,7 +353,7 @@ def cmd_paint(args) -> int:
     t = time.perf_counter()
     with Outputs(inputs=_inputs(args)) as out:
         folder = out.folder(args.output, owned=FOLDER_FILES)  # checked before the painting, not after
-        with _Progress() as bar:
+        with PaintProgress() as bar:
             result = paint(args.photo, params=params, progress=bar)
         painted = time.perf_counter() - t
         _say(f"writing {folder}{'' if args.no_preview else ' (rendering preview.png)'} ...")
@@ -374,7 +374,7 @@ def cmd_demo(args) -> int:
 
     with Outputs() as out:
         folder = out.folder(args.output, owned=DEMO_FILES)
-        with _Progress() as bar:
+        with PaintProgress() as bar:
             result, contents = demo_contents(progress=bar, say=_say)
         files = [out.write(folder / name, data) for name, data in contents.items()]
     print(f"impasto demo painted {demo_photo_path().name} with {result.stroke_count} strokes and wrote {len(files)} files "

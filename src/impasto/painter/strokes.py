@@ -18,6 +18,8 @@ import numpy as np
 __all__ = [
     "StrokeLayer",
     "blurred",
+    "gaussian_blur",
+    "gaussian_blur_1d",
     "luminance_gradient",
     "stroke_directions",
     "DirectionField",
@@ -54,11 +56,11 @@ class StrokeLayer:
 
 #: Gaussian kernels reach ``_TRUNCATE`` standard deviations each way.
 _TRUNCATE = 3.0
-#: (rows along the blurred axis, columns across it) of one tile of :func:`_gaussian_1d`'s work.
+#: (rows along the blurred axis, columns across it) of one tile of :func:`gaussian_blur_1d`'s work.
 _TILE = (64, 512)
 
 
-def _gaussian_1d(a: np.ndarray, sigma: float, axis: int) -> np.ndarray:
+def gaussian_blur_1d(a: np.ndarray, sigma: float, axis: int) -> np.ndarray:
     """``a`` blurred along ``axis`` by a Gaussian of std ``sigma``, edges mirrored (``d c b a | a b c d``).
 
     The same numbers as ``scipy.ndimage.gaussian_filter1d(a, sigma, axis, mode="reflect", truncate=3)``,
@@ -92,11 +94,11 @@ def _gaussian_1d(a: np.ndarray, sigma: float, axis: int) -> np.ndarray:
     return np.ascontiguousarray(np.moveaxis(out.reshape(moved.shape), 0, axis))  # C order, as scipy returns it
 
 
-def _gaussian(a: np.ndarray, sigma: tuple) -> np.ndarray:
+def gaussian_blur(a: np.ndarray, sigma: tuple) -> np.ndarray:
     """A separable Gaussian blur of ``a`` with std ``sigma[k]`` px along axis k (0: that axis untouched)."""
     for axis, s in enumerate(sigma):
         if s > 1e-15:
-            a = _gaussian_1d(a, s, axis)
+            a = gaussian_blur_1d(a, s, axis)
     return a
 
 
@@ -232,7 +234,7 @@ def _smooth(a: np.ndarray, sigma: float) -> np.ndarray:
     this changes it by well under 1 % of its range.
     """
     if sigma < _COARSE_SIGMA:
-        return _gaussian(a, (sigma, sigma, 0))
+        return gaussian_blur(a, (sigma, sigma, 0))
     f = int(sigma // 4)
     return _upsample(_coarse(a, sigma, f), f, a.shape[0], a.shape[1])
 
@@ -245,7 +247,7 @@ def _coarse(a: np.ndarray, sigma: float, f: int) -> np.ndarray:
     small = padded.reshape(hc, f, wc, f, c).mean(axis=(1, 3))
     # a block mean is a box of variance (f^2 - 1) / 12 px^2: the Gaussian adds the rest
     rest = np.sqrt(max(sigma * sigma - (f * f - 1) / 12.0, 0.0)) / f
-    return _gaussian(small, (rest, rest, 0))
+    return gaussian_blur(small, (rest, rest, 0))
 
 
 #: Rows :func:`_upsample` makes at a time.
