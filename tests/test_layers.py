@@ -101,3 +101,27 @@ def test_the_numpy_reference_reads_no_files_and_draws_nothing():
 def test_nothing_below_the_command_line_imports_it():
     below = [m for m in GRAPH if not m.startswith("impasto.cli")]
     assert not [m for m in below if any(d.startswith("impasto.cli") for d in GRAPH[m])]
+
+
+def test_tests_benchmarks_and_tools_use_impasto_as_its_users_do():
+    """They import impasto's public names only (no ``_private`` ones: a test would pin what is free to
+    change), and no test module imports another (shared helpers live in tests/helpers)."""
+    root = SRC.parent
+    test_modules = {p.stem for p in (root / "tests").glob("test_*.py")}
+    found = []
+    for folder in ("tests", "benchmarks", "tools"):
+        for path in sorted((root / folder).rglob("*.py")):
+            if "node_modules" in path.parts:
+                continue
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                    if node.module.startswith("impasto"):
+                        found += [(path.name, f"{node.module}.{a.name}") for a in node.names
+                                  if a.name.startswith("_") and a.name != "__version__"]
+                        found += [(path.name, node.module) for part in node.module.split(".") if part.startswith("_")
+                                  and part != "_version"]
+                    if node.module in test_modules:
+                        found.append((path.name, node.module))
+                elif isinstance(node, ast.Import):
+                    found += [(path.name, a.name) for a in node.names if a.name in test_modules]
+    assert not found, found
