@@ -72,7 +72,7 @@ def _errors(c, painting, h, s):
 def test_a_rendered_capture_gives_back_the_normals_heights_and_colours(gl, specular, shadows, scale, max_angle):
     painting, h = _surface()
     photos, lights = _photos(gl, painting, h, scale, specular=specular, shadows=shadows)
-    c = capture(photos, lights)
+    c = capture(photos, lights, keep_low_frequencies=True)  # the surface's relief is as wide as the image
     angle, corr, albedo = _errors(c, painting, h, scale)
     assert angle <= max_angle and corr >= 0.98, (angle, corr)
     assert albedo <= 3.0  # with highlights too: the luminance albedo is a low share of Y / (n.l), not a fit
@@ -104,7 +104,7 @@ def test_a_few_spoilt_near_horizontal_normals_do_not_tilt_the_integrated_relief(
     n = np_normals(h, s, "central").copy()
     for r, c, (x, y) in [(20, 30, (1.0, 0.0)), (50, 90, (0.0, -1.0)), (70, 10, (0.7, 0.7))]:
         n[r, c] = np.array([x, y, 0.001]) / np.linalg.norm([x, y, 0.001])
-    z = integrate_normals(n)
+    z = integrate_normals(n, keep_low_frequencies=True)
     assert np.ptp(z) == pytest.approx(s * np.ptp(h), rel=0.03)
     assert np.corrcoef(z.ravel(), h.ravel())[0, 1] >= 0.999
 
@@ -118,15 +118,19 @@ def test_the_painted_demo_lit_with_shadows_comes_back_as_it_was_painted(gl):
     p = impasto.paint(np.asarray(Image.open(demo_photo_path()).convert("RGB")), seed=1)
     ref = np_normals(p.height, p.height_scale, "central")
     photos, lights = _photos(gl, p.painting, p.height, p.height_scale, shadows=True)
-    c = capture(photos, lights)
+    c = capture(photos, lights, keep_low_frequencies=True)
     z = c.height_scale * (c.height - c.midlevel)
     assert np.corrcoef(z.ravel(), p.height.ravel())[0, 1] >= 0.99
     assert c.height_scale == pytest.approx(p.height_scale * np.ptp(p.height), rel=0.05)
     assert _angles(c.normals, ref)[2:-2, 2:-2].mean() <= 1.0
+    # taken for a flat canvas (the default), the painter's own wide build-up of layers is lost, a little
+    flat = capture(photos, lights)
+    assert np.array_equal(flat.normals, c.normals)
+    assert 0.97 <= np.corrcoef((flat.height_scale * flat.height).ravel(), p.height.ravel())[0, 1] < 0.99
     # the default specular too: its dark paint is seen mostly through white highlights, which the fit on
     # colour does not see (on luminance alone: 5.4 degrees on average, 17 where the paint is darkest)
     photos, lights = _photos(gl, p.painting, p.height, p.height_scale, specular=0.25, shadows=True)
-    c = capture(photos, lights)
+    c = capture(photos, lights, keep_low_frequencies=True)
     z = c.height_scale * (c.height - c.midlevel)
     assert np.corrcoef(z.ravel(), p.height.ravel())[0, 1] >= 0.98 and c.colour_fitted > 0.9
     assert _angles(c.normals, ref)[2:-2, 2:-2].mean() <= 1.0
@@ -216,7 +220,7 @@ def test_the_capture_command_writes_a_painting_folder_impasto_renders(gl, tmp_pa
     write_lp(tmp_path / "lights.lp", names, lights)
     out = tmp_path / "captured"
     assert main(["capture", "-o", str(out), "--lights", str(tmp_path / "lights.lp"), "--lights-out",
-                 str(tmp_path / "used.lp")]) == 0
+                 str(tmp_path / "used.lp"), "--keep-low-frequencies"]) == 0  # the surface's relief is as wide as the image
     assert sorted(p.name for p in out.iterdir()) == sorted(["painting.png", "height.png", "normal.png", "params.json",
                                                             "capture.json", "confidence.png", "preview.png"])
     used_names, used = read_lp(tmp_path / "used.lp")
@@ -231,7 +235,7 @@ def test_the_capture_command_writes_a_painting_folder_impasto_renders(gl, tmp_pa
     from impasto.capture import write_capture_folder
 
     named, lp_lights = read_lp(tmp_path / "lights.lp")  # the lights as the command read them (6 decimals)
-    c = capture(named, lp_lights)
+    c = capture(named, lp_lights, keep_low_frequencies=True)
     files = write_capture_folder(c, tmp_path / "from_python", named)
     assert sorted(f.name for f in files) == sorted(p.name for p in out.iterdir())
     for name in ("painting.png", "height.png", "normal.png", "confidence.png", "preview.png"):
@@ -396,3 +400,166 @@ def test_lights_nearly_in_one_plane_are_warned_about(gl, tmp_path, capsys):
     c = capture(*_photos(gl, painting, h, 0.05, lights=lights))
     assert len(c.warnings) == 1 and "nearly in one plane" in c.warnings[0], c.warnings
     assert capture(*_photos(gl, painting, h, 0.05, n=12)).warnings == []  # lights all round: nothing to say
+
+
+# ---------------------------------------------------------------- photos as cameras take them
+
+
+@pytest.fixture(scope="module")
+def painted():
+    """impasto's painting of its bundled photo (seed 1): coloured paint with relief at the brushes' scale."""
+    import impasto
+    from impasto.samples import demo_photo_path
+
+    return impasto.paint(np.asarray(Image.open(demo_photo_path()).convert("RGB")), seed=1)
+
+
+def _raking(n, seed):
+    """n lights at random azimuths, 20 to 65 degrees high, as a hand-held capture has them."""
+    rng = np.random.default_rng(seed)
+    return [Light.raking(float(a), float(e)) for a, e in zip(rng.uniform(0, 360, n), rng.uniform(20, 65, n))]
+
+
+def _exposed(photos, factors):
+    """The photos with their linear light multiplied by ``factors`` (one per photo), 8-bit sRGB again."""
+    from impasto.color import linear_to_srgb, srgb_to_linear
+
+    return [np.clip(np.rint(linear_to_srgb(np.clip(srgb_to_linear(p / 255.0) * f, 0, 1)) * 255), 0, 255).astype(np.uint8)
+            for p, f in zip(photos, factors)]
+
+
+def test_jpegs_with_half_resolution_colour_are_told_from_their_files_and_fitted_on_luminance(gl, painted, tmp_path):
+    p = painted
+    photos, lights = _photos(gl, p.painting, p.height, p.height_scale, specular=0.1, shadows=True, lights=_raking(16, 3))
+    ref = np_normals(p.height, p.height_scale, "central")
+    inner = (slice(4, -4), slice(4, -4))
+    files = {}
+    for kind, options in (("420", dict(quality=90, subsampling=2)), ("444", dict(quality=90, subsampling=0)), ("png", {})):
+        folder = tmp_path / kind
+        folder.mkdir()
+        for k, img in enumerate(photos):
+            Image.fromarray(img).save(folder / f"p{k:02d}.{'png' if kind == 'png' else 'jpg'}", **options)
+        files[kind] = sorted(folder.iterdir())
+    from impasto.capture import colour_subsampled
+
+    assert [colour_subsampled(f[0]) for f in files.values()] == [True, False, False]
+    errors = {}
+    for kind, paths in files.items():
+        c = capture(paths, lights)
+        assert c.fit == ("highlights by colour" if kind == "420" else "colour"), kind
+        errors[kind] = float(_angles(c.normals, ref)[inner].mean())
+    # the same 4:2:0 photos as arrays: Python says how their colour was stored
+    as_arrays = [np.asarray(Image.open(f).convert("RGB")) for f in files["420"]]
+    on_colour = capture(as_arrays, lights)  # (arrays: the colour taken as full resolution)
+    told = capture(as_arrays, lights, colour_resolution="half")
+    assert on_colour.fit == "colour" and told.fit == "highlights by colour"
+    assert np.array_equal(told.normals, capture(files["420"], lights).normals)
+    assert errors["png"] <= 0.5 and errors["444"] <= 4.5 and errors["420"] <= 5.0, errors
+    luminance_only = float(_angles(capture(files["420"], lights, dichromatic=False).normals, ref)[inner].mean())
+    assert errors["420"] < luminance_only, (errors, luminance_only)
+
+
+def test_a_flat_canvas_comes_back_flat_though_the_normals_carry_a_small_tilt_and_bowl():
+    """Paint at the brushes' scale on a flat canvas, its normals off by a 1 degree tilt and a bowl of up to 2
+    degrees (what a fit's small systematic errors look like): integrated as a flat canvas, the heights are
+    the paint's; with every frequency kept they are a tilted bowl."""
+    rng = np.random.default_rng(0)
+    h, w = 128, 192
+    y, x = np.mgrid[0:h, 0:w]
+    z = np.zeros((h, w))
+    for _ in range(40):  # strokes 6 to 24 pixels across
+        k, turn, phase = rng.uniform(2 * np.pi / 24, 2 * np.pi / 6), rng.uniform(0, np.pi), rng.uniform(0, 2 * np.pi)
+        z += rng.uniform(0.2, 1.0) * np.sin(k * (np.cos(turn) * x + np.sin(turn) * y) + phase)
+    z = 0.02 * (z - z.min()) / np.ptp(z)
+    exact = np_normals(z, 1.0, "central")
+    r = np.hypot(x - w / 2, y - h / 2) / (h / 2)
+    around = np.arctan2(y - h / 2, x - w / 2)
+    off = exact.copy()
+    off[..., 0] += np.radians(1.0) + np.radians(2.0) * r / r.max() * np.cos(around)
+    off[..., 1] -= np.radians(2.0) * r / r.max() * np.sin(around)
+    off /= np.linalg.norm(off, axis=-1, keepdims=True)
+    corr = lambda a: float(np.corrcoef(a.ravel(), z.ravel())[0, 1])  # noqa: E731
+    assert corr(integrate_normals(exact)) >= 0.999 and corr(integrate_normals(exact, keep_low_frequencies=True)) >= 0.999
+    assert corr(integrate_normals(off)) >= 0.8
+    assert corr(integrate_normals(off, keep_low_frequencies=True)) <= 0.4
+
+
+def test_photos_brighter_than_the_rest_are_found_and_taken_out(gl, painted):
+    p = painted
+    photos, lights = _photos(gl, p.painting, p.height, p.height_scale, specular=0.1, shadows=True, lights=_raking(16, 3))
+    ref = np_normals(p.height, p.height_scale, "central")
+    inner = (slice(4, -4), slice(4, -4))
+    even = capture(_exposed(photos, [0.6] * 16), lights)
+    two = capture(_exposed(photos, [0.9 if k in (2, 9) else 0.6 for k in range(16)]), lights)
+    assert np.array_equal(even.gains, np.ones(16))
+    assert two.gains[[2, 9]] == pytest.approx([1.5, 1.5], abs=0.02)
+    assert np.array_equal(np.delete(two.gains, [2, 9]), np.ones(14))
+    e_even, e_two = (float(_angles(c.normals, ref)[inner].mean()) for c in (even, two))
+    assert e_two <= 1.05 * e_even, (e_even, e_two)
+    # each photo's share of pixels in shadow: the lower the light, the more
+    assert even.shadowed.shape == (16,) and np.corrcoef(even.shadowed, lights[:, 2])[0, 1] <= -0.7
+    assert even.shadowed[int(np.argmin(lights[:, 2]))] > 0.05
+
+
+def _near_photos(gl, painting, h, s, directions, distance, exposure):
+    """Photos under point lights ``distance`` painting heights from the centre along ``directions``, with the
+    inverse-square falloff (normalised at the centre) and ``exposure`` applied in linear light."""
+    from impasto.color import linear_to_srgb, srgb_to_linear
+    from impasto.gl import Renderer
+
+    rows, cols = h.shape
+    x = (np.arange(cols) + 0.5) / rows - cols / rows / 2
+    y = 0.5 - (np.arange(rows) + 0.5) / rows
+    points = np.stack(np.broadcast_arrays(x[None, :], y[:, None], np.zeros((1, 1))), axis=-1)
+    r = Renderer(painting, h)
+    out = []
+    try:
+        for d in directions:
+            img = r.render(RenderSettings(mode="normal", height_scale=s, samples=1, shadows=False, occlusion=False,
+                                          light=Light.point(tuple(distance * d)), material=Material(ambient=0.0, specular=(0.0,) * 3)))
+            falloff = (distance / np.linalg.norm(distance * d - points, axis=-1)) ** 2
+            lin = srgb_to_linear(img / 255.0) * (exposure * falloff)[..., None]
+            out.append(np.clip(np.rint(linear_to_srgb(np.clip(lin, 0, 1)) * 255), 0, 255).astype(np.uint8))
+    finally:
+        r.release()
+    return out
+
+
+def test_near_lights_are_fitted_pixel_by_pixel(gl, tmp_path, capsys):
+    painting, h = _surface()
+    directions = np.array([L.direction for L in _lights(16)])
+    distance = 1.5 * h.shape[1] / h.shape[0]  # one and a half painting widths
+    near = _near_photos(gl, painting, h, 0.05, directions, distance, 0.7)
+    far, _ = _photos(gl, painting, h, 0.05, lights=list(map(Light.directional, directions)))
+    far = _exposed(far, [0.56] * 16)  # as bright as the near lights on average
+    ref = np_normals(h, 0.05, "central")
+    inner = (slice(3, -3), slice(3, -3))
+    error = lambda c: float(_angles(c.normals, ref)[inner].mean())  # noqa: E731
+    e_far = error(capture(far, directions))
+    e_near = error(capture(near, directions, light_distance=distance))
+    e_wrong = error(capture(near, directions))  # the far-light model for near lights
+    assert e_near <= 1.2 * e_far and e_wrong >= 10.0, (e_far, e_near, e_wrong)
+    positions = capture(near, light_positions=distance * directions)
+    assert np.array_equal(positions.normals, capture(near, directions, light_distance=distance).normals)
+    # the command: --light-distance, or an .lp file of positions with --light-positions
+    names = []
+    for k, img in enumerate(near):
+        Image.fromarray(img).save(tmp_path / f"n{k:02d}.png")
+        names.append(f"n{k:02d}.png")
+    write_lp(tmp_path / "dome.lp", names, directions)
+    write_lp(tmp_path / "positions.lp", names, distance * directions)
+    assert main(["capture", "-o", str(tmp_path / "a"), "--lights", str(tmp_path / "dome.lp"), "--light-distance", str(distance)]) == 0
+    assert main(["capture", "-o", str(tmp_path / "b"), "--lights", str(tmp_path / "positions.lp"), "--light-positions"]) == 0
+    import json
+
+    a, b = (json.loads((tmp_path / d / "capture.json").read_text()) for d in "ab")
+    assert np.allclose(a["light_positions"], distance * directions, atol=1e-5) and np.allclose(b["light_positions"], a["light_positions"])
+    na, nb = (np.asarray(Image.open(tmp_path / d / "normal.png"), np.int16) for d in "ab")  # (.lp: 6 decimals)
+    assert np.abs(na - nb).max() <= 1
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        main(["capture", "-o", str(tmp_path / "c"), "--lights", str(tmp_path / "dome.lp"), "--light-distance", "0.1"])
+    assert "--light-distance" in capsys.readouterr().err
+    write_lp(tmp_path / "close.lp", names, 0.1 * directions)
+    assert main(["capture", "-o", str(tmp_path / "d"), "--lights", str(tmp_path / "close.lp"), "--light-positions"]) == 1
+    assert "0.25 away" in capsys.readouterr().err and not (tmp_path / "d").exists()

@@ -42,6 +42,7 @@ RANGES: dict[str, dict[str, Any]] = {
     "fov": dict(minimum=0.0, exclusive_minimum=True, maximum=179.0),  # vertical field of view, degrees
     "zoom": dict(minimum=1e-3, maximum=1e3),  # magnification of the framed view
     "position": dict(minimum=-1e4, maximum=1e4),  # a point light's or a pan's coordinates, object units
+    "light_distance": dict(minimum=0.25, maximum=1e4),  # a capture's near lights from the painting's centre, painting heights
     "light": dict(minimum=0.0, maximum=100.0),  # ambient, and each channel of diffuse and specular
     "shininess": dict(minimum=0.0, maximum=1e4),  # Blinn-Phong exponent
     "blend": dict(minimum=0.0, maximum=1.0),  # decal blend: 1 = painting, 0 = lighting only

@@ -35,10 +35,13 @@ def capture_folder_contents(c: Capture, photos, *, height_scale: float | None = 
     painting = c.painting
     params = {"impasto": __version__, "source": "capture", "size": [painting.shape[1], painting.shape[0]],
               "height_scale": scale, "midlevel": c.midlevel, "recovered_height_scale": c.height_scale,
-              "method": fit_method(c.dichromatic)}
+              "method": fit_method(c.fit, c.keep_low_frequencies)}
     record = {"photos": [str(p) for p in photos], "lights": c.lights.tolist(), "lights_from": lights_from or c.lights_from,
               "sphere": None if c.sphere is None else [round(v, 3) for v in c.sphere],
               "residuals": [round(float(r), 6) for r in c.residuals], "excluded": [round(float(e), 4) for e in c.excluded],
+              "shadowed": [round(float(e), 4) for e in c.shadowed], "highlighted": [round(float(e), 4) for e in c.highlighted],
+              "gains": [round(float(g), 4) for g in c.gains], "fit": c.fit,
+              "light_positions": None if c.light_positions is None else np.round(c.light_positions, 6).tolist(),
               "low_confidence_pixels": low_confidence_pixels(c), "colour_fitted": round(float(c.colour_fitted), 4),
               "warnings": c.warnings}
     return {PAINTING_FILE: png_bytes(painting), HEIGHT_FILE: height_png_bytes(c.height),

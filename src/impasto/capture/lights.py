@@ -48,9 +48,10 @@ def _unit_lights(lights, where: str, names=None) -> np.ndarray:
     return L
 
 
-def read_lp(path) -> tuple[list[Path], np.ndarray]:
+def read_lp(path, positions: bool = False) -> tuple[list[Path], np.ndarray]:
     """An ``.lp`` file: the count, then ``name x y z`` per image (names relative to the file's folder).
-    Returns the image paths and the (N, 3) unit directions towards the lights."""
+    Returns the image paths and the (N, 3) unit directions towards the lights; with ``positions``, the
+    file gives the lights' positions (painting units) and they are returned as they are, finite."""
     path = Path(path)
     from ..io import _check_readable
 
@@ -70,6 +71,10 @@ def read_lp(path) -> tuple[list[Path], np.ndarray]:
     missing = [str(n) for n in names if not n.is_file()]
     if missing:
         raise InputError(f"lights file {str(path)!r} names {len(missing)} missing image(s), e.g. {missing[0]!r}")
+    if positions:
+        if not np.isfinite(L).all():
+            raise InputError(f"lights file {str(path)!r} gives a position that is not a number")
+        return names, L
     return names, _unit_lights(L, f"lights file {str(path)!r}", [n.name for n in names])
 
 
@@ -321,10 +326,10 @@ class CaptureInputs:
         return "lights from a shiny sphere in the photos (none given: looking for one)"
 
 
-def capture_inputs(items=(), lights_file=None, *, sphere=None) -> CaptureInputs:
+def capture_inputs(items=(), lights_file=None, *, sphere=None, positions: bool = False) -> CaptureInputs:
     """The photos ``items`` (files, or folders of images, in name order) paired with their light directions.
 
-    ``lights_file`` (``.lp``) gives a direction per photo it names; without ``items`` its photos are the
+    ``lights_file`` (``.lp``) gives a direction per photo it names (with ``positions``, a position); without ``items`` its photos are the
     ones it names. With neither ``lights_file`` nor ``sphere``, the one ``.lp`` file beside the photos is
     used if there is one (several: an :class:`InputError`, the user must choose); else the lights are to
     come from a shiny sphere in the photos (``lights`` None)."""
@@ -341,7 +346,7 @@ def capture_inputs(items=(), lights_file=None, *, sphere=None) -> CaptureInputs:
     lights = None
     if lights_file is not None:
         lights_file = Path(lights_file)
-        named, lp_lights = read_lp(lights_file)
+        named, lp_lights = read_lp(lights_file, positions)
         if not photos:
             photos, lights = named, lp_lights
         else:

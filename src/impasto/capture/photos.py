@@ -42,3 +42,15 @@ def read_photo(path) -> np.ndarray:
         return _image_to_array(img)
     finally:
         img.close()
+
+
+def colour_subsampled(path) -> bool:
+    """Whether the photo at ``path`` stores its colour at a lower resolution than its luminance: a JPEG
+    written with 4:2:0 or 4:2:2 chroma, as cameras and phones write them."""
+    from PIL import Image, JpegImagePlugin
+
+    try:
+        with Image.open(path) as img:
+            return img.format == "JPEG" and JpegImagePlugin.get_sampling(img) in (1, 2)
+    except OSError:
+        return False  # (read_photo says what is wrong with it)

@@ -161,7 +161,9 @@ def cmd_capture(args) -> int:
     from ..outputs import Outputs
 
     t = time.perf_counter()
-    given = capture_inputs(args.photos, args.lights, sphere=args.sphere)
+    if args.light_positions and not args.lights:
+        raise InputError("--light-positions says the --lights file gives positions: give the --lights file")
+    given = capture_inputs(args.photos, args.lights, sphere=args.sphere, positions=args.light_positions)
     photos = given.photos
     inputs = {"photo": photos} | ({"lights file": [given.lights_file]} if given.lights_file else {})
     with Outputs(inputs=inputs) as out:
@@ -176,7 +178,10 @@ def cmd_capture(args) -> int:
                 print(f"\r{stages[stage]} {done}/{total}".ljust(40), end=end, file=sys.stderr, flush=True)
 
         _say(f"impasto capture: {len(photos)} photos, {given.lights_from(args.sphere)}")
-        c = capture(photos, given.lights, sphere=args.sphere, dichromatic=args.dichromatic, progress=progress)
+        positions = given.lights if args.light_positions else None
+        c = capture(photos, None if args.light_positions else given.lights, light_positions=positions, sphere=args.sphere,
+                    dichromatic=args.dichromatic, progress=progress, keep_low_frequencies=args.keep_low_frequencies,
+                    light_distance=args.light_distance)
         for note in c.warnings:
             _warning("capture")(note)
         how = given.lights_from(args.sphere, found=c.sphere if c.lights_from == "sphere found" else None)
@@ -185,7 +190,8 @@ def cmd_capture(args) -> int:
         files = capture_folder_contents(c, photos, height_scale=args.height_scale, lights_from=how)
         written = [out.write(folder / name, data) for name, data in files.items()]
         if args.lights_out:
-            written.append(out.write(lights_out, write_lp(None, photos, c.lights)))
+            used = c.lights if c.light_positions is None else c.light_positions
+            written.append(out.write(lights_out, write_lp(None, photos, used)))
     scale = args.height_scale if args.height_scale is not None else c.height_scale
     _say(f"captured {c.albedo.shape[1]}x{c.albedo.shape[0]} from {len(photos)} photos (height scale {scale:g}, "
          f"{low_confidence_pixels(c)} low-confidence pixels) in {time.perf_counter() - t:.1f} s")

@@ -141,11 +141,25 @@ def _capture_command(command) -> None:
     p.add_argument("--sphere", type=_arg(lambda t: parse_vector("--sphere", t, 3)), metavar="X,Y,R",
                    help="a shiny sphere in the photos, its circle in pixels (x right, y down): the lights from its highlights "
                         "(without --lights or --sphere, impasto looks for the sphere itself)")
-    p.add_argument("--lights-out", metavar="FILE.lp", help="also write the light directions used, as an .lp file")
+    p.add_argument("--lights-out", metavar="FILE.lp", help="also write the light directions used (positions, for near "
+                   "lights), as an .lp file")
+    near = p.add_mutually_exclusive_group()
+    near.add_argument("--light-distance", type=_ranged("--light-distance", "light_distance"), metavar="D",
+                      help="near lights (a hand-held lamp, a dome): each light is D painting heights from the painting's "
+                           "centre along its direction, so its direction and brightness change across the painting, and "
+                           "each pixel is fitted with its own (default: far lights, the same direction everywhere)")
+    near.add_argument("--light-positions", action="store_true",
+                      help="the --lights file gives the lights' positions, not directions: painting units (the painting "
+                           "1 unit tall), origin at its centre, x right, y up, z towards the camera")
     p.add_argument("--dichromatic", type=_on_off("--dichromatic"), default=True, metavar="on|off",
-                   help="fit coloured pixels on their colour, which white highlights on paint and varnish leave "
-                        "unchanged, and grey ones on luminance (default on; the photos must be white-balanced); "
-                        "off: every pixel on luminance")
+                   help="use the colour against white highlights on paint and varnish (default on; the photos must be "
+                        "white-balanced): photos with full-resolution colour (PNG, TIFF) fit coloured pixels on their "
+                        "colour, which the highlights leave unchanged; JPEGs with 4:2:0 or 4:2:2 chroma, as cameras write "
+                        "them, fit luminance at full resolution and the colour tells which samples carry a highlight; "
+                        "off: every pixel on luminance alone")
+    p.add_argument("--keep-low-frequencies", action="store_true",
+                   help="keep relief wider than the painting's shorter side: for a curved object, not a painting "
+                        "(default: a flat canvas, so that small errors of the fit come back neither as a tilt nor as a bowl)")
     p.add_argument("--height-scale", type=_ranged("--height-scale"), metavar="S",
                    help="the relief's height scale, object units (default: the one recovered, the painting 1 unit tall)")
 
