@@ -5,8 +5,8 @@ reading the same photos, and megapixel-images per second.
 
 The photos are rendered once by impasto (the bundled photo painted, scaled, lit from N directions 15 to 60
 degrees high, default material without ambient), with a shiny black sphere (a tenth of the height across)
-drawn in a corner, and written as 8-bit PNGs; the capture reads them back, given the lights or finding
-them from the sphere.
+drawn in a corner, and written as 8-bit PNGs and as JPEGs of quality 90 with 4:2:0 chroma (as cameras
+save them); the capture reads them back, given the lights or finding them from the sphere.
 """
 
 from __future__ import annotations
@@ -63,6 +63,7 @@ def _run(args, w, h, work: Path) -> None:
         shine = 0.05 * np.clip(normal @ L.direction, 0, 1) + np.clip(normal @ half, 0, 1) ** 400
         img[disc] = np.clip(np.rint(255 * np.clip(shine, 0, 1) ** (1 / 2.2)), 0, 255).astype(np.uint8)[:, None]
         Image.fromarray(img).save(work / f"p{k:02d}.png")
+        Image.fromarray(img).save(work / f"p{k:02d}.jpg", quality=90, subsampling=2)
         names.append(work / f"p{k:02d}.png")
         lights.append(L.direction)
     r.release()
@@ -81,6 +82,14 @@ def _run(args, w, h, work: Path) -> None:
     t = time.perf_counter()
     found = capture(names)
     auto = time.perf_counter() - t
+    jpegs = [p.with_suffix(".jpg") for p in names]
+    t = time.perf_counter()
+    for p in jpegs:
+        read_photo(p)
+    jpeg_floor = time.perf_counter() - t
+    t = time.perf_counter()
+    capture(jpegs, np.array(lights))
+    jpeg_seconds = time.perf_counter() - t
     err = np.degrees(np.arccos(np.clip((found.lights * np.array(lights)).sum(1), -1, 1))).max()
     mp = args.photos * w * h / 1e6
     print(f"machine: {os.cpu_count()} cores")
@@ -91,6 +100,8 @@ def _run(args, w, h, work: Path) -> None:
     print(f"| capture: normals, albedo, heights (each photo decoded once) | {seconds:.2f} | {mp / seconds:.1f} |")
     print(f"| the same, every pixel fitted on luminance (dichromatic off) | {luminance:.2f} | {mp / luminance:.1f} |")
     print(f"| the same, the lights from the sphere it finds (worst light {err:.1f} degrees off) | {auto:.2f} | {mp / auto:.1f} |")
+    print(f"| reading the JPEGs (floor) | {jpeg_floor:.2f} | {mp / jpeg_floor:.1f} |")
+    print(f"| capture from the JPEGs (luminance, highlights told by colour) | {jpeg_seconds:.2f} | {mp / jpeg_seconds:.1f} |")
     print()
     print(f"sphere: true {cx:.1f},{cy:.1f},{radius:.1f}; found " + ",".join(f"{v:.1f}" for v in found.sphere))
 
