@@ -346,8 +346,12 @@ class Outputs:
     @staticmethod
     def _switch(final: Path, tmp: Path, owned: frozenset) -> None:
         if not final.exists():
-            os.rename(tmp, final)
-            return
+            try:
+                os.rename(tmp, final)
+                return
+            except OSError as exc:  # another process made it meanwhile: replace it as any earlier folder
+                if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+                    raise
         written = set(os.listdir(tmp))
         for entry in os.scandir(final):  # keep what the command does not own
             if entry.name in written or entry.name in owned or _STAGING.match(entry.name):

@@ -281,3 +281,24 @@ def test_outputs_through_symbolic_links_replace_what_they_point_to(work):
     assert main(["render", str(work / "d"), "-o", str(work / "out.png")]) == 0
     assert (work / "out.png").is_symlink() and (work / "target.png").stat().st_size > 0
     assert leftovers(work, real) == []
+
+
+def test_a_folder_made_by_another_process_between_check_and_rename_is_replaced_whole(tmp_path, monkeypatch):
+    """The race two paints into one new folder run: both see no folder, one renames its copy into place
+    first; the other's rename then meets a folder, and replaces it as it would any earlier one."""
+    from pathlib import Path
+
+    from impasto.outputs import Outputs
+
+    final = tmp_path / "d"
+    with Outputs() as first:
+        folder = first.folder(final, owned=("a.txt",))
+        first.write(folder / "a.txt", "first")
+    real_exists = Path.exists
+    monkeypatch.setattr(Path, "exists", lambda self: False if self == final else real_exists(self))
+    with Outputs() as second:
+        folder = second.folder(final, owned=("a.txt",))
+        second.write(folder / "a.txt", "second")
+    monkeypatch.undo()
+    assert sorted(p.name for p in final.iterdir()) == ["a.txt"] and (final / "a.txt").read_text() == "second"
+    assert leftovers(tmp_path) == []
