@@ -69,27 +69,18 @@ def _run(args, w, h, work: Path) -> None:
     r.release()
     write_lp(work / "lights.lp", names, lights)
 
-    t = time.perf_counter()
-    for p in names:
-        read_photo(p)
-    floor = time.perf_counter() - t
-    t = time.perf_counter()
-    capture(names, np.array(lights))
-    seconds = time.perf_counter() - t
-    t = time.perf_counter()
-    capture(names, np.array(lights), dichromatic=False)
-    luminance = time.perf_counter() - t
-    t = time.perf_counter()
-    found = capture(names)
-    auto = time.perf_counter() - t
+    def timed(work):
+        t = time.perf_counter()
+        result = work()
+        return time.perf_counter() - t, result
+
     jpegs = [p.with_suffix(".jpg") for p in names]
-    t = time.perf_counter()
-    for p in jpegs:
-        read_photo(p)
-    jpeg_floor = time.perf_counter() - t
-    t = time.perf_counter()
-    capture(jpegs, np.array(lights))
-    jpeg_seconds = time.perf_counter() - t
+    floor, _ = timed(lambda: [read_photo(p) for p in names])
+    seconds, _ = timed(lambda: capture(names, np.array(lights)))
+    luminance, _ = timed(lambda: capture(names, np.array(lights), dichromatic=False))
+    auto, found = timed(lambda: capture(names))
+    jpeg_floor, _ = timed(lambda: [read_photo(p) for p in jpegs])
+    jpeg_seconds, _ = timed(lambda: capture(jpegs, np.array(lights)))
     err = np.degrees(np.arccos(np.clip((found.lights * np.array(lights)).sum(1), -1, 1))).max()
     mp = args.photos * w * h / 1e6
     print(f"machine: {os.cpu_count()} cores")

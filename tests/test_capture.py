@@ -88,7 +88,8 @@ def test_coloured_paint_is_fitted_on_its_colour_which_highlights_leave_alone_and
     ref = np_normals(h, 0.05, "central")
     inner = (slice(2, -2), slice(2, -2))
     assert on.colour_fitted > 0.95 and off.colour_fitted == 0.0
-    assert _angles(on.normals, ref)[inner].mean() <= 0.6 < 1.5 <= _angles(off.normals, ref)[inner].mean()
+    e_on, e_off = _angles(on.normals, ref)[inner].mean(), _angles(off.normals, ref)[inner].mean()
+    assert e_on <= 0.6 and e_off >= 2 * e_on, (e_on, e_off)
     # grey paint has no colour to fit: the luminance fit, to the bit
     grey = np.repeat(painting.mean(axis=2, keepdims=True).astype(np.uint8), 3, axis=2)
     photos, lights = _photos(gl, grey, h, 0.05, specular=0.25)

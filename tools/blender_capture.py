@@ -35,45 +35,15 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from blender_scene import SCENE
 
-BLENDER_SCRIPT = r"""
-import json, math, sys
-import bpy
-from mathutils import Vector
-
-job = json.loads(sys.argv[-1])
-bpy.ops.wm.read_factory_settings(use_empty=True)
-bpy.ops.import_scene.gltf(filepath=job["glb"])
+BLENDER_SCRIPT = SCENE + r"""
 for mat in bpy.data.materials:
     if mat.use_nodes:
         for node in mat.node_tree.nodes:
             if node.type == "BSDF_PRINCIPLED":
                 node.inputs["Roughness"].default_value = job["roughness"]
                 node.inputs["Metallic"].default_value = 0.0
-scene = bpy.context.scene
-scene.render.engine = "CYCLES"
-scene.cycles.device = "CPU"
-scene.cycles.samples = job["samples"]
-scene.cycles.use_denoising = False
-scene.cycles.seed = job["seed"]
-scene.view_settings.view_transform = "Standard"
-scene.view_settings.exposure = job["exposure"]
-scene.render.resolution_x, scene.render.resolution_y = job["size"]
-scene.render.resolution_percentage = 100
-scene.render.image_settings.file_format = "PNG"
-world = bpy.data.worlds.new("black")
-world.color = (0.0, 0.0, 0.0)
-scene.world = world
-# impasto (x, y, z) is glTF (x, y, z); Blender's importer turns glTF's Y-up into Z-up: (x, -z, y)
-to_blender = lambda v: Vector((v[0], -v[2], v[1]))
-cam = bpy.data.cameras.new("front")
-cam.type = "ORTHO"
-cam.ortho_scale = job["ortho_scale"]
-camera = bpy.data.objects.new("front", cam)
-camera.location = to_blender((0.0, 0.0, 5.0))
-camera.rotation_euler = (-to_blender((0.0, 0.0, 1.0))).to_track_quat("-Z", "Y").to_euler()
-scene.collection.objects.link(camera)
-scene.camera = camera
 for k, shot in enumerate(job["shots"]):
     if job["distance"]:
         lamp_data = bpy.data.lights.new(f"point{k}", "POINT")

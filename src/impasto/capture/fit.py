@@ -48,6 +48,8 @@ GREY_SHARE = 0.05
 GAIN_ROUNDS, GAIN_PIXELS = 2, 20_000
 #: Gains within this of 1 are taken for equal exposures and left alone.
 GAIN_TOLERANCE = 0.05
+#: Gains are kept only if they lower the fit's median residual by this share, and with this many photos.
+GAIN_BETTER, GAIN_PHOTOS = 0.05, 8
 #: Heights: relief wider than this share of the painting's shorter side is taken for the canvas's shape and
 #: left out (a screened Poisson solve): a painting is a flat canvas with paint on it, and the fit's small
 #: systematic errors would otherwise integrate into a tilt or a bowl. ``keep_low_frequencies`` keeps it.
@@ -483,10 +485,12 @@ def _gains(lum, chroma, clipped, lighting: Lighting, mode: str) -> np.ndarray:
     """Each photo's gain relative to the others' (median 1): each photo judged by a fit to the others alone
     (so that its own samples do not pull the prediction towards them), over a sample of pixels, those the
     model fits best: the median ratio of its samples to that prediction, refitted :data:`GAIN_ROUNDS` times.
-    Fewer than 6 photos leave too few samples to tell a gain from a normal: all 1."""
+    Gains are kept only where they fit the photos better: the median residual of a fit of them all, as a
+    share of the albedo, :data:`GAIN_BETTER` lower with the gains than without. Fewer than
+    :data:`GAIN_PHOTOS` photos leave too few samples to tell a gain from a normal: all 1."""
     n_img, h, w = lum.shape
     gains = np.ones(n_img)
-    if n_img < 6:
+    if n_img < GAIN_PHOTOS:
         return gains
     rows = np.linspace(0, h - 1, min(h, max(1, GAIN_PIXELS // max(1, w)))).astype(np.int64)
     sub_lum = lum[:, rows]
@@ -517,7 +521,18 @@ def _gains(lum, chroma, clipped, lighting: Lighting, mode: str) -> np.ndarray:
         gains /= np.median(gains)
     # a fit's model error alone (a diffuse that is not quite Lambertian) gives gains a few percent off:
     # only photos clearly brighter or darker than the rest are corrected
-    return np.where(np.abs(gains - 1.0) > GAIN_TOLERANCE, gains, 1.0)
+    gains = np.where(np.abs(gains - 1.0) > GAIN_TOLERANCE, gains, 1.0)
+    if np.all(gains == 1.0):
+        return gains
+
+    def median_misfit(trial):
+        fitted, y, exclude = _tile_samples(sub_lum, sub_chroma, sub_clipped, trial, 0, len(rows), mode, falloff)
+        signal, g, keep, _, resid, _ = _fit_tile(fitted, y, exclude, L, mode, adaptive=True)
+        albedo = np.linalg.norm(g, axis=1)
+        counted = ~exclude & (albedo > 0)[None, :] & (_shade(L, g) > MIN_SHADING * albedo[None, :])
+        return float(np.median((np.abs(resid) / np.maximum(albedo, 1e-9)[None, :])[counted])) if counted.any() else 0.0
+
+    return gains if median_misfit(gains) <= (1.0 - GAIN_BETTER) * median_misfit(np.ones(n_img)) else np.ones(n_img)
 
 
 def _central_ratio(ratios: np.ndarray) -> float:
