@@ -483,6 +483,11 @@ def test_a_flat_canvas_comes_back_flat_though_the_normals_carry_a_small_tilt_and
     assert corr(integrate_normals(exact)) >= 0.999 and corr(integrate_normals(exact, keep_low_frequencies=True)) >= 0.999
     assert corr(integrate_normals(off)) >= 0.8
     assert corr(integrate_normals(off, keep_low_frequencies=True)) <= 0.4
+    # the bowl near lights leave is taken out whole, the paint kept
+    from impasto.capture import without_bowl
+
+    bowl = 0.03 * ((x - w / 2) ** 2 + 0.5 * (y - h / 2) ** 2) / h ** 2 + 0.005 * x / h
+    assert corr(z + bowl) <= 0.6 and corr(without_bowl(z + bowl)) >= 0.99
 
 
 def test_photos_brighter_than_the_rest_are_found_and_taken_out(gl, painted):

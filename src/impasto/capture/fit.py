@@ -310,6 +310,18 @@ def integrate_normals(normals: np.ndarray, confidence: np.ndarray | None = None,
     return (z - z.mean()).astype(np.float64)
 
 
+def without_bowl(z: np.ndarray) -> np.ndarray:
+    """Heights ``z`` (H, W) less their least-squares quadric surface (a tilt and a bowl): near lights light
+    each part of a painting from other angles, so the fit's small systematic errors (a paint not quite
+    Lambertian) change across it and integrate into a bowl wider than the screened solve removes."""
+    h, w = z.shape
+    y, x = np.mgrid[0:h, 0:w]
+    x, y = (x - 0.5 * w) / h, (y - 0.5 * h) / h
+    a = np.stack([np.ones(z.size), x.ravel(), y.ravel(), (x * x).ravel(), (x * y).ravel(), (y * y).ravel()], axis=1)
+    coef, *_ = np.linalg.lstsq(a, z.ravel(), rcond=None)
+    return z - (a @ coef).reshape(h, w)
+
+
 def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, progress=None,
             colour_resolution: str = "auto", keep_low_frequencies: bool = False, light_positions=None,
             light_distance: float | None = None) -> Capture:
@@ -333,7 +345,8 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
     nearer: ``light_positions`` (N, 3) in painting units (the painting 1 unit tall, origin at its centre,
     x right, y up, z towards the camera) instead of ``lights``, or ``light_distance`` D: the lights
     (given or from a sphere) are D painting heights from the centre along their directions. Each
-    pixel is then fitted with its own directions and the inverse-square falloff taken out.
+    pixel is then fitted with its own directions and the inverse-square falloff taken out, and (a flat
+    canvas) the heights' best quadric is taken out too (:func:`without_bowl`).
 
     The passes: the photos decoded (:func:`_decode`), the lights (:func:`~impasto.capture.lights.capture_lights`),
     the gains (:func:`_gains`), the normals fitted (:func:`_fit_normals`), the albedo with the normals fixed
@@ -361,6 +374,8 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
     fitted = _fit_normals(lum, chroma, clipped, lighting, gains, mode, progress)
     albedo = _fit_albedo(images, paths, kept_photos, lum, clipped, fitted.normals, lighting, gains, mode != "luminance", progress)
     z = integrate_normals(fitted.normals, fitted.confidence, keep_low_frequencies=keep_low_frequencies)
+    if positions is not None and not keep_low_frequencies:
+        z = without_bowl(z)
     zmin, zmax = float(z.min()), float(z.max())
     scale = max(zmax - zmin, 0.0)
     height = ((z - zmin) / scale if scale > 0 else np.zeros_like(z)).astype(np.float32)
