@@ -96,9 +96,10 @@ def test_a_killed_worker_loses_no_item(client, tmp_path):
     os.kill(pids[0], signal.SIGKILL)
     thread.join(timeout=240)
     assert [r["status"] for r in result["rows"]] == ["done"] * 4
-    # what the killed worker finished, it finished before the kill; the rest was done elsewhere
+    # what the killed worker finished, it finished before the kill (its result may still have been on its way
+    # to the client when the kill landed: a few milliseconds); the rest was done elsewhere
     by_killed = [r["name"] for r in result["rows"] if r["worker"].endswith(f":{pids[0]}")]
-    assert all(arrived[name] < killed for name in by_killed), (by_killed, arrived, killed)
+    assert all(arrived[name] < killed + 0.25 for name in by_killed), (by_killed, arrived, killed)
     assert any(t > killed for t in arrived.values())
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["manifest.jsonl", "p0", "p1", "p2", "p3"]
 
