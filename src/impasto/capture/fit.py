@@ -351,9 +351,8 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
     The passes: the photos decoded (:func:`_decode`), the lights (:func:`~impasto.capture.lights.capture_lights`),
     the gains (:func:`_gains`), the normals fitted (:func:`_fit_normals`), the albedo with the normals fixed
     (:func:`_fit_albedo`), and the heights integrated from the normals (:func:`integrate_normals`)."""
-
-
     check_choice("colour_resolution", colour_resolution, COLOUR_RESOLUTIONS)
+    positions = _given_positions(light_positions, lights, light_distance)  # (before the photos are read)
     paths = [Path(i) for i in images] if all(isinstance(i, (str, os.PathLike)) for i in images) else None
     if len(images) < 3:
         raise InputError(f"photometric stereo needs at least 3 photos under different lights; got {len(images)}")
@@ -364,7 +363,6 @@ def capture(images, lights=None, *, sphere=None, dichromatic=True, names=None, p
         half = colour_resolution == "half"
     mode = "luminance" if not dichromatic else "highlights by colour" if half else "colour"
     lum, chroma, clipped, kept_photos = _decode(images, paths, names, mode, progress)
-    positions = _given_positions(light_positions, lights, light_distance)
     towards = None if positions is None else positions / np.linalg.norm(positions, axis=1, keepdims=True)
     L, sphere, lights_from, warnings = capture_lights(lum, lights if towards is None else towards, sphere, names)
     if positions is None and light_distance is not None:
