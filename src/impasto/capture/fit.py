@@ -43,8 +43,8 @@ HIGHLIGHT_DESATURATION = 0.3
 DIFFUSE_QUANTILE = 0.9
 #: Pixels whose diffuse colour share is below this are grey: colour cannot tell their highlights.
 GREY_SHARE = 0.05
-#: Photos' gains (exposure, a dimming light) are estimated this many times, each after a fit of a sample
-#: of :data:`GAIN_PIXELS` pixels, and taken out of every sample.
+#: Photos' gains (exposure, a dimming light): each photo against a fit of the others, over a sample of
+#: :data:`GAIN_PIXELS` pixels, this many times (:func:`_gains`).
 GAIN_ROUNDS, GAIN_PIXELS = 2, 20_000
 #: Gains within this of 1 are taken for equal exposures and left alone.
 GAIN_TOLERANCE = 0.05
@@ -68,11 +68,11 @@ KEEP_DECODED = 512_000_000
 class Capture:
     """What :func:`capture` recovers: ``albedo`` (H, W, 3) linear in [0, 1], ``normals`` (H, W, 3) unit,
     ``height`` (H, W) in [0, 1], ``height_scale`` and ``midlevel`` (object units: the surface is
-    ``height_scale * (height - midlevel)``), ``confidence`` (H, W) in [0, 1] (the share of the samples
-    that rank between the darkest and brightest left out which were also fit to use; 0 where the fit failed),
-    ``lights`` (N, 3) and per-image ``residuals`` (the RMS misfit of the samples
-    kept, linear), ``excluded`` (per image, the share of pixels whose sample was left out); ``sphere`` and
-    ``lights_from`` say where the lights came from."""
+    ``height_scale * (height - midlevel)``), ``confidence`` (H, W) in [0, 1] (the samples the fit kept,
+    as a share of the first fit's middle ranks, at most 1; 0 where the fit failed), ``lights`` (N, 3)
+    and per-image ``residuals`` (the RMS misfit of the samples kept, linear), ``excluded`` (per image,
+    the share of pixels whose sample was left out); ``sphere`` and ``lights_from`` say where the lights
+    came from."""
 
     albedo: np.ndarray
     normals: np.ndarray
@@ -519,7 +519,7 @@ def _gains(lum, chroma, clipped, lighting: Lighting, mode: str) -> np.ndarray:
             # (every sample that fits counts: a brighter photo's samples rank among each pixel's brightest)
             signal, g, keep, _, resid, _ = _fit_tile(fitted, y, others, L, mode, adaptive=True)
             albedo = np.linalg.norm(g, axis=1)
-            pred = np.maximum(_shade(L[k:k + 1] if L.ndim == 2 else L[k:k + 1], g)[0], 0.0)
+            pred = np.maximum(_shade(L[k:k + 1], g)[0], 0.0)
             # the pixels the Lambertian model fits (not a shiny sphere, nor a panel the same in every photo):
             # relative residuals within the median's
             kept = np.where(keep, resid, 0.0)

@@ -130,8 +130,9 @@ def _capture_command(command) -> None:
     p = command("capture", help="a real painting's relief and colour from photos under moving light (photometric stereo)",
                        description="Photos of one painting from one fixed camera, each under a light from another direction "
                                    "(an RTI capture), become a painting folder: the albedo as painting.png, the relief as "
-                                   "height.png, normal.png, params.json, capture.json (lights, residuals), confidence.png and "
-                                   "preview.png, which 'impasto render/view/animate/export DIR' take.")
+                                   "height.png, normal.png, params.json, capture.json (lights; per photo its residual, gain, "
+                                   "shadow and highlight shares), confidence.png and preview.png, which "
+                                   "'impasto render/view/animate/export DIR' take. Camera JPEGs work as they are.")
     p.add_argument("photos", metavar="PHOTOS", nargs="*", help="the photos (8-bit JPEG/PNG, 16-bit PNG/TIFF), or a folder of them; "
                    "default: the files the --lights file names")
     p.add_argument("-o", "--output", required=True, metavar="DIR",
