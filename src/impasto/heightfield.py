@@ -28,6 +28,7 @@ __all__ = [
     "DEFAULT_NORMAL_FILTER",
     "PAPER_OFFSET",
     "gradient_uv",
+    "texel_centres",
     "paper_normals",
     "normals",
     "encode_normal_map",
@@ -304,6 +305,18 @@ def _visible_fraction(elevation, horizon, radius):
         return (elevation > horizon).astype(np.float32)
     x = np.clip((elevation - horizon) / radius, -1.0, 1.0)
     return ((np.pi - np.arccos(x) + x * np.sqrt(1.0 - x * x)) / np.pi).astype(np.float32)
+
+
+def texel_centres(shape: tuple[int, int], aspect: float | None = None, rows=None) -> tuple[np.ndarray, np.ndarray]:
+    """Where the texel centres of a (H, W) image lie on the plane (docs/DESIGN.md: ``aspect`` wide, default
+    W / H, 1 tall, row 0 at the top): object-space ``(x, y)``, each (R, W), for the image ``rows`` (all
+    by default)."""
+    n_rows, cols = shape
+    a = cols / n_rows if aspect is None else float(aspect)
+    r = np.arange(n_rows) if rows is None else np.asarray(rows)
+    x = ((np.arange(cols) + 0.5) / cols - 0.5) * a
+    y = (1.0 - (r + 0.5) / n_rows) - 0.5
+    return np.broadcast_to(x[None, :], (len(r), cols)), np.broadcast_to(y[:, None], (len(r), cols))
 
 
 def light_visibility(height, height_scale: float, *, direction=None, position=None, light_size: float = 0.0,

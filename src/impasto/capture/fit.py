@@ -12,6 +12,7 @@ import numpy as np
 
 from ..color import linear_to_srgb
 from ..errors import InputError
+from ..heightfield import texel_centres
 from ..validate import RANGES, check_choice, check_range
 from .lights import capture_lights
 from .photos import LUMA, colour_subsampled, linear_light, read_photo
@@ -99,8 +100,9 @@ class Capture:
     fit: str = "colour"
     #: Per photo: its gain relative to the others' (median 1), taken out of its samples.
     gains: np.ndarray = field(default_factory=lambda: np.ones(0))
-    #: Per photo: the share of pixels whose sample was left out below the fit (shadows) and above it
-    #: (highlights, saturation); ``excluded`` is their sum with the unfitted pixels'.
+    #: Per photo: the share of pixels whose sample does not fit, below the fit or barely lit (shadows) and
+    #: above it, clipped or marked by its colour (highlights); ``excluded`` counts every sample the fit left
+    #: out, the middle ranks' trim included.
     shadowed: np.ndarray = field(default_factory=lambda: np.zeros(0))
     highlighted: np.ndarray = field(default_factory=lambda: np.zeros(0))
     #: Whether the relief's low frequencies were kept (:func:`integrate_normals`).
@@ -179,7 +181,7 @@ def photometric_stereo(samples: np.ndarray, lights: np.ndarray, exclude: np.ndar
         resid = samples - np.maximum(shade, 0.0)
         albedo = np.linalg.norm(g, axis=1).astype(np.float32)
         if adaptive:
-            scale = 1.4826 * _masked_quantile(np.abs(resid), keep, 0.5) + NOISE_FLOOR + ALBEDO_NOISE * albedo
+            scale = _residual_scale(resid, keep, albedo)
             keep = valid & (shade > MIN_SHADING * albedo) & (np.abs(resid) < OUTLIER_SIGMAS * scale)
         else:  # (Cauchy weights at 2.5 times the RMS residual)
             kept = np.where(keep, resid, np.float32(0.0))
@@ -189,6 +191,12 @@ def photometric_stereo(samples: np.ndarray, lights: np.ndarray, exclude: np.ndar
     middle = max(3.0, (1.0 - DARK_SHARE - BRIGHT_SHARE) * n)
     confidence = np.where(ok, np.clip(keep.sum(axis=0) / middle, 0.0, 1.0), 0.0)
     return g, keep, confidence, resid
+
+
+def _residual_scale(resid: np.ndarray, keep: np.ndarray, albedo: np.ndarray) -> np.ndarray:
+    """Each pixel's robust standard deviation (P,) of its residuals (N, P) where ``keep``: the median
+    absolute residual, scaled to a Gaussian's deviation, plus :data:`NOISE_FLOOR` and a share of the albedo."""
+    return 1.4826 * _masked_quantile(np.abs(resid), keep, 0.5) + NOISE_FLOOR + ALBEDO_NOISE * albedo
 
 
 def _shade(lights: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -214,10 +222,8 @@ class Lighting:
         if self.positions is None:
             return self.directions.astype(np.float32), None
         w, h = self.size
-        x = (np.arange(w) + 0.5) / h - 0.5 * w / h
-        y = 0.5 - (np.asarray(rows) + 0.5) / h
-        points = np.stack([np.broadcast_to(x[None, :], (len(y), w)), np.broadcast_to(y[:, None], (len(y), w)),
-                           np.zeros((len(y), w))], axis=-1).reshape(-1, 3)
+        x, y = texel_centres((h, w), rows=rows)
+        points = np.stack([x, y, np.zeros_like(x)], axis=-1).reshape(-1, 3)
         towards = self.positions[:, None, :] - points[None, :, :]
         distance = np.linalg.norm(towards, axis=2)
         falloff = (np.linalg.norm(self.positions, axis=1)[:, None] / distance) ** 2
@@ -257,12 +263,7 @@ def _luminance_albedo(lum: np.ndarray, clipped: np.ndarray, normals: np.ndarray,
         ratio = y.astype(np.float32)
         ratio *= (1.0 / (65535.0 * gains)).astype(np.float32)[:, None]
         ratio /= np.maximum(shade, np.float32(0.2), out=shade)
-        ratio[~ok] = np.inf  # the unlit and saturated last
-        count = ok.sum(axis=0)
-        ratio.sort(axis=0)  # (np.sort along axis 0 beats np.partition there several times over)
-        pick = np.floor(ALBEDO_SHARE * np.maximum(count - 1, 0)).astype(np.int64)
-        value = np.take_along_axis(ratio, pick[None, :], axis=0)[0]
-        out[r0:r1] = np.where(count > 0, value, 0.0).reshape(r1 - r0, w)
+        out[r0:r1] = _masked_quantile(ratio, ok, ALBEDO_SHARE).reshape(r1 - r0, w)
     return out
 
 
@@ -614,7 +615,7 @@ def _fit_normals(lum, chroma, clipped, lighting: Lighting, gains, mode: str, pro
         # saturated or marked by their colour; below it by as much, or barely lit (a shadow)
         albedo = np.linalg.norm(g, axis=1).astype(np.float32)
         lit = _shade(L, g) >= MIN_SHADING * albedo[None, :]
-        scale = 1.4826 * _masked_quantile(np.abs(resid), keep, 0.5) + NOISE_FLOOR + ALBEDO_NOISE * albedo
+        scale = _residual_scale(resid, keep, albedo)
         fitted_pixel = (conf > 0)[None, :]
         out.above += (fitted_pixel & (exclude | (lit & (resid > OUTLIER_SIGMAS * scale)))).sum(axis=1)
         out.below += (fitted_pixel & ~exclude & (~lit | (resid < -OUTLIER_SIGMAS * scale))).sum(axis=1)
