@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -16,14 +17,17 @@ def linear_light(img: np.ndarray) -> np.ndarray:
         a = np.repeat(a[..., None], 3, axis=2)
     a = a[..., :3]
     if a.dtype == np.uint8:
-        return _SRGB_TABLE[8][a]
+        return _srgb_table(8)[a]
     if a.dtype == np.uint16:
-        return _SRGB_TABLE[16][a]
+        return _srgb_table(16)[a]
     return np.clip(a.astype(np.float32), 0, None)  # float: taken as linear already
 
 
-#: sRGB decoding of every 8- and 16-bit value, looked up instead of computed per pixel.
-_SRGB_TABLE = {bits: srgb_to_linear(np.arange(2 ** bits) / (2 ** bits - 1)).astype(np.float32) for bits in (8, 16)}
+@cache
+def _srgb_table(bits: int) -> np.ndarray:
+    """sRGB decoding of every ``bits``-bit value, looked up instead of computed per pixel (made when first
+    needed: every impasto command imports this module, and the 16-bit table costs a few milliseconds)."""
+    return srgb_to_linear(np.arange(2 ** bits) / (2 ** bits - 1)).astype(np.float32)
 
 
 #: Rec. 709 luminance of linear RGB.
