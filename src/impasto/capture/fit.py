@@ -45,8 +45,9 @@ DIFFUSE_QUANTILE = 0.9
 #: Pixels whose diffuse colour share is below this are grey: colour cannot tell their highlights.
 GREY_SHARE = 0.05
 #: Photos' gains (exposure, a dimming light): each photo against a fit of the others, over a sample of
-#: :data:`GAIN_PIXELS` pixels, this many times (:func:`_gains`).
-GAIN_ROUNDS, GAIN_PIXELS = 2, 20_000
+#: :data:`GAIN_PIXELS` pixels, at most this many times, until no gain moves by more than
+#: :data:`GAIN_SETTLED` (:func:`_gains`).
+GAIN_ROUNDS, GAIN_PIXELS, GAIN_SETTLED = 5, 20_000, 0.01
 #: Gains within this of 1 are taken for equal exposures and left alone.
 GAIN_TOLERANCE = 0.05
 #: Gains are kept only if they lower the fit's median residual by this share, and with this many photos.
@@ -498,7 +499,7 @@ def _tile_samples(lum, chroma, clipped, gains, r0: int, r1: int, mode: str, fall
 def _gains(lum, chroma, clipped, lighting: Lighting, mode: str) -> np.ndarray:
     """Each photo's gain relative to the others' (median 1): each photo judged by a fit to the others alone
     (so that its own samples do not pull the prediction towards them), over a sample of pixels, those the
-    model fits best: the median ratio of its samples to that prediction, refitted :data:`GAIN_ROUNDS` times.
+    model fits best: the median ratio of its samples to that prediction, refitted until the gains settle.
     Gains are kept only where they fit the photos better: the median residual of a fit of them all, as a
     share of the albedo, :data:`GAIN_BETTER` lower with the gains than without. Fewer than
     :data:`GAIN_PHOTOS` photos leave too few samples to tell a gain from a normal: all 1."""
@@ -512,6 +513,7 @@ def _gains(lum, chroma, clipped, lighting: Lighting, mode: str) -> np.ndarray:
     sub_clipped = clipped[:, rows]
     L, falloff = lighting.rows(rows)
     for _ in range(GAIN_ROUNDS):
+        before = gains
         fitted, y, exclude = _tile_samples(sub_lum, sub_chroma, sub_clipped, gains, 0, len(rows), mode, falloff)
         step = np.ones(n_img)
         for k in range(n_img):
@@ -533,9 +535,12 @@ def _gains(lum, chroma, clipped, lighting: Lighting, mode: str) -> np.ndarray:
                 step[k] = _central_ratio(signal[k, good] / pred[good])
         gains = gains * step
         gains /= np.median(gains)
-    # a fit's model error alone (a diffuse that is not quite Lambertian) gives gains a few percent off:
-    # only photos clearly brighter or darker than the rest are corrected
-    gains = np.where(np.abs(gains - 1.0) > GAIN_TOLERANCE, gains, 1.0)
+        # a fit's model error alone (a diffuse that is not quite Lambertian) gives gains a few percent off:
+        # only photos clearly brighter or darker than the rest are corrected, and in every round, since the
+        # others' small errors would move the next round's estimate of a photo whose light no other shares
+        gains = np.where(np.abs(gains - 1.0) > GAIN_TOLERANCE, gains, 1.0)
+        if np.allclose(gains, before, rtol=GAIN_SETTLED, atol=0.0):
+            break
     if np.all(gains == 1.0):
         return gains
 
