@@ -21,6 +21,8 @@ import statistics
 import numpy as np
 from _common import gpu_times, synthetic_inputs
 
+from impasto.heightfield import HORIZON_SLICES
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -34,6 +36,7 @@ def main():
     from impasto.gl import Renderer
     from impasto.gl.programs import build_program
     from impasto.gl.programs import set_uniform as _set
+    from impasto.gl.relief import ReliefPasses
     from impasto.scene import Camera, Light, RenderSettings
 
     n = args.size
@@ -115,8 +118,63 @@ def main():
     for k in range(3):
         s = RenderSettings(height_scale=0.05 + 1e-4 * k)
         t += gpu_times(ctx, lambda s=s: r.relief.occlusion(s), 1, warmup=0)
-    print(f"| occlusion | {statistics.median(t) * 1000:.1f} |")
+    print(f"| occlusion at a new height scale (from the occlusion horizons) | {statistics.median(t) * 1000:.1f} |")
+    t = []
+    for _ in range(3):  # a relief of its own each time: the occlusion horizons are made once per relief
+        fresh = ReliefPasses(ctx, height, r.aspect, lambda tex: None)
+        t += gpu_times(ctx, lambda: fresh.occlusion_horizons(1.0), 1, warmup=0)
+        fresh.release()
+    print(f"| occlusion horizons (once per relief) | {statistics.median(t) * 1000:.1f} |")
+    moving_light(args, painting, height, r, fbo, size)
     r.release()
+
+
+def moving_light(args, painting, height, marched, fbo, size):
+    """Frames whose light (or height scale) changes every time, the oblique view at 131k triangles:
+    shadows marched once per light (the frame plus a visibility pass) against shadows looked up in the
+    horizon map (made once, timed in its own table); each against the frame without shadows."""
+    import itertools
+
+    from impasto.gl import Renderer
+    from impasto.scene import Camera, Light, RenderSettings
+
+    ctx = marched.ctx
+    horizon = Renderer(painting, height, horizons=True)
+    base = RenderSettings(grid=256, samples=1, size=size, camera=Camera("oblique"), mode="both", shadows=False, occlusion=False)
+    count = itertools.count()
+
+    def lit(k, **extra):  # a light not seen before: azimuths 7.3 degrees apart, 35 degrees high
+        return base.replace(shadows=True, light=Light.raking((7.3 * k) % 360.0, 35.0), **extra)
+
+    hmap = gpu_times(ctx, lambda: horizon.relief.horizons(), 1, warmup=0)[0]
+    memory = sum(t.width * t.height * 8 for t in horizon.relief.horizons()) / 2 ** 20
+    rows = {
+        "`both`, no shadows": lambda: marched.draw(base, size),
+        "+ shadows, a new light each frame, marched": lambda: marched.draw(lit(next(count)), size),
+        "+ shadows, a new light each frame, horizon map": lambda: horizon.draw(lit(next(count)), size),
+        "+ soft shadows (4 deg), a new light each frame, horizon map": lambda: horizon.draw(lit(next(count), light_size=4.0), size),
+        "+ shadows, a new height scale each frame, horizon map": lambda: horizon.draw(
+            base.replace(shadows=True, height_scale=0.05 + 1e-4 * (next(count) % 500)), size),
+    }
+    for fn in rows.values():  # compile outside the timing
+        fbo.use()
+        fn()
+    times: dict = {k: [] for k in rows}
+    for _ in range(3):
+        for k, fn in rows.items():
+            fbo.use()
+            times[k] += gpu_times(ctx, fn, max(3, args.reps // 3), warmup=0)
+    med = {k: statistics.median(v) * 1000 for k, v in times.items()}
+    print()
+    print(f"| a light that moves: 131,072 triangles, {size[0]}x{size[1]} | ms / frame | x no shadows |")
+    print("|:---|---:|---:|")
+    for k, v in med.items():
+        print(f"| {k} | {v:.1f} | {v / med['`both`, no shadows']:.2f} |")
+    print()
+    print(f"| once per relief ({height.shape[1]}x{height.shape[0]}) | ms | memory |")
+    print("|:---|---:|---:|")
+    print(f"| horizon map, {HORIZON_SLICES} azimuths, RGBA16F | {hmap * 1000:.0f} | {memory:.0f} MB |")
+    horizon.release()
 
 
 if __name__ == "__main__":

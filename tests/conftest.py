@@ -29,13 +29,13 @@ def gl(gl_context):
 
 @pytest.fixture
 def renderer(gl):
-    """``make(painting, height)`` -> an :class:`impasto.gl.Renderer`, all released after the test."""
+    """``make(painting, height, **options)`` -> an :class:`impasto.gl.Renderer`, all released after the test."""
     from impasto.gl import Renderer
 
     made = []
 
-    def make(painting, height):
-        r = Renderer(painting, height)
+    def make(painting, height, **options):
+        r = Renderer(painting, height, **options)
         made.append(r)
         return r
 

@@ -8,7 +8,7 @@ import pytest
 from helpers.files import square_obj
 
 from impasto import Camera, Light, Material, RenderSettings
-from impasto.heightfield import ambient_occlusion, light_visibility
+from impasto.heightfield import ambient_occlusion, horizon_visibility, light_visibility
 
 
 def _wall(rows=64, cols=64, at=32):
@@ -163,3 +163,82 @@ def test_curved_meshes_march_in_the_tangent_frame_and_agree_with_the_plane(rende
     assert (plane[32, 22:30] < 120).all()  # (the shadow is there)
     sphere = base.replace(mesh="sphere", camera=Camera("oblique"), mode="both", size=(96, 96))
     assert np.abs(r.render(sphere).astype(int) - r.render(sphere.replace(shadows=False)).astype(int)).max() > 30
+
+
+def _strokes_and_bumps(rows=120, cols=180, seed=2):
+    """Ridges of paint at the brushes' scale plus round blobs: relief with shadows at every azimuth."""
+    rng = np.random.default_rng(seed)
+    y, x = np.mgrid[0:rows, 0:cols]
+    h = np.zeros((rows, cols))
+    for _ in range(12):
+        k, turn, phase = rng.uniform(2 * np.pi / 30, 2 * np.pi / 8), rng.uniform(0, np.pi), rng.uniform(0, 2 * np.pi)
+        h += rng.uniform(0.1, 0.4) * np.maximum(np.sin(k * (np.cos(turn) * x + np.sin(turn) * y) + phase), 0.0) ** 2
+    for _ in range(15):
+        cx, cy, w = rng.uniform(0, cols), rng.uniform(0, rows), rng.uniform(3, 10)
+        h += rng.uniform(0.3, 1.0) * np.exp(-((x - cx) ** 2 + (y - cy) ** 2) / (2 * w * w))
+    return (h / h.max()).astype(np.float32)
+
+
+def _iou(a, b):
+    shade_a, shade_b = a < 0.5, b < 0.5
+    return float((shade_a & shade_b).sum() / max((shade_a | shade_b).sum(), 1))
+
+
+@pytest.mark.parametrize("scale", [0.06, -0.06])
+def test_hard_shadows_from_the_horizon_map_match_the_march_at_any_azimuth(renderer, scale):
+    """Shadow masks from the horizon map (32 azimuths, made once) against the exact NumPy march, on azimuths
+    on and between the map's, at elevations 10-60 degrees: intersection over union at least 0.9."""
+    h = _strokes_and_bumps()
+    r = renderer(np.full(h.shape + (3,), 128, np.uint8), h)
+    m = r.relief.read_horizons(scale)
+    scores = {}
+    for elevation in (10.0, 20.0, 35.0, 60.0):
+        for azimuth in (0.0, 30.0, 100.0, 200.0, 317.0):
+            d = _raking(azimuth, elevation)
+            ref = light_visibility(h, scale, direction=d, midlevel=0.3)  # (the midlevel cancels in both)
+            if (ref < 0.5).mean() > 0.002:
+                scores[(elevation, azimuth)] = _iou(horizon_visibility(m, scale, d), ref)
+    assert len(scores) >= 15, scores  # the case has shadows at most lights
+    assert min(scores.values()) >= 0.9, scores
+
+
+def test_soft_shadows_from_the_horizon_map_have_the_march_s_penumbra(renderer):
+    """A wall under a 30-degree light 4 and 10 degrees across, lit along one of the map's azimuths and
+    between two: the penumbra (visibility strictly between 0.02 and 0.98) as wide as the march's, within
+    10 %, and the core of the shadow (visibility 0.02 or less) as long to a texel."""
+    h = _wall(256, 384, 192).astype(np.float32)
+    r = renderer(np.full(h.shape + (3,), 128, np.uint8), h)
+    m = r.relief.read_horizons()
+    width = lambda v: int(((v > 0.02) & (v < 0.98)).sum())  # noqa: E731
+    for azimuth in (0.0, 5.0):
+        for size in (4.0, 10.0):
+            d = _raking(azimuth, 30.0)
+            ref = light_visibility(h, 0.2, direction=d, light_size=size)[128]
+            got = horizon_visibility(m, 0.2, d, size)[128]
+            assert width(ref) > 10 and abs(width(got) - width(ref)) <= 0.1 * width(ref), (azimuth, size, width(got), width(ref))
+            umbra = lambda v: int((v <= 0.02).sum())  # noqa: E731
+            assert abs(umbra(got) - umbra(ref)) <= 1 and np.abs(got - ref).max() < 0.25, (azimuth, size)
+
+
+def test_a_renderer_for_a_moving_light_draws_the_march_s_shadows_from_one_horizon_map(renderer, monkeypatch):
+    """``horizons=True``: every light and height scale from one horizon map, no visibility pass, the picture
+    the marched one's to 35 dB (32 under a hard light: the march's texture blurs a hard edge over a texel,
+    the lookup keeps it sharp); ``"auto"``: the first light marched, the map used from the second on."""
+    h = _strokes_and_bumps(96, 144)
+    painting = np.random.default_rng(0).integers(60, 200, h.shape + (3,)).astype(np.uint8)
+    marched, looked_up, auto = renderer(painting, h), renderer(painting, h, horizons=True), renderer(painting, h, horizons="auto")
+    calls = []
+    for r in (looked_up, auto):
+        made = r.relief.visibility
+        monkeypatch.setattr(r.relief, "visibility", lambda s, r=r, made=made: calls.append(r) or made(s))
+    for scale, az, el, size, camera, bound in ((0.06, 30.0, 15.0, 0.0, "top", 32.0), (0.08, 200.0, 20.0, 4.0, "top", 35.0),
+                                               (0.06, 100.0, 20.0, 2.0, "oblique", 35.0)):
+        s = RenderSettings(mode="both", shadows=True, occlusion=False, height_scale=scale, light=Light.raking(az, el),
+                           light_size=size, size=(288, 192), camera=Camera(camera))
+        a, b = marched.render(s).astype(float), looked_up.render(s).astype(float)
+        psnr = 10 * math.log10(255.0 ** 2 / max(float(np.mean((a - b) ** 2)), 1e-9))
+        assert psnr >= bound, (s.light, psnr)
+        assert np.mean(np.abs(a - marched.render(s.replace(shadows=False)).astype(float))) > 1.0  # shadows show
+        auto.render(s)
+    assert [r is auto for r in calls] == [True]  # the looked-up renderer never marched; "auto" once
+    assert looked_up.relief.has_horizons(0.06) and not marched.relief.has_horizons(0.06)

@@ -297,6 +297,55 @@ def ambient_occlusion(height, height_scale: float, aspect: float | None = None, 
 SHADOW_MAX_STEPS = 512
 
 
+#: Azimuths of the horizon map (the renderer's ``horizons.frag``): 2 pi k / 32 from the plane's +x towards +y.
+HORIZON_SLICES = 32
+#: The horizon map's rays: a sample at every texel up to this many, then distances this much farther
+#: each time (:func:`horizon_distances`).
+HORIZON_DENSE, HORIZON_GROWTH = 8, 1.2
+
+
+def horizon_distances(rows: int, cols: int) -> tuple[np.ndarray, np.ndarray]:
+    """Where the horizon map samples each ray: distances in texels (1, 2, ..., :data:`HORIZON_DENSE`, then
+    growing by :data:`HORIZON_GROWTH`, up to :data:`SHADOW_MAX_STEPS` or the painting's diagonal, as the
+    march goes), and the mip level each is read at, a whole one (the mean over about half the spacing to
+    the previous sample, so that relief between samples still counts)."""
+    far = min(float(SHADOW_MAX_STEPS), math.hypot(rows, cols))
+    t = [float(k) for k in range(1, min(HORIZON_DENSE, int(far)) + 1)]
+    while t[-1] < far:
+        t.append(min(far, max(t[-1] + 1.0, t[-1] * HORIZON_GROWTH)))
+    d = np.asarray(t)
+    spacing = np.diff(np.concatenate([[0.0], d]))
+    return d, np.maximum(np.floor(np.log2(np.maximum(spacing, 1.0))) - 1.0, 0.0)
+
+
+def horizon_weights(direction) -> tuple[tuple[int, float], tuple[int, float]]:
+    """The two azimuths of the horizon map either side of a directional light's (``direction`` towards it,
+    object space) and their weights, linear in the azimuth: ``((k0, w0), (k1, w1))``. The renderer binds
+    these; :func:`horizon_visibility` reads the same."""
+    d = np.asarray(direction, np.float64)
+    x = (math.atan2(d[1], d[0]) % (2 * math.pi)) / (2 * math.pi) * HORIZON_SLICES
+    k0 = int(math.floor(x)) % HORIZON_SLICES
+    f = x - math.floor(x)
+    return (k0, 1.0 - f), ((k0 + 1) % HORIZON_SLICES, f)
+
+
+def horizon_visibility(horizons, height_scale: float, direction, light_size: float = 0.0) -> np.ndarray:
+    """How much of a directional light each texel sees, from a horizon map ``horizons`` (H, W,
+    :data:`HORIZON_SLICES`: the steepest rise per azimuth, slope of the unscaled height per object unit,
+    of ``sign(height_scale) * height``): the horizon ``atan(|s| m)`` between the two azimuths
+    (:func:`horizon_weights`), the light's disk over it (:func:`_visible_fraction`). What the renderer's
+    ``SHADOWS_HORIZON`` computes per fragment; :func:`light_visibility` is the exact march it stands for."""
+    d = np.asarray(direction, np.float64)
+    d = d / np.linalg.norm(d)
+    m = np.asarray(horizons, np.float64)
+    (k0, w0), (k1, w1) = horizon_weights(d)
+    lxy = math.hypot(d[0], d[1])
+    if lxy < 1e-6:
+        return np.ones(m.shape[:2], np.float32)
+    horizon = np.arctan(abs(float(height_scale)) * (w0 * m[..., k0] + w1 * m[..., k1]))
+    return _visible_fraction(math.atan2(d[2], lxy), horizon, np.radians(float(light_size)) / 2.0)
+
+
 def _visible_fraction(elevation, horizon, radius):
     """How much of a light disk of angular ``radius`` centred ``elevation`` above the horizontal shows over
     a ``horizon`` (all radians): the area of the disk above a horizontal line, ``(pi - acos x + x sqrt(1 - x^2)) / pi``

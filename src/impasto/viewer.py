@@ -98,7 +98,7 @@ class Viewer:
         from .gl import Renderer
 
         self.ctx = self.wnd.ctx
-        self.renderer = Renderer(painting, height, ctx=self.ctx)
+        self.renderer = Renderer(painting, height, ctx=self.ctx, horizons="auto")  # the light is dragged
         self.frames, self.screenshot_path, self.save_settings_path = frames, screenshot, save_settings
         self.outputs = outputs  # an impasto.outputs.Outputs the closing files are written into (registered there)
         self.drag_grid = drag_grid

@@ -5,7 +5,11 @@ heightfield's size, one fragment per texel, made once for the settings it depend
   in (:meth:`ReliefPasses.use_slopes`);
 - ``visibility``: the light's visibility past the relief (R32F), per light, light size, height scale and
   midlevel; the exact march of :func:`impasto.heightfield.light_visibility`;
-- ``occlusion``: ambient occlusion (R32F), per height scale; :func:`impasto.heightfield.ambient_occlusion`.
+- ``occlusion``: ambient occlusion (R32F), per height scale (:func:`impasto.heightfield.ambient_occlusion`),
+  from the occlusion horizons (``occlusion_horizons``: 8 directions, within its radius), once per relief;
+- ``horizons``: the horizon map (eight RGBA16F textures, 32 azimuths), once per heightfield (and sign of
+  the height scale): the shadows of every directional light and height scale from it, looked up
+  (``surface.frag`` ``SHADOWS_HORIZON``) instead of marched per light.
 """
 
 from __future__ import annotations
@@ -15,7 +19,15 @@ from typing import Callable
 import numpy as np
 
 from ..errors import InputError
-from ..heightfield import NORMAL_FILTERS, SHADOW_MAX_STEPS, occlusion_offsets
+from ..heightfield import (
+    HORIZON_DENSE,
+    HORIZON_GROWTH,
+    HORIZON_SLICES,
+    NORMAL_FILTERS,
+    SHADOW_MAX_STEPS,
+    horizon_distances,
+    occlusion_offsets,
+)
 from ..scene import PointLight, RenderSettings
 from .context import bind_default_framebuffer
 from .programs import FullscreenPass
@@ -44,6 +56,8 @@ class ReliefPasses:
         self._gradients: dict = {}
         self._visibility = Recent(lambda tex: tex.release())  # light, scale, midlevel, size -> R32F texture
         self._occlusions = Recent(lambda tex: tex.release())  # height scale -> R32F texture
+        self._horizons: dict[float, list] = {}  # sign of the height scale -> eight RGBA16F textures
+        self._occlusion_rises: dict[float, list] = {}  # sign of the height scale -> two RGBA32F textures
 
     def z_max(self, settings: RenderSettings) -> float:
         """The highest paint above the surface, object units: ``s (max h - midlevel)`` (min h if s < 0)."""
@@ -76,14 +90,28 @@ class ReliefPasses:
             self._gradients[normal_filter] = tex
         return self._gradients[normal_filter]
 
+    def _visibility_key(self, settings: RenderSettings) -> tuple:
+        light = settings.light
+        point = isinstance(light, PointLight)
+        vector = tuple(light.position) if isinstance(light, PointLight) else tuple(light.direction)
+        return (point, vector, float(settings.height_scale), float(settings.midlevel), float(settings.light_size))
+
+    def light_moved(self, settings: RenderSettings) -> bool:
+        """Whether these settings' light would be the second marched (another light, height scale or light
+        size has been): from then on a renderer with ``horizons="auto"`` uses the horizon map."""
+        return len(self._visibility) > 0 and self._visibility_key(settings) not in self._visibility
+
+    def has_horizons(self, height_scale: float) -> bool:
+        """Whether the horizon map for this height scale's sign is made."""
+        return (1.0 if height_scale >= 0 else -1.0) in self._horizons
+
     def visibility(self, settings: RenderSettings):
         """The light's visibility past the relief per heightfield texel (R32F, visibility.frag), made once
         per light, light size, height scale and midlevel (the last few are kept: a dragged light)."""
         light = settings.light
         point = isinstance(light, PointLight)
         vector = tuple(light.position) if isinstance(light, PointLight) else tuple(light.direction)
-        key = (point, vector, float(settings.height_scale), float(settings.midlevel), float(settings.light_size))
-        return self._visibility.get(key, lambda: self._texel_pass(
+        return self._visibility.get(self._visibility_key(settings), lambda: self._texel_pass(
             "visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
             u_light=vector, u_height_scale=float(settings.height_scale), u_midlevel=float(settings.midlevel),
             u_aspect=self.aspect, u_z_max=self.z_max(settings),
@@ -91,29 +119,70 @@ class ReliefPasses:
 
     def occlusion(self, settings: RenderSettings):
         """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy
-        :func:`~impasto.heightfield.ambient_occlusion` on the GPU), made once per height scale."""
+        :func:`~impasto.heightfield.ambient_occlusion` on the GPU), made once per height scale from the
+        occlusion horizons (:meth:`occlusion_horizons`, once per relief): a new height scale is one cheap pass."""
         key = float(settings.height_scale)
+        rises = self.occlusion_horizons(key)
+        return self._occlusions.get(key, lambda: self._texel_pass(
+            "occlusion.frag", (), {"u_rises0": rises[0], "u_rises1": rises[1]}, u_height_scale=key))
 
-        def make():
+    def occlusion_horizons(self, height_scale: float) -> list:
+        """For each of the occlusion's 8 directions, the steepest rise of ``sign(height_scale) * height``
+        within its radius (occlusion_horizons.frag): two RGBA32F textures, made once per sign and kept."""
+        sign = 1.0 if height_scale >= 0 else -1.0
+        if sign not in self._occlusion_rises:
             hh, hw = self.height.shape
             table = occlusion_offsets(hh, hw, self.aspect)
             offsets = self.ctx.texture((table.shape[1], table.shape[0]), 3, table.astype(np.float32).tobytes(), dtype="f4")
             offsets.filter = (self._mgl.NEAREST, self._mgl.NEAREST)
             try:
-                return self._texel_pass("occlusion.frag", (), {"u_height": self.height_texture, "u_offsets": offsets},
-                                        u_height_scale=key)
+                self._occlusion_rises[sign] = self._texel_pass(
+                    "occlusion_horizons.frag", (), {"u_height": self.height_texture, "u_offsets": offsets},
+                    components=4, targets=2, u_sign=sign)
             finally:
                 offsets.release()
+        return self._occlusion_rises[sign]
 
-        return self._occlusions.get(key, make)
+    def horizons(self, sign: float = 1.0) -> list:
+        """The horizon map of ``sign * height`` (``horizons.frag``): eight RGBA16F textures the heightfield's
+        size, azimuth ``k`` of :data:`~impasto.heightfield.HORIZON_SLICES` in channel ``k % 4`` of texture
+        ``k // 4``; each the steepest rise seen, as a slope per object unit of the unscaled height. Made
+        once per sign (a negative height scale looks at ``-height``) and kept."""
+        sign = 1.0 if sign >= 0 else -1.0
+        if sign not in self._horizons:
+            hh, hw = self.height.shape
+            distances, _ = horizon_distances(hh, hw)
+            mean = self.ctx.texture((hw, hh), 1, np.ascontiguousarray(self.height[::-1]).tobytes(), dtype="f4")
+            mean.build_mipmaps()
+            mean.filter = (self._mgl.LINEAR_MIPMAP_NEAREST, self._mgl.LINEAR)  # whole levels: one bilinear read
+            mean.repeat_x = mean.repeat_y = False
+            try:
+                self._horizons[sign] = self._texel_pass(
+                    "horizons.frag", (), {"u_height": mean}, components=4, targets=HORIZON_SLICES // 4, dtype="f2",
+                    u_aspect=self.aspect, u_sign=sign, u_h_max=float((sign * self.height).max()),
+                    u_count=len(distances), u_dense=float(HORIZON_DENSE), u_growth=float(HORIZON_GROWTH),
+                    u_far=float(distances[-1]))
+            finally:
+                mean.release()
+        return self._horizons[sign]
 
-    def _texel_pass(self, fragment: str, defines: tuple[str, ...], textures: dict, components: int = 1, **uniforms):
-        """A float texture the heightfield's size (``components`` channels), one fragment per texel of
-        ``fragment``, sampled linearly and clamped at the edges."""
+    def read_horizons(self, sign: float = 1.0) -> np.ndarray:
+        """The horizon map (:meth:`horizons`) as an (H, W, :data:`~impasto.heightfield.HORIZON_SLICES`) float32
+        array, top row first: what :func:`impasto.heightfield.horizon_visibility` reads."""
         hh, hw = self.height.shape
-        tex = self.ctx.texture((hw, hh), components, dtype="f4")
-        tex.repeat_x = tex.repeat_y = False
-        fbo = self.ctx.framebuffer([tex])
+        parts = [np.frombuffer(tex.read(), np.float16).reshape(hh, hw, 4)[::-1] for tex in self.horizons(sign)]
+        return np.concatenate(parts, axis=-1).astype(np.float32)
+
+    def _texel_pass(self, fragment: str, defines: tuple[str, ...], textures: dict, components: int = 1,
+                    targets: int = 0, dtype: str = "f4", **uniforms):
+        """A float texture the heightfield's size (``components`` channels), one fragment per texel of
+        ``fragment``, sampled linearly and clamped at the edges; with ``targets``, a list of that many
+        written at once (the fragment's outputs 0, 1, ...)."""
+        hh, hw = self.height.shape
+        made = [self.ctx.texture((hw, hh), components, dtype=dtype) for _ in range(max(targets, 1))]
+        for tex in made:
+            tex.repeat_x = tex.repeat_y = False
+        fbo = self.ctx.framebuffer(made)
         previous = self.ctx.fbo
         one = FullscreenPass(self.ctx, fragment, defines)
         try:
@@ -126,12 +195,16 @@ class ReliefPasses:
             else:
                 bind_default_framebuffer(self.ctx)
             fbo.release()
-        return tex
+        return made if targets else made[0]
 
     def release(self) -> None:
         """Free the textures."""
         self._visibility.clear()
         self._occlusions.clear()
+        for made in (*self._horizons.values(), *self._occlusion_rises.values()):
+            for tex in made:
+                tex.release()
+        self._horizons, self._occlusion_rises = {}, {}
         for tex in set(self._gradients.values()):  # (use_slopes shares one texture among the filters)
             tex.release()
         self._gradients = {}

@@ -1,31 +1,19 @@
 #version 330
-// Ambient occlusion of the displaced plane (R32F, the heightfield's size): for each direction of the
-// offsets table, the steepest rise within the radius seen from the texel, and the mean of
-// 1 - sin(horizon). impasto.heightfield.ambient_occlusion computes the same in NumPy from the same
-// table (impasto.heightfield.occlusion_offsets); edges clamp.
-#include "impasto.glsl"
-uniform sampler2D u_height;
-uniform sampler2D u_offsets;   // RGB32F, (steps, directions): column offset, row offset (down), distance
+// Ambient occlusion of the displaced plane (R32F, the heightfield's size) at height scale s, from the
+// occlusion horizons (occlusion_horizons.frag, made once per relief): for each of the 8 directions
+// the steepest rise within the radius, a slope m of the unscaled height (of -h for s < 0), so the rise
+// at scale s is |s| m; AO is the mean of 1 - sin(atan(|s| m)). impasto.heightfield.ambient_occlusion
+// computes the same in NumPy from the same table (impasto.heightfield.occlusion_offsets).
+uniform sampler2D u_rises0;    // directions 0-3
+uniform sampler2D u_rises1;    // directions 4-7
 uniform float u_height_scale;
 out float f_occlusion;
 
 void main()
 {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    ivec2 table = textureSize(u_offsets, 0);
-    float z = u_height_scale * impasto_height_texel(u_height, p);
-    float sum = 0.0;
-    for (int k = 0; k < table.y; ++k) {
-        float best = 0.0;
-        for (int j = 0; j < table.x; ++j) {
-            vec3 o = texelFetch(u_offsets, ivec2(j, k), 0).rgb;
-            if (o.z > 0.0) {
-                // rows run up in OpenGL textures, down in the table (NumPy's order)
-                float zq = u_height_scale * impasto_height_texel(u_height, p + ivec2(int(o.x), -int(o.y)));
-                best = max(best, (zq - z) / o.z);
-            }
-        }
-        sum += 1.0 - best / sqrt(1.0 + best * best);  // 1 - sin(atan(best))
-    }
-    f_occlusion = sum / float(table.y);
+    vec4 b0 = abs(u_height_scale) * texelFetch(u_rises0, p, 0);
+    vec4 b1 = abs(u_height_scale) * texelFetch(u_rises1, p, 0);
+    vec4 seen = 2.0 - b0 * inversesqrt(1.0 + b0 * b0) - b1 * inversesqrt(1.0 + b1 * b1);  // 1 - sin(atan(b)), twice
+    f_occlusion = dot(seen, vec4(1.0)) / 8.0;
 }
