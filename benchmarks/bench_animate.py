@@ -64,6 +64,32 @@ def _run(args, work: Path, w: int, h: int) -> None:
     print("|:---|---:|---:|")
     print(f"| rendered and read back (the renderer's rate) | {r:.2f} | 1.00 |")
     print(f"| written as .mp4 (H.264) | {f:.2f} | {f / r:.2f} |")
+    _shadows_or_not(args, work)
+
+
+def _shadows_or_not(args, work: Path) -> None:
+    """The whole ``impasto animate --motion light`` (a fresh process, a PNG-frames film of the painting at
+    its own size, so that no encoder's time hides the renderer's) with shadows and occlusion and without,
+    alternated; medians of the rounds. With shadows, the first frame's light is marched once and the
+    others come from the horizon map."""
+    import subprocess
+    import sys
+
+    command = [str(Path(sys.executable).with_name("impasto")), "animate", str(work / "painted"), "--motion", "light",
+               "--frames", str(args.frames)]
+    times: dict = {"on": [], "off": []}
+    for k in range(args.rounds):
+        for shadows in ("on", "off"):
+            t = time.perf_counter()
+            subprocess.run(command + ["-o", str(work / f"frames_{shadows}{k}"), "--shadows", shadows, "--occlusion", shadows],
+                           check=True, capture_output=True)
+            times[shadows].append(time.perf_counter() - t)
+    on, off = statistics.median(times["on"]), statistics.median(times["off"])
+    print()
+    print(f"| impasto animate --motion light, {args.frames} frames (PNG), the painting's size | seconds | x without |")
+    print("|:---|---:|---:|")
+    print(f"| shadows and occlusion off | {off:.2f} | 1.00 |")
+    print(f"| shadows and occlusion on (the defaults) | {on:.2f} | {on / off:.2f} |")
 
 
 if __name__ == "__main__":

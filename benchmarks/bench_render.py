@@ -141,7 +141,7 @@ def moving_light(args, painting, height, marched, fbo, size):
     ctx = marched.ctx
     horizon = Renderer(painting, height, horizons=True)
     base = RenderSettings(grid=256, samples=1, size=size, camera=Camera("oblique"), mode="both", shadows=False, occlusion=False)
-    count = itertools.count()
+    count = itertools.count(1)
 
     def lit(k, **extra):  # a light not seen before: azimuths 7.3 degrees apart, 35 degrees high
         return base.replace(shadows=True, light=Light.raking((7.3 * k) % 360.0, 35.0), **extra)
@@ -150,15 +150,17 @@ def moving_light(args, painting, height, marched, fbo, size):
     memory = sum(t.width * t.height * 8 for t in horizon.relief.horizons()) / 2 ** 20
     rows = {
         "`both`, no shadows": lambda: marched.draw(base, size),
+        "+ shadows, the same light (its visibility kept: the floor of a light change)": lambda: horizon.draw(lit(0), size),
         "+ shadows, a new light each frame, marched": lambda: marched.draw(lit(next(count)), size),
         "+ shadows, a new light each frame, horizon map": lambda: horizon.draw(lit(next(count)), size),
         "+ soft shadows (4 deg), a new light each frame, horizon map": lambda: horizon.draw(lit(next(count), light_size=4.0), size),
         "+ shadows, a new height scale each frame, horizon map": lambda: horizon.draw(
             base.replace(shadows=True, height_scale=0.05 + 1e-4 * (next(count) % 500)), size),
     }
-    for fn in rows.values():  # compile outside the timing
-        fbo.use()
-        fn()
+    for _ in range(8):  # compile outside the timing (the lookup's permutations: one texture or two, hard or soft)
+        for fn in rows.values():
+            fbo.use()
+            fn()
     times: dict = {k: [] for k in rows}
     for _ in range(3):
         for k, fn in rows.items():

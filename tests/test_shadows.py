@@ -8,6 +8,7 @@ import pytest
 from helpers.files import square_obj
 
 from impasto import Camera, Light, Material, RenderSettings
+from impasto.gl.relief import HORIZON_COST
 from impasto.heightfield import ambient_occlusion, horizon_visibility, light_visibility
 
 
@@ -221,16 +222,18 @@ def test_soft_shadows_from_the_horizon_map_have_the_march_s_penumbra(renderer):
 
 
 def test_a_renderer_for_a_moving_light_draws_the_march_s_shadows_from_one_horizon_map(renderer, monkeypatch):
-    """``horizons=True``: every light and height scale from one horizon map, no visibility pass, the picture
-    the marched one's to 35 dB (32 under a hard light: the march's texture blurs a hard edge over a texel,
-    the lookup keeps it sharp); ``"auto"``: the first light marched, the map used from the second on."""
+    """``horizons=True``: every light and height scale from one horizon map, never a march, the picture the
+    marched one's to 35 dB (32 under a hard light: the edges of a shadow fall a little apart where the map's
+    rise and the march's meet the light between texels); ``"auto"``: lights are marched until they would
+    have paid for the map (:data:`HORIZON_COST` steps), then looked up."""
     h = _strokes_and_bumps(96, 144)
     painting = np.random.default_rng(0).integers(60, 200, h.shape + (3,)).astype(np.uint8)
     marched, looked_up, auto = renderer(painting, h), renderer(painting, h, horizons=True), renderer(painting, h, horizons="auto")
-    calls = []
+    calls: dict = {looked_up: [], auto: []}  # whether each visibility asked for was looked up
     for r in (looked_up, auto):
         made = r.relief.visibility
-        monkeypatch.setattr(r.relief, "visibility", lambda s, r=r, made=made: calls.append(r) or made(s))
+        monkeypatch.setattr(r.relief, "visibility",
+                            lambda s, horizons=False, r=r, made=made: calls[r].append(horizons) or made(s, horizons))
     for scale, az, el, size, camera, bound in ((0.06, 30.0, 15.0, 0.0, "top", 32.0), (0.08, 200.0, 20.0, 4.0, "top", 35.0),
                                                (0.06, 100.0, 20.0, 2.0, "oblique", 35.0)):
         s = RenderSettings(mode="both", shadows=True, occlusion=False, height_scale=scale, light=Light.raking(az, el),
@@ -239,6 +242,13 @@ def test_a_renderer_for_a_moving_light_draws_the_march_s_shadows_from_one_horizo
         psnr = 10 * math.log10(255.0 ** 2 / max(float(np.mean((a - b) ** 2)), 1e-9))
         assert psnr >= bound, (s.light, psnr)
         assert np.mean(np.abs(a - marched.render(s.replace(shadows=False)).astype(float))) > 1.0  # shadows show
+    assert calls[looked_up] == [True] * 3 and looked_up.relief.has_horizons(0.06) and not marched.relief.has_horizons(0.06)
+    # a light sweep, low over a tall relief: marched while the steps are fewer than the map's cost
+    sweep = [RenderSettings(mode="both", shadows=True, occlusion=False, height_scale=0.3, light=Light.raking(7.0 * k, 10.0),
+                            size=(48, 32)) for k in range(30)]
+    steps = np.cumsum([auto.relief.march_steps(s) for s in sweep])
+    for s in sweep:
         auto.render(s)
-    assert [r is auto for r in calls] == [True]  # the looked-up renderer never marched; "auto" once
-    assert looked_up.relief.has_horizons(0.06) and not marched.relief.has_horizons(0.06)
+    switch = int(np.argmax(steps > HORIZON_COST))
+    assert 0 < switch < len(sweep) - 1, steps
+    assert calls[auto] == [False] * switch + [True] * (len(sweep) - switch) and auto.relief.has_horizons(0.3)

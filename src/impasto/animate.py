@@ -67,8 +67,8 @@ def film_length(frames: int | None = None, fps: float = DEFAULT_FPS, seconds: fl
     return frames, fps
 
 
-#: Motions whose every frame has another light or height scale: their shadows come from the horizon map,
-#: made once, instead of a march per frame (:class:`~impasto.gl.Renderer`'s ``horizons``).
+#: Motions whose every frame has another light or height scale: their shadows come from the horizon map
+#: once the frames marched would have paid for it (:class:`~impasto.gl.Renderer`'s ``horizons="auto"``).
 RELIT = ("light", "height")
 
 
@@ -144,7 +144,7 @@ def animate(painting, height=None, *, motion: str = "light", frames: int | None 
 def _frames(inputs, base, motion, count):
     from .gl import Renderer
 
-    renderer = Renderer(inputs.painting, inputs.height, horizons=motion in RELIT)
+    renderer = Renderer(inputs.painting, inputs.height, horizons="auto" if motion in RELIT else False)
     try:
         yield from render_film(renderer, frame_settings(base, motion, count))
     finally:
@@ -198,7 +198,7 @@ def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float
         else:
             outputs.file(out, kinds=(kind,), what="film")
         made = renderer is None
-        renderer = Renderer(inputs.painting, inputs.height, horizons=motion in RELIT) if made else renderer
+        renderer = Renderer(inputs.painting, inputs.height, horizons="auto" if motion in RELIT else False) if made else renderer
         try:
             files = _write(kind, render_film(renderer, settings), out, fps, size, count, outputs, progress)
         finally:

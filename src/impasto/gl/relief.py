@@ -14,7 +14,7 @@ heightfield's size, one fragment per texel, made once for the settings it depend
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -26,14 +26,20 @@ from ..heightfield import (
     NORMAL_FILTERS,
     SHADOW_MAX_STEPS,
     horizon_distances,
+    horizon_weights,
     occlusion_offsets,
 )
-from ..scene import PointLight, RenderSettings
+from ..scene import DirectionalLight, PointLight, RenderSettings
 from .context import bind_default_framebuffer
 from .programs import FullscreenPass
 from .recent import Recent
 
-__all__ = ["ReliefPasses"]
+__all__ = ["ReliefPasses", "HORIZON_COST"]
+
+#: What making the horizon map costs, in steps of the march from every texel: 32 azimuths of about 35
+#: reads each, a read of the map's about 2.6 times a step's (both measured on llvmpipe at 1024x1024:
+#: 3.9 s for the map, 179 ms for a march of 133 steps).
+HORIZON_COST = 3000
 
 
 class ReliefPasses:
@@ -54,10 +60,15 @@ class ReliefPasses:
         self.height_texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
         self.height_texture.repeat_x = self.height_texture.repeat_y = False
         self._gradients: dict = {}
-        self._visibility = Recent(lambda tex: tex.release())  # light, scale, midlevel, size -> R32F texture
-        self._occlusions = Recent(lambda tex: tex.release())  # height scale -> R32F texture
+        # an R32F texture that falls out is kept for the next pass: a moving light makes one a frame, and
+        # fresh memory costs llvmpipe more than the pass that fills it
+        self._spare: list = []
+        self._visibility = Recent(self._spare.append)  # light, scale, midlevel, size -> R32F texture
+        self._occlusions = Recent(self._spare.append)  # height scale -> R32F texture
         self._horizons: dict[float, list] = {}  # sign of the height scale -> eight RGBA16F textures
         self._occlusion_rises: dict[float, list] = {}  # sign of the height scale -> two RGBA32F textures
+        self._passes: dict[tuple, FullscreenPass] = {}  # (fragment, defines) -> its program, built once
+        self._marched_steps = 0  # the steps of the directional lights marched so far (horizons_pay)
 
     def z_max(self, settings: RenderSettings) -> float:
         """The highest paint above the surface, object units: ``s (max h - midlevel)`` (min h if s < 0)."""
@@ -96,26 +107,69 @@ class ReliefPasses:
         vector = tuple(light.position) if isinstance(light, PointLight) else tuple(light.direction)
         return (point, vector, float(settings.height_scale), float(settings.midlevel), float(settings.light_size))
 
-    def light_moved(self, settings: RenderSettings) -> bool:
-        """Whether these settings' light would be the second marched (another light, height scale or light
-        size has been): from then on a renderer with ``horizons="auto"`` uses the horizon map."""
-        return len(self._visibility) > 0 and self._visibility_key(settings) not in self._visibility
+    def march_steps(self, settings: RenderSettings) -> int:
+        """About how many steps the march of this light takes from each texel: as far as the light's lowest
+        edge can pass under the highest paint from the lowest, at most :data:`SHADOW_MAX_STEPS`."""
+        lo_h, hi_h = self.height_range
+        light = settings.light
+        d = np.asarray(light.position if isinstance(light, PointLight) else light.direction, np.float64)
+        low = max(float(np.arctan2(d[2], np.hypot(d[0], d[1]))) - float(np.radians(settings.light_size) / 2.0), 1e-3)
+        reach = abs(float(settings.height_scale)) * (hi_h - lo_h) / np.tan(low) * self.height.shape[0]
+        return int(min(np.ceil(reach), SHADOW_MAX_STEPS))
+
+    def horizons_pay(self, settings: RenderSettings) -> bool:
+        """Whether a renderer with ``horizons="auto"`` looks this light up in the horizon map: it is made,
+        or the lights marched so far and this one would cost more than making it (:data:`HORIZON_COST`):
+        a few lights, or lights high above a low relief, are marched; a light that keeps moving is not.
+        A light marched already is kept either way."""
+        if self._visibility_key(settings) in self._visibility:
+            return False
+        return self.has_horizons(settings.height_scale) or self._marched_steps + self.march_steps(settings) > HORIZON_COST
 
     def has_horizons(self, height_scale: float) -> bool:
         """Whether the horizon map for this height scale's sign is made."""
         return (1.0 if height_scale >= 0 else -1.0) in self._horizons
 
-    def visibility(self, settings: RenderSettings):
-        """The light's visibility past the relief per heightfield texel (R32F, visibility.frag), made once
-        per light, light size, height scale and midlevel (the last few are kept: a dragged light)."""
+    def visibility(self, settings: RenderSettings, horizons: bool = False):
+        """The light's visibility past the relief per heightfield texel (R32F), made once per light, light
+        size, height scale and midlevel (the last few are kept: a dragged light): marched
+        (visibility.frag), or with ``horizons`` for a directional light looked up in the horizon map
+        (horizon_visibility.frag; :meth:`horizons`, made once per relief), a pass of one or two reads a texel."""
         light = settings.light
+        key = self._visibility_key(settings)
+        if horizons and isinstance(light, DirectionalLight):
+            return self._visibility.get(key, lambda: self._looked_up(settings, light))
         point = isinstance(light, PointLight)
         vector = tuple(light.position) if isinstance(light, PointLight) else tuple(light.direction)
-        return self._visibility.get(self._visibility_key(settings), lambda: self._texel_pass(
+        if key not in self._visibility and not point:
+            self._marched_steps += self.march_steps(settings)
+        return self._visibility.get(key, lambda: self._texel_pass(
             "visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
             u_light=vector, u_height_scale=float(settings.height_scale), u_midlevel=float(settings.midlevel),
             u_aspect=self.aspect, u_z_max=self.z_max(settings),
             u_light_radius=float(np.radians(settings.light_size) / 2.0), u_max_steps=int(SHADOW_MAX_STEPS)))
+
+    def _looked_up(self, settings: RenderSettings, light: DirectionalLight):
+        """The visibility of a directional light from the horizon map: the two azimuths either side of the
+        light's (:func:`~impasto.heightfield.horizon_weights`), each a channel of its texture."""
+        d = np.asarray(light.direction, np.float64)
+        lxy = float(np.hypot(d[0], d[1]))
+        if lxy < 1e-6:  # overhead: never shadowed
+            return self._texel_pass("constant.frag", (), {}, u_value=1.0)
+        maps = self.horizons(settings.height_scale)
+        (k0, w0), (k1, w1) = horizon_weights(d)
+        two = k0 // 4 != k1 // 4
+        weights = [[0.0] * 4, [0.0] * 4]
+        weights[0][k0 % 4] = w0
+        weights[two][k1 % 4] += w1  # one texture read when it holds both
+        soft = settings.light_size > 0
+        textures = {"u_horizon_a": maps[k0 // 4], **({"u_horizon_b": maps[k1 // 4]} if two else {})}
+        uniforms: dict[str, Any] = {"u_horizon_weight_a": tuple(weights[0]), **({"u_horizon_weight_b": tuple(weights[1])} if two else {}),
+                    "u_height_scale": float(settings.height_scale), "u_light_tan": float(d[2] / lxy)}
+        if soft:
+            uniforms.update(u_light_elevation=float(np.arctan2(d[2], lxy)), u_light_radius=float(np.radians(settings.light_size) / 2.0))
+        defines = (("TWO_TEXTURES",) if two else ()) + (("SOFT",) if soft else ())
+        return self._texel_pass("horizon_visibility.frag", defines, textures, **uniforms)
 
     def occlusion(self, settings: RenderSettings):
         """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy
@@ -179,17 +233,20 @@ class ReliefPasses:
         ``fragment``, sampled linearly and clamped at the edges; with ``targets``, a list of that many
         written at once (the fragment's outputs 0, 1, ...)."""
         hh, hw = self.height.shape
-        made = [self.ctx.texture((hw, hh), components, dtype=dtype) for _ in range(max(targets, 1))]
+        if not targets and components == 1 and dtype == "f4" and self._spare:
+            made = [self._spare.pop()]
+        else:
+            made = [self.ctx.texture((hw, hh), components, dtype=dtype) for _ in range(max(targets, 1))]
         for tex in made:
             tex.repeat_x = tex.repeat_y = False
         fbo = self.ctx.framebuffer(made)
         previous = self.ctx.fbo
-        one = FullscreenPass(self.ctx, fragment, defines)
+        if (fragment, defines) not in self._passes:
+            self._passes[(fragment, defines)] = FullscreenPass(self.ctx, fragment, defines)
         try:
             fbo.use()
-            one.draw(textures, **uniforms)
+            self._passes[(fragment, defines)].draw(textures, **uniforms)
         finally:
-            one.release()
             if previous is not None:
                 previous.use()
             else:
@@ -201,10 +258,16 @@ class ReliefPasses:
         """Free the textures."""
         self._visibility.clear()
         self._occlusions.clear()
+        for tex in self._spare:
+            tex.release()
+        self._spare.clear()
         for made in (*self._horizons.values(), *self._occlusion_rises.values()):
             for tex in made:
                 tex.release()
         self._horizons, self._occlusion_rises = {}, {}
+        for one in self._passes.values():
+            one.release()
+        self._passes = {}
         for tex in set(self._gradients.values()):  # (use_slopes shares one texture among the filters)
             tex.release()
         self._gradients = {}

@@ -24,7 +24,6 @@ import numpy as np
 from ..camera import View, frame_camera
 from ..color import srgb_to_linear
 from ..errors import ImpastoError, InputError
-from ..heightfield import horizon_weights
 from ..mesh import BUILTIN_MESHES, Mesh, build_mesh
 from ..scene import DirectionalLight, PointLight, RenderSettings, default_grid
 from ..validate import as_height, as_painting
@@ -110,10 +109,10 @@ class Renderer:
     horizons : bool or "auto"
         For a light that moves (a viewer, a light sweep): True looks up the plane's shadows of directional
         lights in the horizon map (:meth:`ReliefPasses.horizons`, made once per relief), so that a new
-        light or height scale costs no pass; ``"auto"`` does so from the second light or height scale on
-        (the first frame is marched, the map made when the light first moves). Default False: the exact
-        march, once per light (:meth:`ReliefPasses.visibility`), cheaper for a few lights. Point lights
-        and curved meshes are marched either way.
+        light or height scale costs one cheap pass instead of a march; ``"auto"`` marches until the
+        lights marched would have paid for the map, then makes it (:meth:`ReliefPasses.horizons_pay`:
+        never more than twice the cheaper of the two). Default False: the exact march, once per light
+        (:meth:`ReliefPasses.visibility`). Point lights and curved meshes are marched either way.
 
     Textures, meshes, the heightfield's passes and programs are made once and reused across renders, so one
     renderer serves a whole gallery of figures or a viewer's frames.
@@ -263,7 +262,7 @@ class Renderer:
         margin = abs(settings.height_scale) * max(abs(lo_h - settings.midlevel), abs(hi_h - settings.midlevel))
         return frame_camera(settings.camera, lo, hi, size, depth_margin=margin)
 
-    def _surface_defines(self, settings: RenderSettings, view: View, horizons: bool = False) -> tuple[str, ...]:
+    def _surface_defines(self, settings: RenderSettings, view: View) -> tuple[str, ...]:
         d = []
         if settings.displaced:
             d.append("DISPLACED")
@@ -278,7 +277,7 @@ class Renderer:
         if settings.shading == "normals":
             d.append("SHADING_NORMALS")
         if self._shadowed(settings):
-            d.append("SHADOWS_TANGENT" if settings.mesh != "plane" else "SHADOWS_HORIZON" if horizons else "SHADOWS")
+            d.append("SHADOWS" if settings.mesh == "plane" else "SHADOWS_TANGENT")
         if self._occluded(settings):
             d.append("OCCLUSION")
         return tuple(d)
@@ -295,28 +294,11 @@ class Renderer:
         directional one."""
         if settings.mesh != "plane" or isinstance(settings.light, PointLight) or not self.horizons:
             return False
-        return (self.horizons is True or self.relief.has_horizons(settings.height_scale)
-                or self.relief.light_moved(settings))
+        return self.horizons is True or self.relief.horizons_pay(settings)
 
     @staticmethod
     def _occluded(settings: RenderSettings) -> bool:
         return settings.occlusion and settings.mode != "texture"
-
-    def _use_horizons(self, surface, horizons: list, settings: RenderSettings) -> None:
-        """Bind the two azimuths of the horizon map either side of the light's (textures 3 and 5) and their
-        weights (:func:`~impasto.heightfield.horizon_weights`), for ``SHADOWS_HORIZON``."""
-        light = settings.light
-        assert isinstance(light, DirectionalLight)  # (point lights are marched: _horizon_shadows)
-        (k0, w0), (k1, w1) = horizon_weights(light.direction)
-        weights = [[0.0] * 4, [0.0] * 4]
-        weights[0][k0 % 4] = w0
-        weights[k0 // 4 != k1 // 4][k1 % 4] += w1  # one texture (and one fetch) when it holds both
-        for k, unit, name, w in ((k0, 3, "a", weights[0]), (k1, 5, "b", weights[1])):
-            horizons[k // 4].use(unit)
-            set_uniform(surface, f"u_horizon_{name}", unit)
-            set_uniform(surface, f"u_horizon_weight_{name}", tuple(w))
-        set_uniform(surface, "u_horizon_two", k0 // 4 != k1 // 4)
-        set_uniform(surface, "u_light_radius", float(np.radians(settings.light_size) / 2.0))
 
     def _common_uniforms(self, prog, settings: RenderSettings, view: View, gm: _GpuMesh):
         set_uniform(prog, "u_view_proj", view.view_proj)
@@ -337,8 +319,7 @@ class Renderer:
         slope = self.relief.gradient(settings.normal_filter) if settings.pixel_normals else None
         # the passes over the heightfield bind their own textures: made before the surface's are bound
         lit_plane = self._shadowed(settings) and settings.mesh == "plane" and settings.wireframe != "only"
-        horizons = self.relief.horizons(settings.height_scale) if lit_plane and self._horizon_shadows(settings) else None
-        visibility = self.relief.visibility(settings) if lit_plane and horizons is None else None
+        visibility = self.relief.visibility(settings, horizons=self._horizon_shadows(settings)) if lit_plane else None
         occlusion = self.relief.occlusion(settings) if self._occluded(settings) and settings.wireframe != "only" else None
         if self._no_mipmaps and not self._magnified(settings, size):
             self._use_mipmaps()  # before the first draw that minifies: every such view samples them as always
@@ -352,7 +333,7 @@ class Renderer:
 
         surface = None
         if settings.wireframe != "only":
-            defines = self._surface_defines(settings, view, horizons is not None)
+            defines = self._surface_defines(settings, view)
             surface = self.program("surface.vert", "surface.frag", defines)
             self._common_uniforms(surface, settings, view, gm)
             self.decal.use(1)
@@ -363,8 +344,6 @@ class Renderer:
             if visibility is not None:
                 visibility.use(3)
                 set_uniform(surface, "u_visibility", 3)
-            elif horizons is not None:
-                self._use_horizons(surface, horizons, settings)
             elif self._shadowed(settings):  # SHADOWS_TANGENT: the ray marched per fragment
                 set_uniform(surface, "u_z_max", self.relief.z_max(settings))
                 set_uniform(surface, "u_light_radius", float(np.radians(settings.light_size) / 2.0))

@@ -3,8 +3,7 @@
 // framebuffer encodes the output. Defines: PIXEL_NORMALS (normal from the heightfield's slope texture),
 // FILTER_PAPER (the paper's normal formula instead), POINT_LIGHT, ORTHOGRAPHIC, SHADING_NORMALS,
 // SHADOWS (the light's visibility past the relief, from visibility.frag), OCCLUSION (the ambient
-// occlusion, from occlusion.frag): textures over the heightfield, sampled at v_uv; SHADOWS_HORIZON (a
-// directional light's visibility from the horizon map, horizons.frag, looked up here); SHADOWS_TANGENT
+// occlusion, from occlusion.frag): textures over the heightfield, sampled at v_uv; SHADOWS_TANGENT
 // (curved meshes: the shadow ray marched per fragment in the tangent frame, approximately).
 #include "impasto.glsl"
 #include "blinn_phong.glsl"
@@ -27,24 +26,14 @@ uniform vec3 u_eye;            // ORTHOGRAPHIC: unit direction towards the eye; 
 #ifdef SHADOWS
 uniform sampler2D u_visibility;
 #endif
-#ifdef SHADOWS_HORIZON
-// the horizon map's two azimuths either side of the light's (horizons.frag), each a channel of its texture
-uniform sampler2D u_horizon_a;
-uniform sampler2D u_horizon_b;
-uniform vec4 u_horizon_weight_a;
-uniform vec4 u_horizon_weight_b;
-uniform bool u_horizon_two;  // the two azimuths lie in two textures (else both in u_horizon_a)
-#endif
 #ifdef SHADOWS_TANGENT
 // a curved mesh: the shadow ray is marched here, per fragment, in the surface's tangent frame
 in vec3 v_surface_normal;
 uniform sampler2D u_height;
 uniform float u_midlevel;
 uniform float u_z_max;
-uniform int u_max_steps;
-#endif
-#if defined(SHADOWS_HORIZON) || defined(SHADOWS_TANGENT)
 uniform float u_light_radius;
+uniform int u_max_steps;
 #endif
 #ifdef OCCLUSION
 uniform sampler2D u_occlusion;
@@ -85,13 +74,6 @@ void main()
     float occlusion = 1.0;
 #ifdef SHADOWS
     visibility = texture(u_visibility, v_uv).r;
-#endif
-#ifdef SHADOWS_HORIZON
-    float rise = dot(texture(u_horizon_a, v_uv), u_horizon_weight_a);
-    if (u_horizon_two) {
-        rise += dot(texture(u_horizon_b, v_uv), u_horizon_weight_b);
-    }
-    visibility = impasto_horizon_visibility(rise, l, abs(u_height_scale), u_light_radius);
 #endif
 #ifdef SHADOWS_TANGENT
     if (gl_FrontFacing) {

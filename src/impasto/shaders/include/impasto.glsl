@@ -142,21 +142,6 @@ float impasto_light_visibility(sampler2D heights, vec2 uv, vec3 l, float s, floa
     return impasto_visible_fraction(elevation, atan(best), radius);
 }
 
-// How much of a directional light (unit `l` towards it, angular `radius`) a point sees over the horizon
-// of slope `slope` (the horizon map's, per object unit of unscaled height) at height scale `s` >= 0.
-// A light overhead is never shadowed.
-float impasto_horizon_visibility(float slope, vec3 l, float s, float radius)
-{
-    float lxy = length(l.xy);
-    if (lxy < 1e-6) {
-        return 1.0;
-    }
-    if (radius <= 0.0) {
-        return s * slope < l.z / lxy ? 1.0 : 0.0;  // the light above the horizon: tangents compared
-    }
-    return impasto_visible_fraction(atan(l.z, lxy), atan(s * slope), radius);
-}
-
 // sRGB transfer functions (IEC 61966-2-1).
 vec3 impasto_srgb_to_linear(vec3 c)
 {
