@@ -10,7 +10,8 @@ For each sun elevation: the painting folder (default: the bundled photo painted 
 exported with a white base colour, Cycles renders it on the CPU with an orthographic front camera, a sun
 lamp (no ambient light, diffuse only: the principled BSDF's specular off) and the Standard view
 transform; impasto renders the same view with ``--blend 0`` (lighting only), ambient and specular 0, with
-shadows off and on. Both are blurred by about a pixel (the two renderers filter pixels differently) and
+shadows off, on (marched, as ``impasto render`` does) and on from the horizon map (as the viewer and
+films do once the light has moved enough). Both are blurred by about a pixel (the two renderers filter pixels differently) and
 compared by correlation over the painting. A table is printed; the images are left in ``--out``.
 """
 
@@ -91,6 +92,12 @@ def main() -> int:
     mask = np.ones((h, w), bool)
     mask[:3, :] = mask[-3:, :] = mask[:, :3] = mask[:, -3:] = False  # the edges: the two renderers' borders differ
 
+    import impasto as impasto_api
+    from impasto.folder import resolve_inputs
+    from impasto.gl import Renderer
+
+    inputs = resolve_inputs(white)
+    looked_up = Renderer(inputs.painting, inputs.height, horizons=True)
     rows = []
     for elevation in (float(e) for e in args.elevations.split(",")):
         az, el = math.radians(args.azimuth), math.radians(elevation)
@@ -109,11 +116,20 @@ def main() -> int:
                      "--light-size", "0.5", "--occlusion", "off", "--camera", "top"])
             a = _blur(_grey(mine))
             scores[shadows] = float(np.corrcoef(a[mask], ref[mask])[0, 1])
-        rows.append((elevation, scores["off"], scores["on"]))
-    print(f"| sun elevation | correlation with Cycles, shadows off | shadows on |   (images in {out})")
-    print("|---:|---:|---:|")
-    for elevation, off, on in rows:
-        print(f"| {elevation:g} deg | {off:.3f} | {on:.3f} |")
+        # the same view with the shadows looked up in the horizon map (what the viewer and films use)
+        settings = impasto_api.build_settings(
+            blend=0.0, ambient=0.0, specular=(0.0, 0.0, 0.0), light_azimuth=args.azimuth, light_elevation=elevation,
+            shadows=True, light_size=0.5, occlusion=False, camera="top", size=(w, h), height_scale=inputs.height_scale)
+        mine = out / f"impasto_{elevation:g}_horizon_map.png"
+        Image.fromarray(looked_up.render(settings)).save(mine)
+        a = _blur(_grey(mine))
+        scores["map"] = float(np.corrcoef(a[mask], ref[mask])[0, 1])
+        rows.append((elevation, scores["off"], scores["on"], scores["map"]))
+    looked_up.release()
+    print(f"| sun elevation | correlation with Cycles, shadows off | shadows on (marched) | from the horizon map |   (images in {out})")
+    print("|---:|---:|---:|---:|")
+    for elevation, off, on, looked in rows:
+        print(f"| {elevation:g} deg | {off:.3f} | {on:.3f} | {looked:.3f} |")
     return 0
 
 
