@@ -186,15 +186,12 @@ class ReliefPasses:
         sign = 1.0 if height_scale >= 0 else -1.0
         if sign not in self._occlusion_rises:
             hh, hw = self.height.shape
-            table = occlusion_offsets(hh, hw, self.aspect)
-            offsets = self.ctx.texture((table.shape[1], table.shape[0]), 3, table.astype(np.float32).tobytes(), dtype="f4")
-            offsets.filter = (self._mgl.NEAREST, self._mgl.NEAREST)
-            try:
-                self._occlusion_rises[sign] = self._texel_pass(
-                    "occlusion_horizons.frag", (), {"u_height": self.height_texture, "u_offsets": offsets},
-                    components=4, targets=2, u_sign=sign)
-            finally:
-                offsets.release()
+            table = occlusion_offsets(hh, hw, self.aspect)  # (8 directions, at most 8 steps, 3)
+            padded = np.zeros((8, 8, 3))
+            padded[:, : table.shape[1]] = table
+            self._occlusion_rises[sign] = self._texel_pass(
+                "occlusion_horizons.frag", (), {"u_height": self.height_texture}, components=4, targets=2,
+                u_sign=sign, u_offsets=[tuple(o) for o in padded.reshape(-1, 3)])
         return self._occlusion_rises[sign]
 
     def horizons(self, sign: float = 1.0) -> list:

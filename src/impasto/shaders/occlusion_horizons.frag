@@ -6,7 +6,8 @@
 // (impasto.heightfield.occlusion_offsets); edges clamp.
 #include "impasto.glsl"
 uniform sampler2D u_height;
-uniform sampler2D u_offsets;   // RGB32F, (steps, directions): column offset, row offset (down), distance
+// the offsets table, 8 directions of up to 8 steps each: column offset, row offset (down), distance (0: none)
+uniform vec3 u_offsets[64];
 uniform float u_sign;
 layout(location = 0) out vec4 f_rises0;
 layout(location = 1) out vec4 f_rises1;
@@ -14,13 +15,12 @@ layout(location = 1) out vec4 f_rises1;
 void main()
 {
     ivec2 p = ivec2(gl_FragCoord.xy);
-    ivec2 table = textureSize(u_offsets, 0);
     float z = u_sign * impasto_height_texel(u_height, p);
     float rises[8];
     for (int k = 0; k < 8; ++k) {
         float best = 0.0;
-        for (int j = 0; j < table.x; ++j) {
-            vec3 o = texelFetch(u_offsets, ivec2(j, k), 0).rgb;
+        for (int j = 0; j < 8; ++j) {
+            vec3 o = u_offsets[8 * k + j];
             if (o.z > 0.0) {
                 // rows run up in OpenGL textures, down in the table (NumPy's order)
                 float zq = u_sign * impasto_height_texel(u_height, p + ivec2(int(o.x), -int(o.y)));
