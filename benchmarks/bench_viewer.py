@@ -95,6 +95,23 @@ def main(argv=None) -> int:
             v._drag_button = v.wnd.mouse.left  # a button held: frames draw the drag grid
             rows.append((triangles, f"both, while dragging (grid {v.drag_grid})", timed(viewer_frame)))
             v._drag_button = None
+        # the light dragged (a button held: the drag grid; a new light each frame): shadows off, then on;
+        # with them on the first lights are marched and the horizon map is made once they would have paid
+        # for it (the warm-up frames here), every later light looked up
+        v._drag_button = v.wnd.mouse.left
+        for shadows in (False, True):
+            v.nav.settings = settings.replace(mode="both", shadows=shadows, occlusion=shadows)
+
+            def dragged_light():
+                v.nav.move_light(6.0, 0.0)
+                viewer_frame()
+
+            for _ in range(60 if shadows else 3):
+                dragged_light()
+            looked_up = " (from the horizon map)" if v.renderer.relief.has_horizons(settings.height_scale) else ""
+            rows.append((triangles, f"both, the light dragged, shadows and occlusion {'on' if shadows else 'off'}{looked_up}",
+                         timed(dragged_light)))
+        v._drag_button = None
     v.pool.shutdown()
     v.renderer.release()
     v.wnd.destroy()
