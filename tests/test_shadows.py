@@ -252,3 +252,15 @@ def test_a_renderer_for_a_moving_light_draws_the_march_s_shadows_from_one_horizo
     switch = int(np.argmax(steps > HORIZON_COST))
     assert 0 < switch < len(sweep) - 1, steps
     assert calls[auto] == [False] * switch + [True] * (len(sweep) - switch) and auto.relief.has_horizons(0.3)
+
+
+def test_a_heightfield_too_large_for_the_horizon_map_is_marched(renderer, monkeypatch):
+    import impasto.gl.relief as relief
+
+    h = _strokes_and_bumps(48, 72)
+    r = renderer(np.full(h.shape + (3,), 128, np.uint8), h, horizons=True)
+    monkeypatch.setattr(relief, "HORIZON_MAX_TEXELS", h.size - 1)
+    s = RenderSettings(mode="both", shadows=True, height_scale=0.1, light=Light.raking(30.0, 15.0), size=(72, 48))
+    shadowed = r.render(s)
+    assert not r.relief.has_horizons(0.1) and not r.relief.horizons_fit()
+    assert np.abs(shadowed.astype(int) - r.render(s.replace(shadows=False))).mean() > 1.0  # marched, not left out

@@ -34,8 +34,11 @@ from .context import bind_default_framebuffer
 from .programs import FullscreenPass
 from .recent import Recent
 
-__all__ = ["ReliefPasses", "HORIZON_COST"]
+__all__ = ["ReliefPasses", "HORIZON_COST", "HORIZON_MAX_TEXELS"]
 
+#: Heightfields of more texels than this are always marched: the horizon map takes 64 bytes a texel
+#: (512 MB here, a 2896x2896 heightfield).
+HORIZON_MAX_TEXELS = 8 * 1024 * 1024
 #: What making the horizon map costs, in steps of the march from every texel: 32 azimuths of about 35
 #: reads each, a read of the map's about 2.6 times a step's (both measured on llvmpipe at 1024x1024:
 #: 3.9 s for the map, 179 ms for a march of 133 steps).
@@ -119,12 +122,17 @@ class ReliefPasses:
 
     def horizons_pay(self, settings: RenderSettings) -> bool:
         """Whether a renderer with ``horizons="auto"`` looks this light up in the horizon map: it is made,
-        or the lights marched so far and this one would cost more than making it (:data:`HORIZON_COST`):
+        or the lights marched so far and this one would cost more than making it (:data:`HORIZON_COST`),
+        and it fits (:meth:`horizons_fit`):
         a few lights, or lights high above a low relief, are marched; a light that keeps moving is not.
         A light marched already is kept either way."""
-        if self._visibility_key(settings) in self._visibility:
+        if self._visibility_key(settings) in self._visibility or not self.horizons_fit():
             return False
         return self.has_horizons(settings.height_scale) or self._marched_steps + self.march_steps(settings) > HORIZON_COST
+
+    def horizons_fit(self) -> bool:
+        """Whether the horizon map is made at all: the heightfield has at most :data:`HORIZON_MAX_TEXELS`."""
+        return self.height.size <= HORIZON_MAX_TEXELS
 
     def has_horizons(self, height_scale: float) -> bool:
         """Whether the horizon map for this height scale's sign is made."""

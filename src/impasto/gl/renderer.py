@@ -112,7 +112,8 @@ class Renderer:
         light or height scale costs one cheap pass instead of a march; ``"auto"`` marches until the
         lights marched would have paid for the map, then makes it (:meth:`ReliefPasses.horizons_pay`:
         never more than twice the cheaper of the two). Default False: the exact march, once per light
-        (:meth:`ReliefPasses.visibility`). Point lights and curved meshes are marched either way.
+        (:meth:`ReliefPasses.visibility`). Point lights, curved meshes and heightfields too large for the
+        map (:data:`~impasto.gl.relief.HORIZON_MAX_TEXELS`) are marched either way.
 
     Textures, meshes, the heightfield's passes and programs are made once and reused across renders, so one
     renderer serves a whole gallery of figures or a viewer's frames.
@@ -294,7 +295,7 @@ class Renderer:
         directional one."""
         if settings.mesh != "plane" or isinstance(settings.light, PointLight) or not self.horizons:
             return False
-        return self.horizons is True or self.relief.horizons_pay(settings)
+        return (self.horizons is True and self.relief.horizons_fit()) or self.relief.horizons_pay(settings)
 
     @staticmethod
     def _occluded(settings: RenderSettings) -> bool:
