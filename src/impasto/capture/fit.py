@@ -47,7 +47,7 @@ GREY_SHARE = 0.05
 #: Photos' gains (exposure, a dimming light): each photo against a fit of the others, over a sample of
 #: :data:`GAIN_PIXELS` pixels, at most this many times, until no gain moves by more than
 #: :data:`GAIN_SETTLED` (:func:`_gains`).
-GAIN_ROUNDS, GAIN_PIXELS, GAIN_SETTLED = 5, 20_000, 0.01
+GAIN_ROUNDS, GAIN_PIXELS, GAIN_SETTLED = 3, 20_000, 0.01
 #: Gains within this of 1 are taken for equal exposures and left alone.
 GAIN_TOLERANCE = 0.05
 #: Gains are kept only if they lower the fit's median residual by this share, and with this many photos.
