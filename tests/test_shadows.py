@@ -264,3 +264,11 @@ def test_a_heightfield_too_large_for_the_horizon_map_is_marched(renderer, monkey
     shadowed = r.render(s)
     assert not r.relief.has_horizons(0.1) and not r.relief.horizons_fit()
     assert np.abs(shadowed.astype(int) - r.render(s.replace(shadows=False))).mean() > 1.0  # marched, not left out
+
+
+def test_a_renderer_s_horizons_option_is_checked(gl):
+    from impasto.errors import InputError
+    from impasto.gl import Renderer
+
+    with pytest.raises(InputError, match="True, False or 'auto'; got 'always'"):
+        Renderer(np.full((8, 8, 3), 128, np.uint8), np.zeros((8, 8), np.float32), horizons="always")

@@ -123,6 +123,8 @@ class Renderer:
         import moderngl
 
         self._mgl = moderngl
+        if isinstance(horizons, str) and horizons != "auto":
+            raise InputError(f"horizons must be True, False or 'auto'; got {horizons!r}")
         self.horizons = horizons if horizons == "auto" else bool(horizons)
         self.ctx = ctx if ctx is not None else get_context()
         self.painting = as_painting(painting)
