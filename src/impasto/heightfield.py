@@ -334,7 +334,7 @@ def horizon_visibility(horizons, height_scale: float, direction, light_size: flo
     :data:`HORIZON_SLICES`: the steepest rise per azimuth, slope of the unscaled height per object unit,
     of ``sign(height_scale) * height``): the horizon ``atan(|s| m)`` between the two azimuths
     (:func:`horizon_weights`), the light's disk over it (:func:`_visible_fraction`). What the renderer's
-    ``SHADOWS_HORIZON`` computes per fragment; :func:`light_visibility` is the exact march it stands for."""
+    ``horizon_visibility.frag`` computes per texel; :func:`light_visibility` is the exact march it stands for."""
     d = np.asarray(direction, np.float64)
     d = d / np.linalg.norm(d)
     m = np.asarray(horizons, np.float64)

@@ -8,8 +8,8 @@ heightfield's size, one fragment per texel, made once for the settings it depend
 - ``occlusion``: ambient occlusion (R32F), per height scale (:func:`impasto.heightfield.ambient_occlusion`),
   from the occlusion horizons (``occlusion_horizons``: 8 directions, within its radius), once per relief;
 - ``horizons``: the horizon map (eight RGBA16F textures, 32 azimuths), once per heightfield (and sign of
-  the height scale): the shadows of every directional light and height scale from it, looked up
-  (``surface.frag`` ``SHADOWS_HORIZON``) instead of marched per light.
+  the height scale): the visibility of any directional light at any height scale from it in a pass of
+  one or two reads a texel (horizon_visibility.frag) instead of a march.
 """
 
 from __future__ import annotations
@@ -111,11 +111,13 @@ class ReliefPasses:
         return (point, vector, float(settings.height_scale), float(settings.midlevel), float(settings.light_size))
 
     def march_steps(self, settings: RenderSettings) -> int:
-        """About how many steps the march of this light takes from each texel: as far as the light's lowest
-        edge can pass under the highest paint from the lowest, at most :data:`SHADOW_MAX_STEPS`."""
+        """About how many steps the march of this directional light takes from each texel: as far as the
+        light's lowest edge can pass under the highest paint from the lowest, at most :data:`SHADOW_MAX_STEPS`."""
         lo_h, hi_h = self.height_range
         light = settings.light
-        d = np.asarray(light.position if isinstance(light, PointLight) else light.direction, np.float64)
+        if isinstance(light, PointLight):  # (marched always; its rays stop under the light)
+            return int(SHADOW_MAX_STEPS)
+        d = np.asarray(light.direction, np.float64)
         low = max(float(np.arctan2(d[2], np.hypot(d[0], d[1]))) - float(np.radians(settings.light_size) / 2.0), 1e-3)
         reach = abs(float(settings.height_scale)) * (hi_h - lo_h) / np.tan(low) * self.height.shape[0]
         return int(min(np.ceil(reach), SHADOW_MAX_STEPS))

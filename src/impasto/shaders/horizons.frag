@@ -1,15 +1,16 @@
 #version 330
-// The horizon map (Max 1988; Sloan and Cohen 2000): for each heightfield texel and each of 16 azimuths,
+// The horizon map (Max 1988; Sloan and Cohen 2000): for each heightfield texel and each of 32 azimuths,
 // the steepest rise of the heightfield seen from the texel towards that azimuth, as a slope of the
 // unscaled height per object unit (the plane is `u_aspect` wide and 1 tall): max over the distances t
-// of (h(q) - h(p)) / t. Four RGBA targets hold the 16 azimuths, 2 pi k / 16 from the plane's +x towards +y.
+// of (h(q) - h(p)) / t. Eight RGBA targets hold the 32 azimuths, 2 pi k / 32 from the plane's +x towards +y.
 // A light of height scale s and elevation e then shows over the horizon atan(s m), whatever s is (the
 // slope scales with it and the midlevel cancels): shadows for any light and height scale from one pass.
-// The ray is sampled at u_count distances (u_distances, texels: every texel first, then farther apart,
-// up to the march's reach), each sample bilinear in the mip level that its
-// spacing allows (u_levels), the same table as impasto.heightfield.horizon_distances. Once no paint can
+// The ray is sampled at u_count distances, in texels: every texel up to u_dense, then u_growth times
+// farther each time, up to u_far (the march's reach), each sample bilinear in the mip level that its
+// spacing allows: the table of impasto.heightfield.horizon_distances. Once no paint can
 // rise above the horizon found ((u_h_max - h(p)) / t below it) the march stops: exact, and what makes
-// the pass cheap on the texels that see a near ridge. u_sign -1 makes the map of -h (negative scales).
+// the pass cheap on the texels that see a near ridge; past the samples at every texel, the near edge of
+// the ridge that set the horizon is bisected. u_sign -1 makes the map of -h (negative scales).
 #include "impasto.glsl"
 uniform sampler2D u_height;   // mipmapped (mean) heights
 uniform float u_aspect;
