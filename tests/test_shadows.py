@@ -272,3 +272,28 @@ def test_a_renderer_s_horizons_option_is_checked(gl):
 
     with pytest.raises(InputError, match="True, False or 'auto'; got 'always'"):
         Renderer(np.full((8, 8, 3), 128, np.uint8), np.zeros((8, 8), np.float32), horizons="always")
+
+
+def test_a_film_takes_one_shadow_method_throughout(gl):
+    """A light sweep low over a tall relief: marching its 40 lights would cost more than the horizon map, so
+    every frame is drawn from the map (none marched, none switched midway); a short sweep over a low
+    relief is marched throughout; the renderer marches again afterwards."""
+    from impasto.animate import frame_settings, render_film
+    from impasto.gl import Renderer
+
+    h = _strokes_and_bumps(48, 72)
+    r = Renderer(np.full(h.shape + (3,), 128, np.uint8), h)
+    try:
+        asked = []
+        made = r.relief.visibility
+        r.relief.visibility = lambda s, horizons=False: asked.append(horizons) or made(s, horizons)
+        tall = frame_settings(RenderSettings(shadows=True, height_scale=0.3, light=Light.raking(0.0, 10.0), size=(72, 48)), "light", 40)
+        low = frame_settings(RenderSettings(shadows=True, height_scale=0.02, size=(72, 48)), "light", 6)
+        assert r.relief.horizons_pay_for(tall) and not r.relief.horizons_pay_for(low)
+        list(render_film(r, tall))
+        assert asked == [True] * 40 and r.horizons is False
+        asked.clear()
+        list(render_film(r, low))
+        assert asked == [False] * 6
+    finally:
+        r.release()

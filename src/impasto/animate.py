@@ -67,11 +67,6 @@ def film_length(frames: int | None = None, fps: float = DEFAULT_FPS, seconds: fl
     return frames, fps
 
 
-#: Motions whose every frame has another light or height scale: their shadows come from the horizon map
-#: once the frames marched would have paid for it (:class:`~impasto.gl.Renderer`'s ``horizons="auto"``).
-RELIT = ("light", "height")
-
-
 def frame_settings(base: RenderSettings, motion: str, frames: int) -> list[RenderSettings]:
     """The settings of each of ``frames`` frames of ``motion`` starting from ``base``.
 
@@ -108,9 +103,17 @@ def film_size(size: tuple[int, int], suffix: str) -> tuple[int, int]:
 
 def render_film(renderer, settings: list[RenderSettings]) -> Iterator[np.ndarray]:
     """Each frame of ``settings`` rendered by ``renderer`` (one renderer: its mesh, textures and programs
-    are made once), uint8 (H, W, 3) sRGB."""
-    for s in settings:
-        yield renderer.render(s)
+    are made once), uint8 (H, W, 3) sRGB. A renderer that marches its shadows uses the horizon map for the
+    whole film when marching every frame's light would cost more
+    (:meth:`~impasto.gl.relief.ReliefPasses.horizons_pay_for`), and marches again after it."""
+    previous = renderer.horizons
+    if previous is False and renderer.relief.horizons_pay_for(settings):
+        renderer.horizons = True  # one method for the whole film: the horizon map, where marching costs more
+    try:
+        for s in settings:
+            yield renderer.render(s)
+    finally:
+        renderer.horizons = previous
 
 
 def animate(painting, height=None, *, motion: str = "light", frames: int | None = None, fps: float = 24.0,
@@ -144,7 +147,7 @@ def animate(painting, height=None, *, motion: str = "light", frames: int | None 
 def _frames(inputs, base, motion, count):
     from .gl import Renderer
 
-    renderer = Renderer(inputs.painting, inputs.height, horizons="auto" if motion in RELIT else False)
+    renderer = Renderer(inputs.painting, inputs.height)
     try:
         yield from render_film(renderer, frame_settings(base, motion, count))
     finally:
@@ -198,7 +201,7 @@ def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float
         else:
             outputs.file(out, kinds=(kind,), what="film")
         made = renderer is None
-        renderer = Renderer(inputs.painting, inputs.height, horizons="auto" if motion in RELIT else False) if made else renderer
+        renderer = Renderer(inputs.painting, inputs.height) if made else renderer
         try:
             files = _write(kind, render_film(renderer, settings), out, fps, size, count, outputs, progress)
         finally:

@@ -132,6 +132,13 @@ class ReliefPasses:
             return False
         return self.has_horizons(settings.height_scale) or self._marched_steps + self.march_steps(settings) > HORIZON_COST
 
+    def horizons_pay_for(self, frames) -> bool:
+        """Whether marching the lights of these frames (the directional ones with shadows, each once)
+        would cost more than making the horizon map (:data:`HORIZON_COST`), and it fits: for frames known
+        in advance, such as a film's, which then take one method throughout."""
+        lights = {self._visibility_key(s): s for s in frames if s.shadows and not isinstance(s.light, PointLight)}
+        return self.horizons_fit() and sum(self.march_steps(s) for s in lights.values()) > HORIZON_COST
+
     def horizons_fit(self) -> bool:
         """Whether the horizon map is made at all: the heightfield has at most :data:`HORIZON_MAX_TEXELS`."""
         return self.height.size <= HORIZON_MAX_TEXELS
