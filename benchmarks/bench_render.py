@@ -1,6 +1,7 @@
 """Frame time of the renderer per mode and triangle count, against a pass-through floor.
 
-Run:  python benchmarks/bench_render.py [--size 1024] [--reps 20]
+Run:  python benchmarks/bench_render.py [--size 1024] [--reps 20] [--grids 100,256,512] [--moving-grid 256]
+      (a GPU: --size 4096 --moving-grid 1000 for 4K at 2M triangles)
 
 The floor draws the same vertex array (same triangles, same index buffer, same framebuffer) with a
 pass-through shader: position transform and a constant colour. Each mode's frame is the renderer's own
@@ -29,6 +30,7 @@ def main():
     ap.add_argument("--size", type=int, default=1024)
     ap.add_argument("--reps", type=int, default=20)
     ap.add_argument("--grids", default="100,256,512", help="plane segments along the height (2 N^2 triangles)")
+    ap.add_argument("--moving-grid", type=int, default=256, help="the grid of the moving-light table")
     args = ap.parse_args()
 
     import moderngl
@@ -130,7 +132,8 @@ def main():
 
 
 def moving_light(args, painting, height, marched, fbo, size):
-    """Frames whose light (or height scale) changes every time, the oblique view at 131k triangles:
+    """Frames whose light (or height scale) changes every time, the oblique view at ``--moving-grid``
+    (256: 131k triangles; ``--size 4096 --moving-grid 1000`` is 4K at 2M triangles, for a GPU):
     shadows marched once per light (the frame plus a visibility pass) against shadows looked up in the
     horizon map (made once, timed in its own table); each against the frame without shadows."""
     import itertools
@@ -140,7 +143,8 @@ def moving_light(args, painting, height, marched, fbo, size):
 
     ctx = marched.ctx
     horizon = Renderer(painting, height, horizons=True)
-    base = RenderSettings(grid=256, samples=1, size=size, camera=Camera("oblique"), mode="both", shadows=False, occlusion=False)
+    grid = args.moving_grid
+    base = RenderSettings(grid=grid, samples=1, size=size, camera=Camera("oblique"), mode="both", shadows=False, occlusion=False)
     count = itertools.count(1)
 
     def lit(k, **extra):  # a light not seen before: azimuths 7.3 degrees apart, 35 degrees high
@@ -168,7 +172,7 @@ def moving_light(args, painting, height, marched, fbo, size):
             times[k] += gpu_times(ctx, fn, max(3, args.reps // 3), warmup=0)
     med = {k: statistics.median(v) * 1000 for k, v in times.items()}
     print()
-    print(f"| a light that moves: 131,072 triangles, {size[0]}x{size[1]} | ms / frame | x no shadows |")
+    print(f"| a light that moves: {2 * grid * grid:,} triangles, {size[0]}x{size[1]} | ms / frame | x no shadows |")
     print("|:---|---:|---:|")
     for k, v in med.items():
         print(f"| {k} | {v:.1f} | {v / med['`both`, no shadows']:.2f} |")
