@@ -300,22 +300,15 @@ SHADOW_MAX_STEPS = 512
 #: Azimuths of the horizon map (the renderer's ``horizons.frag``): 2 pi k / 32 from the plane's +x towards +y.
 HORIZON_SLICES = 32
 #: The horizon map's rays: a sample at every texel up to this many, then distances this much farther
-#: each time (:func:`horizon_distances`).
+#: each time (:func:`horizon_reach`).
 HORIZON_DENSE, HORIZON_GROWTH = 8, 1.2
 
 
-def horizon_distances(rows: int, cols: int) -> tuple[np.ndarray, np.ndarray]:
-    """Where the horizon map samples each ray: distances in texels (1, 2, ..., :data:`HORIZON_DENSE`, then
-    growing by :data:`HORIZON_GROWTH`, up to :data:`SHADOW_MAX_STEPS` or the painting's diagonal, as the
-    march goes), and the mip level each is read at, a whole one (the mean over about half the spacing to
-    the previous sample, so that relief between samples still counts)."""
-    far = min(float(SHADOW_MAX_STEPS), math.hypot(rows, cols))
-    t = [float(k) for k in range(1, min(HORIZON_DENSE, int(far)) + 1)]
-    while t[-1] < far:
-        t.append(min(far, max(t[-1] + 1.0, t[-1] * HORIZON_GROWTH)))
-    d = np.asarray(t)
-    spacing = np.diff(np.concatenate([[0.0], d]))
-    return d, np.maximum(np.floor(np.log2(np.maximum(spacing, 1.0))) - 1.0, 0.0)
+def horizon_reach(rows: int, cols: int) -> float:
+    """How far the horizon map's rays go, in texels: as far as the march, :data:`SHADOW_MAX_STEPS` or the
+    painting's diagonal. Along a ray ``horizons.frag`` reads every texel up to :data:`HORIZON_DENSE`, then
+    each distance :data:`HORIZON_GROWTH` times the last, from the mip level its spacing allows."""
+    return min(float(SHADOW_MAX_STEPS), math.hypot(rows, cols))
 
 
 def horizon_weights(direction) -> tuple[tuple[int, float], tuple[int, float]]:

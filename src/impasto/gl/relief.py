@@ -25,7 +25,7 @@ from ..heightfield import (
     HORIZON_SLICES,
     NORMAL_FILTERS,
     SHADOW_MAX_STEPS,
-    horizon_distances,
+    horizon_reach,
     horizon_weights,
     occlusion_offsets,
 )
@@ -72,6 +72,7 @@ class ReliefPasses:
         self._occlusion_rises: dict[float, list] = {}  # sign of the height scale -> two RGBA32F textures
         self._passes: dict[tuple, FullscreenPass] = {}  # (fragment, defines) -> its program, built once
         self._marched_steps = 0  # the steps of the directional lights marched so far (horizons_pay)
+        self._height_mipmaps = False  # built for the horizon map
 
     def z_max(self, settings: RenderSettings) -> float:
         """The highest paint above the surface, object units: ``s (max h - midlevel)`` (min h if s < 0)."""
@@ -219,19 +220,21 @@ class ReliefPasses:
         sign = 1.0 if sign >= 0 else -1.0
         if sign not in self._horizons:
             hh, hw = self.height.shape
-            distances, _ = horizon_distances(hh, hw)
-            mean = self.ctx.texture((hw, hh), 1, np.ascontiguousarray(self.height[::-1]).tobytes(), dtype="f4")
-            mean.build_mipmaps()
-            mean.filter = (self._mgl.LINEAR_MIPMAP_NEAREST, self._mgl.LINEAR)  # whole levels: one bilinear read
-            mean.repeat_x = mean.repeat_y = False
+            if not self._height_mipmaps:  # the far samples read means: mipmaps of the height texture itself
+                self.height_texture.build_mipmaps()
+                self._height_mipmaps = True
+            # read through a sampler with a mipmap filter (whole levels: one bilinear read), on unit 0, the
+            # pass's first texture; the height texture's own filter stays as the other passes read it
+            means = self.ctx.sampler(texture=self.height_texture, filter=(self._mgl.LINEAR_MIPMAP_NEAREST, self._mgl.LINEAR),
+                                     repeat_x=False, repeat_y=False)
             try:
                 self._horizons[sign] = self._texel_pass(
-                    "horizons.frag", (), {"u_height": mean}, components=4, targets=HORIZON_SLICES // 4, dtype="f2",
+                    "horizons.frag", (), {"u_height": means}, components=4, targets=HORIZON_SLICES // 4, dtype="f2",
                     u_aspect=self.aspect, u_sign=sign, u_h_max=float((sign * self.height).max()),
-                    u_count=len(distances), u_dense=float(HORIZON_DENSE), u_growth=float(HORIZON_GROWTH),
-                    u_far=float(distances[-1]))
+                    u_dense=float(HORIZON_DENSE), u_growth=float(HORIZON_GROWTH), u_far=horizon_reach(hh, hw))
             finally:
-                mean.release()
+                means.clear(0)
+                means.release()
         return self._horizons[sign]
 
     def read_horizons(self, sign: float = 1.0) -> np.ndarray:

@@ -5,23 +5,24 @@
 // of (h(q) - h(p)) / t. Eight RGBA targets hold the 32 azimuths, 2 pi k / 32 from the plane's +x towards +y.
 // A light of height scale s and elevation e then shows over the horizon atan(s m), whatever s is (the
 // slope scales with it and the midlevel cancels): shadows for any light and height scale from one pass.
-// The ray is sampled at u_count distances, in texels: every texel up to u_dense, then u_growth times
-// farther each time, up to u_far (the march's reach), each sample bilinear in the mip level that its
-// spacing allows: the table of impasto.heightfield.horizon_distances. Once no paint can
+// The ray is sampled at every texel up to u_dense texels, then at distances u_growth times farther each
+// time, up to u_far (the march's reach: impasto.heightfield.horizon_reach), each sample bilinear in the
+// mip level that its spacing allows (the mean over half of it, so that relief between samples still
+// counts). Once no paint can
 // rise above the horizon found ((u_h_max - h(p)) / t below it) the march stops: exact, and what makes
 // the pass cheap on the texels that see a near ridge; past the samples at every texel, the near edge of
 // the ridge that set the horizon is bisected. u_sign -1 makes the map of -h (negative scales).
 #include "impasto.glsl"
-uniform sampler2D u_height;   // mipmapped (mean) heights
+uniform sampler2D u_height;   // the heights, mipmapped (means), read with a mipmap filter
 uniform float u_aspect;
 uniform float u_sign;
 uniform float u_h_max;        // the highest u_sign * h
-uniform int u_count;
 uniform float u_dense;       // impasto.heightfield.HORIZON_DENSE
 uniform float u_growth;      // impasto.heightfield.HORIZON_GROWTH
 uniform float u_far;         // the last distance, texels
 const int SLICES = 32;  // impasto.heightfield.HORIZON_SLICES
 const int REFINE_STEPS = 4;
+const int MAX_SAMPLES = 256;  // (more than any ray takes: 8 + log(512 / 8) / log(1.2) = 31)
 out vec4 f_slices[SLICES / 4];
 
 float horizon(vec2 uv, vec2 texel_step, float h0, float rows)
@@ -29,7 +30,7 @@ float horizon(vec2 uv, vec2 texel_step, float h0, float rows)
     float m = 0.0;
     float found_near = 0.0, found_far = 0.0;  // the sample that set the horizon, and the one before it
     float t = 0.0, previous = 0.0;
-    for (int j = 0; j < u_count; ++j) {
+    for (int j = 0; j < MAX_SAMPLES && t < u_far; ++j) {
         previous = t;
         t = min(u_far, t < u_dense ? t + 1.0 : t * u_growth);
         if (u_h_max - h0 <= m * t) {
