@@ -139,6 +139,7 @@ def moving_light(args, painting, height, marched, fbo, size):
     import itertools
 
     from impasto.gl import Renderer
+    from impasto.gl.relief import ReliefPasses
     from impasto.scene import Camera, Light, RenderSettings
 
     ctx = marched.ctx
@@ -150,8 +151,17 @@ def moving_light(args, painting, height, marched, fbo, size):
     def lit(k, **extra):  # a light not seen before: azimuths 7.3 degrees apart, 35 degrees high
         return base.replace(shadows=True, light=Light.raking((7.3 * k) % 360.0, 35.0), **extra)
 
+    made = {}  # the horizon map by each method, in a relief of its own (the first includes its compile)
+    for method in ("sweep", "rays") if horizon.relief.horizon_method == "sweep" else ("rays",):
+        fresh = ReliefPasses(ctx, height, horizon.aspect, lambda tex: None)
+        fresh.horizon_method = method
+        made[method] = gpu_times(ctx, lambda: fresh.horizons(), 1, warmup=0)[0]
+        fresh.release()
     hmap = gpu_times(ctx, lambda: horizon.relief.horizons(), 1, warmup=0)[0]
     memory = sum(t.width * t.height * 8 for t in horizon.relief.horizons()) / 2 ** 20
+    steep = RenderSettings(light_size=4.0, light=Light.raking(135.0, 15.0))
+    steeps = [steep.replace(height_scale=0.05 + 1e-5 * k) for k in range(1, 4)]  # (scales not seen before)
+    march = statistics.median(sum((gpu_times(ctx, lambda s=s: marched.relief.visibility(s), 1, warmup=0) for s in steeps), []))
     rows = {
         "`both`, no shadows": lambda: marched.draw(base, size),
         "+ shadows, the same light (its visibility kept: the floor of a light change)": lambda: horizon.draw(lit(0), size),
@@ -179,7 +189,11 @@ def moving_light(args, painting, height, marched, fbo, size):
     print()
     print(f"| once per relief ({height.shape[1]}x{height.shape[0]}) | ms | memory |")
     print("|:---|---:|---:|")
-    print(f"| horizon map, {HORIZON_SLICES} azimuths, RGBA16F | {hmap * 1000:.0f} | {memory:.0f} MB |")
+    print(f"| horizon map, {HORIZON_SLICES} azimuths, RGBA16F, {horizon.relief.horizon_method} (what the renderer makes) "
+          f"| {hmap * 1000:.0f} | {memory:.0f} MB |")
+    for method, t in made.items():
+        print(f"| horizon map by {method}, first in a relief (its program built) | {t * 1000:.0f} | {memory:.0f} MB |")
+    print(f"| for scale: a soft (4 deg) march of a light 15 deg high, {marched.relief.march_steps(steep)} steps | {march * 1000:.0f} | |")
     horizon.release()
 
 

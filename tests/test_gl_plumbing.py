@@ -56,6 +56,24 @@ def test_compile_error_names_the_file_line_and_source(gl, monkeypatch):
     assert "undefined_thing" in message
 
 
+def test_a_compute_shader_s_errors_name_the_file_line_and_uniform(gl, monkeypatch):
+    if gl.version_code < 430:
+        pytest.skip("no compute shaders in this context")
+    sweep = programs.ComputePass(gl, "horizons.comp")
+    try:
+        with pytest.raises(ShaderError, match="horizons.comp declares no uniform 'u_heights'"):
+            sweep.run((1, 1), u_heights=1.0)
+    finally:
+        sweep.release()
+    real = programs.shader_source
+    monkeypatch.setattr(programs, "shader_source",
+                        lambda name: real(name).replace("--n;", "--n + undefined_thing;") if name == "horizons.comp" else real(name))
+    with pytest.raises(ShaderError) as info:
+        programs.ComputePass(gl, "horizons.comp")
+    line = 1 + real("horizons.comp").splitlines().index(next(t for t in real("horizons.comp").splitlines() if "--n;" in t))
+    assert f"horizons.comp:{line}" in str(info.value) and "undefined_thing" in str(info.value)
+
+
 def test_no_context_says_what_to_install(monkeypatch):
     import moderngl
 

@@ -185,12 +185,15 @@ def _iou(a, b):
     return float((shade_a & shade_b).sum() / max((shade_a | shade_b).sum(), 1))
 
 
+@pytest.mark.parametrize("method", ["sweep", "rays"])
 @pytest.mark.parametrize("scale", [0.06, -0.06])
-def test_hard_shadows_from_the_horizon_map_match_the_march_at_any_azimuth(renderer, scale):
-    """Shadow masks from the horizon map (32 azimuths, made once) against the exact NumPy march, on azimuths
-    on and between the map's, at elevations 10-60 degrees: intersection over union at least 0.9."""
+def test_hard_shadows_from_the_horizon_map_match_the_march_at_any_azimuth(renderer, scale, method):
+    """Shadow masks from the horizon map (32 azimuths, made once), swept or from rays, against the exact
+    NumPy march, on azimuths on and between the map's, at elevations 10-60 degrees: intersection over
+    union at least 0.9."""
     h = _strokes_and_bumps()
     r = renderer(np.full(h.shape + (3,), 128, np.uint8), h)
+    r.relief.horizon_method = method
     m = r.relief.read_horizons(scale)
     scores = {}
     for elevation in (10.0, 20.0, 35.0, 60.0):
@@ -203,12 +206,14 @@ def test_hard_shadows_from_the_horizon_map_match_the_march_at_any_azimuth(render
     assert min(scores.values()) >= 0.9, scores
 
 
-def test_soft_shadows_from_the_horizon_map_have_the_march_s_penumbra(renderer):
+@pytest.mark.parametrize("method", ["sweep", "rays"])
+def test_soft_shadows_from_the_horizon_map_have_the_march_s_penumbra(renderer, method):
     """A wall under a 30-degree light 4 and 10 degrees across, lit along one of the map's azimuths and
     between two: the penumbra (visibility strictly between 0.02 and 0.98) as wide as the march's, within
     10 %, and the core of the shadow (visibility 0.02 or less) as long to a texel."""
     h = _wall(256, 384, 192).astype(np.float32)
     r = renderer(np.full(h.shape + (3,), 128, np.uint8), h)
+    r.relief.horizon_method = method
     m = r.relief.read_horizons()
     width = lambda v: int(((v > 0.02) & (v < 0.98)).sum())  # noqa: E731
     for azimuth in (0.0, 5.0):
@@ -249,9 +254,28 @@ def test_a_renderer_for_a_moving_light_draws_the_march_s_shadows_from_one_horizo
     steps = np.cumsum([auto.relief.march_steps(s) for s in sweep])
     for s in sweep:
         auto.render(s)
-    switch = int(np.argmax(steps > HORIZON_COST))
+    switch = int(np.argmax(steps > HORIZON_COST[auto.relief.horizon_method]))
     assert 0 < switch < len(sweep) - 1, steps
     assert calls[auto] == [False] * switch + [True] * (len(sweep) - switch) and auto.relief.has_horizons(0.3)
+
+
+def test_the_swept_horizon_map_sees_a_wall_past_a_dome_wider_than_its_hull(renderer):
+    """A dome 360 texels across with a tall wall past it: from the flat ground before the dome the wall
+    sets the horizon, far behind the dozens of vertices the dome's profile puts on the sweep's hull (a
+    hull of 4 vertices loses it: 0.86). The swept map's shadows against the march's, intersection over
+    union at least 0.9; and the sweep is what a context with compute shaders makes."""
+    y, x = np.mgrid[0:320, 0:480]
+    h = 0.25 * np.sqrt(np.clip(1.0 - ((x - 240.0) ** 2 + (y - 160.0) ** 2) / 180.0 ** 2, 0.0, None)).astype(np.float32)
+    h[:, 450:456] = 1.0
+    r = renderer(np.full(h.shape + (3,), 128, np.uint8), h)
+    assert r.relief.horizon_method == ("sweep" if r.ctx.version_code >= 430 else "rays")
+    r.relief.horizon_method = "sweep"
+    m = r.relief.read_horizons(0.8)
+    for azimuth, elevation in ((0.0, 20.0), (4.0, 25.0), (180.0, 15.0)):
+        d = _raking(azimuth, elevation)
+        ref = light_visibility(h, 0.8, direction=d)
+        assert (ref[:, :40] < 0.5).mean() > 0.5 or azimuth == 180.0  # the wall's shadow reaches past the dome
+        assert _iou(horizon_visibility(m, 0.8, d), ref) >= 0.9, (azimuth, elevation)
 
 
 def test_a_heightfield_too_large_for_the_horizon_map_is_marched(renderer, monkeypatch):

@@ -297,10 +297,10 @@ def ambient_occlusion(height, height_scale: float, aspect: float | None = None, 
 SHADOW_MAX_STEPS = 512
 
 
-#: Azimuths of the horizon map (the renderer's ``horizons.frag``): 2 pi k / 32 from the plane's +x towards +y.
+#: Azimuths of the horizon map (the renderer's ``horizons.comp`` and ``horizons.frag``): 2 pi k / 32 from the plane's +x towards +y.
 HORIZON_SLICES = 32
-#: The horizon map's rays: a sample at every texel up to this many, then distances this much farther
-#: each time (:func:`horizon_reach`).
+#: The horizon map's rays where it is sampled along them (``horizons.frag``): a sample at every texel up to
+#: this many, then distances this much farther each time (:func:`horizon_reach`).
 HORIZON_DENSE, HORIZON_GROWTH = 8, 1.2
 
 

@@ -17,7 +17,8 @@ import numpy as np
 from ..errors import ShaderError
 from .context import signals_deferred
 
-__all__ = ["shader_source", "compose", "build_program", "set_uniform", "declared_uniforms", "FullscreenPass", "glsl_library"]
+__all__ = ["shader_source", "compose", "build_program", "set_uniform", "declared_uniforms", "FullscreenPass", "ComputePass",
+           "glsl_library"]
 
 _UNIFORM = re.compile(r"^\s*uniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+(\w+)", re.MULTILINE)
 _INCLUDE = re.compile(r'^\s*#include\s+"([A-Za-z0-9_./-]+)"\s*$')
@@ -87,7 +88,7 @@ def _readable(message: str, parts: dict[str, list[tuple[str, int]]]) -> str:
     those names to the origin of each composed line.
     """
     lines = []
-    origin = parts.get("vertex_shader", [])
+    origin = next(iter(parts.values()), [])
     for raw in str(message).splitlines():
         if raw.strip() in parts:
             origin = parts[raw.strip()]
@@ -163,3 +164,38 @@ class FullscreenPass:
     def release(self) -> None:
         self.vao.release()
         self.program.release()
+
+
+class ComputePass:
+    """A compute shader ``shaders/<name>`` (OpenGL 4.3), dispatched over workgroups."""
+
+    def __init__(self, ctx, name: str, defines: tuple[str, ...] = ()):
+        self.ctx, self.name = ctx, name
+        source, origin = compose(name, defines)
+        try:
+            with signals_deferred():
+                self.shader = ctx.compute_shader(source)
+        except Exception as exc:
+            detail = _readable(str(exc), {"compute_shader": origin})
+            raise ShaderError(f"compute shader {name} {list(defines)} failed to build:\n{detail}") from None
+        self.uniforms = declared_uniforms(source)
+
+    def run(self, groups: tuple[int, int], textures: dict | None = None, images: dict | None = None, **uniforms) -> None:
+        """Dispatch ``groups`` (x, y) workgroups: ``textures`` maps sampler names to textures (units 0, 1, ...),
+        ``images`` image units to ``(texture, read, write)``, ``uniforms`` are set by name (a name the shader
+        does not declare is a :class:`~impasto.errors.ShaderError`). Image writes are visible to the next pass."""
+        for unit, (name, tex) in enumerate((textures or {}).items()):
+            tex.use(unit)
+            uniforms[name] = unit
+        for unit, (tex, read, write) in (images or {}).items():
+            tex.bind_to_image(unit, read=read, write=write)
+        for name, value in uniforms.items():
+            if name not in self.uniforms:
+                raise ShaderError(f"{self.name} declares no uniform {name!r}; it declares {', '.join(sorted(self.uniforms))}")
+            if self.shader.get(name, None) is not None:
+                self.shader[name] = value
+        self.shader.run(group_x=groups[0], group_y=groups[1])
+        self.ctx.memory_barrier()
+
+    def release(self) -> None:
+        self.shader.release()

@@ -8,8 +8,9 @@ heightfield's size, one fragment per texel, made once for the settings it depend
 - ``occlusion``: ambient occlusion (R32F), per height scale (:func:`impasto.heightfield.ambient_occlusion`),
   from the occlusion horizons (``occlusion_horizons``: 8 directions, within its radius), once per relief;
 - ``horizons``: the horizon map (eight RGBA16F textures, 32 azimuths), once per heightfield (and sign of
-  the height scale): the visibility of any directional light at any height scale from it in a pass of
-  one or two reads a texel (horizon_visibility.frag) instead of a march.
+  the height scale), swept along lines by a compute shader (horizons.comp) or, without one, sampled along
+  each texel's rays (horizons.frag): the visibility of any directional light at any height scale from it
+  in a pass of one or two reads a texel (horizon_visibility.frag) instead of a march.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from ..heightfield import (
 )
 from ..scene import DirectionalLight, PointLight, RenderSettings
 from .context import bind_default_framebuffer
-from .programs import FullscreenPass
+from .programs import ComputePass, FullscreenPass
 from .recent import Recent
 
 __all__ = ["ReliefPasses", "HORIZON_COST", "HORIZON_MAX_TEXELS"]
@@ -39,10 +40,13 @@ __all__ = ["ReliefPasses", "HORIZON_COST", "HORIZON_MAX_TEXELS"]
 #: Heightfields of more texels than this are always marched: the horizon map takes 64 bytes a texel
 #: (512 MB here, a 2896x2896 heightfield).
 HORIZON_MAX_TEXELS = 8 * 1024 * 1024
-#: What making the horizon map costs, in steps of the march from every texel: 32 azimuths of about 35
-#: reads each, a read of the map's about 2.6 times a step's (both measured on llvmpipe at 1024x1024:
-#: 3.9 s for the map, 179 ms for a march of 133 steps).
-HORIZON_COST = 3000
+#: What making the horizon map costs, in steps of the march from every texel, by
+#: :attr:`ReliefPasses.horizon_method` (measured on llvmpipe at 1024x1024 against a march of 122 steps,
+#: 0.18 s): "sweep" walks each texel once per azimuth and reads 4 more along its ray (0.75 s); "rays"
+#: reads 32 azimuths of about 35 samples each (3.9 s).
+HORIZON_COST = {"sweep": 500, "rays": 3000}
+#: ``horizons.comp``'s workgroup: its ``local_size_x``.
+_SWEEP_GROUP = 64
 
 
 class ReliefPasses:
@@ -71,8 +75,13 @@ class ReliefPasses:
         self._horizons: dict[float, list] = {}  # sign of the height scale -> eight RGBA16F textures
         self._occlusion_rises: dict[float, list] = {}  # sign of the height scale -> two RGBA32F textures
         self._passes: dict[tuple, FullscreenPass] = {}  # (fragment, defines) -> its program, built once
+        self._sweep: ComputePass | None = None  # horizons.comp, built once
         self._marched_steps = 0  # the steps of the directional lights marched so far (horizons_pay)
-        self._height_mipmaps = False  # built for the horizon map
+        self._height_mipmaps = False  # built for the horizon map's rays
+        #: How the horizon map is made: ``"sweep"``, exact, by walking lines (``horizons.comp``, where the
+        #: context has compute shaders: OpenGL 4.3), else ``"rays"``, sampling each texel's rays
+        #: (``horizons.frag``: what OpenGL 3.3 and WebGL2 can run).
+        self.horizon_method = "sweep" if ctx.version_code >= 430 else "rays"
 
     def z_max(self, settings: RenderSettings) -> float:
         """The highest paint above the surface, object units: ``s (max h - midlevel)`` (min h if s < 0)."""
@@ -131,14 +140,15 @@ class ReliefPasses:
         A light marched already is kept either way."""
         if self._visibility_key(settings) in self._visibility or not self.horizons_fit():
             return False
-        return self.has_horizons(settings.height_scale) or self._marched_steps + self.march_steps(settings) > HORIZON_COST
+        cost = HORIZON_COST[self.horizon_method]
+        return self.has_horizons(settings.height_scale) or self._marched_steps + self.march_steps(settings) > cost
 
     def horizons_pay_for(self, frames) -> bool:
         """Whether marching the lights of these frames (the directional ones with shadows, each once)
         would cost more than making the horizon map (:data:`HORIZON_COST`), and it fits: for frames known
         in advance, such as a film's, which then take one method throughout."""
         lights = {self._visibility_key(s): s for s in frames if s.shadows and not isinstance(s.light, PointLight)}
-        return self.horizons_fit() and sum(self.march_steps(s) for s in lights.values()) > HORIZON_COST
+        return self.horizons_fit() and sum(self.march_steps(s) for s in lights.values()) > HORIZON_COST[self.horizon_method]
 
     def horizons_fit(self) -> bool:
         """Whether the horizon map is made at all: the heightfield has at most :data:`HORIZON_MAX_TEXELS`."""
@@ -213,29 +223,56 @@ class ReliefPasses:
         return self._occlusion_rises[sign]
 
     def horizons(self, sign: float = 1.0) -> list:
-        """The horizon map of ``sign * height`` (``horizons.frag``): eight RGBA16F textures the heightfield's
-        size, azimuth ``k`` of :data:`~impasto.heightfield.HORIZON_SLICES` in channel ``k % 4`` of texture
-        ``k // 4``; each the steepest rise seen, as a slope per object unit of the unscaled height. Made
-        once per sign (a negative height scale looks at ``-height``) and kept."""
+        """The horizon map of ``sign * height``: eight RGBA16F textures the heightfield's size, azimuth ``k``
+        of :data:`~impasto.heightfield.HORIZON_SLICES` in channel ``k % 4`` of texture ``k // 4``; each the
+        steepest rise seen, as a slope per object unit of the unscaled height. Made once per sign (a
+        negative height scale looks at ``-height``) and kept, by :attr:`horizon_method`."""
         sign = 1.0 if sign >= 0 else -1.0
         if sign not in self._horizons:
-            hh, hw = self.height.shape
-            if not self._height_mipmaps:  # the far samples read means: mipmaps of the height texture itself
-                self.height_texture.build_mipmaps()
-                self._height_mipmaps = True
-            # read through a sampler with a mipmap filter (whole levels: one bilinear read), on unit 0, the
-            # pass's first texture; the height texture's own filter stays as the other passes read it
-            means = self.ctx.sampler(texture=self.height_texture, filter=(self._mgl.LINEAR_MIPMAP_NEAREST, self._mgl.LINEAR),
-                                     repeat_x=False, repeat_y=False)
-            try:
-                self._horizons[sign] = self._texel_pass(
-                    "horizons.frag", (), {"u_height": means}, components=4, targets=HORIZON_SLICES // 4, dtype="f2",
-                    u_aspect=self.aspect, u_sign=sign, u_h_max=float((sign * self.height).max()),
-                    u_dense=float(HORIZON_DENSE), u_growth=float(HORIZON_GROWTH), u_far=horizon_reach(hh, hw))
-            finally:
-                means.clear(0)
-                means.release()
+            self._horizons[sign] = self._swept(sign) if self.horizon_method == "sweep" else self._sampled(sign)
         return self._horizons[sign]
+
+    def _swept(self, sign: float) -> list:
+        """The horizon map by sweeping lines (``horizons.comp``), four azimuths a dispatch into a scratch
+        array, packed into each of the map's textures (``horizons_pack.frag``)."""
+        hh, hw = self.height.shape
+        if self._sweep is None:
+            self._sweep = ComputePass(self.ctx, "horizons.comp")
+        layers = self.ctx.texture_array((hw, hh, 4), 1, dtype="f2")
+        lines = hh + hw + 1  # (at most, over the azimuths)
+        made: list = []
+        try:
+            for first in range(0, HORIZON_SLICES, 4):
+                self._sweep.run((-(-lines // _SWEEP_GROUP), 4), {"u_height": self.height_texture}, {0: (layers, False, True)},
+                          u_first=first, u_sign=sign, u_cols_per_row=hw / (self.aspect * hh))
+                made.append(self._texel_pass("horizons_pack.frag", (), {"u_slices": layers}, components=4, dtype="f2"))
+        except BaseException:
+            for tex in made:
+                tex.release()
+            raise
+        finally:
+            layers.release()
+        return made
+
+    def _sampled(self, sign: float) -> list:
+        """The horizon map by sampling each ray (``horizons.frag``), every texel near and farther apart far,
+        where there are no compute shaders."""
+        hh, hw = self.height.shape
+        if not self._height_mipmaps:  # the far samples read means: mipmaps of the height texture itself
+            self.height_texture.build_mipmaps()
+            self._height_mipmaps = True
+        # read through a sampler with a mipmap filter (whole levels: one bilinear read), on unit 0, the
+        # pass's first texture; the height texture's own filter stays as the other passes read it
+        means = self.ctx.sampler(texture=self.height_texture, filter=(self._mgl.LINEAR_MIPMAP_NEAREST, self._mgl.LINEAR),
+                                 repeat_x=False, repeat_y=False)
+        try:
+            return self._texel_pass(
+                "horizons.frag", (), {"u_height": means}, components=4, targets=HORIZON_SLICES // 4, dtype="f2",
+                u_aspect=self.aspect, u_sign=sign, u_h_max=float((sign * self.height).max()),
+                u_dense=float(HORIZON_DENSE), u_growth=float(HORIZON_GROWTH), u_far=horizon_reach(hh, hw))
+        finally:
+            means.clear(0)
+            means.release()
 
     def read_horizons(self, sign: float = 1.0) -> np.ndarray:
         """The horizon map (:meth:`horizons`) as an (H, W, :data:`~impasto.heightfield.HORIZON_SLICES`) float32
@@ -284,7 +321,9 @@ class ReliefPasses:
         self._horizons, self._occlusion_rises = {}, {}
         for one in self._passes.values():
             one.release()
-        self._passes = {}
+        if self._sweep is not None:
+            self._sweep.release()
+        self._passes, self._sweep = {}, None
         for tex in set(self._gradients.values()):  # (use_slopes shares one texture among the filters)
             tex.release()
         self._gradients = {}
