@@ -50,6 +50,7 @@ RANGES: dict[str, dict[str, Any]] = {
     "grid": dict(minimum=1, maximum=4096, integer=True),  # mesh segments along the painting's height
     "export_grid": dict(minimum=1, maximum=8192, integer=True),  # the same, of an exported mesh
     "samples": dict(minimum=1, maximum=16, integer=True),  # multisampling samples per pixel
+    "quality": dict(minimum=1, maximum=100, integer=True),  # a JPEG's or WebP's quality
 }
 
 

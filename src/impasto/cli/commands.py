@@ -144,6 +144,21 @@ def cmd_maps(args) -> int:
     return 0
 
 
+def cmd_web(args) -> int:
+    from ..folder import resolve_inputs
+    from ..web import write_page
+
+    t = time.perf_counter()
+    inputs = resolve_inputs(args.painting, args.height)
+    _warn("web", inputs)
+    settings = _settings(args, inputs)
+    page = write_page(args.painting, args.height, args.output, settings=settings, quality=args.quality,
+                      image_format=args.image_format, inputs=inputs)
+    note = _scale_note(settings, inputs, args.height_scale is not None or bool(args.settings))
+    _say(f"wrote {page.files[0]} ({page.weight / 1e6:.2f} MB in {len(page.files)} file(s), {note}, {time.perf_counter() - t:.2f} s)")
+    return 0
+
+
 def cmd_glsl(args) -> int:
     from ..gl.programs import glsl_library
     from ..outputs import write_file
@@ -394,4 +409,4 @@ def cmd_demo(args) -> int:
 #: The handler of each command.
 COMMANDS = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps,
             "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "animate": cmd_animate,
-            "capture": cmd_capture, "demo": cmd_demo}
+            "capture": cmd_capture, "demo": cmd_demo, "web": cmd_web}

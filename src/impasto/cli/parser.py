@@ -30,7 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     # options are taken only as written: --radi is no --radii (argparse's prefix matching is off)
     command = functools.partial(sub.add_parser, allow_abbrev=False)
     for add in (_paint_command, _render_command, _view_command, _animate_command, _capture_command, _batch_command,
-                _figures_command, _normals_command, _export_command, _maps_command, _glsl_command, _demo_command):
+                _figures_command, _normals_command, _export_command, _maps_command, _web_command, _glsl_command, _demo_command):
         add(command)  # in the order --help lists them
     return parser
 
@@ -253,6 +253,28 @@ def _maps_command(command) -> None:
     p.add_argument("--midlevel", type=_ranged("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
     p.add_argument("--normal-filter", choices=SLOPE_FILTERS, default=DEFAULT_NORMAL_FILTER,
                    help="central | sobel | scharr (default central)")
+
+
+def _web_command(command) -> None:
+    """``impasto web``'s options."""
+    from ..web import DEFAULT_QUALITY, IMAGE_FORMATS
+
+    p = command("web", help="write a web page of the painting's relief that anyone can open (WebGL2, no network)",
+                       description="One self-contained HTML file: the painting as lit 3D paint, drawn in the browser by "
+                                   "impasto's own shaders; drag moves the light, shift-drag orbits, the wheel zooms. The "
+                                   "render options set the view it opens on; window.impasto scripts it.")
+    _add_painting(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="page.html (one file, images inlined: opens from file:// or any static host) or a folder "
+                        "(index.html, the painting and height.png beside it, for paintings too large to inline; "
+                        "served over HTTP, as browsers refuse file:// images to WebGL)")
+    p.add_argument("--quality", type=_ranged("--quality"), default=DEFAULT_QUALITY, metavar="Q",
+                   help=f"JPEG or WebP quality of the painting, 1-100 (default {DEFAULT_QUALITY})")
+    p.add_argument("--image-format", choices=IMAGE_FORMATS, default="jpeg",
+                   help="the painting as jpeg | webp | png (lossless) (default jpeg)")
+    p.add_argument("--settings", metavar="FILE",
+                   help="render settings (.json or .toml, e.g. saved by the viewer); options given here override them")
+    add_render_options(p)
 
 
 def _glsl_command(command) -> None:

@@ -18,7 +18,12 @@ from ..errors import ShaderError
 from .context import signals_deferred
 
 __all__ = ["shader_source", "compose", "build_program", "set_uniform", "declared_uniforms", "FullscreenPass", "ComputePass",
-           "glsl_library"]
+           "glsl_library", "glsl_es", "GLSL_ES_HEADER"]
+
+#: What a shader for OpenGL 3.3 starts with as GLSL ES 3.00 (WebGL2): the version, and the precision ES
+#: asks of floats, integers and samplers (highp: what desktop OpenGL computes in).
+GLSL_ES_HEADER = ("#version 300 es", "precision highp float;", "precision highp int;", "precision highp sampler2D;",
+                  "precision highp sampler2DArray;")
 
 _UNIFORM = re.compile(r"^\s*uniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+(\w+)", re.MULTILINE)
 _INCLUDE = re.compile(r'^\s*#include\s+"([A-Za-z0-9_./-]+)"\s*$')
@@ -76,6 +81,18 @@ def compose(name: str, defines: tuple[str, ...] = ()) -> tuple[str, list[tuple[s
             out.append(inc_line)
             origin.append((inc, k))
     return "\n".join(out) + "\n", origin
+
+
+def glsl_es(name: str) -> str:
+    """``shaders/<name>`` composed (:func:`compose`, no defines) as GLSL ES 3.00 for WebGL2: its
+    ``#version 330`` line becomes :data:`GLSL_ES_HEADER`; the rest is the same source (written in the
+    common subset of GLSL 3.30 and ES 3.00). A page injects its defines after the header, one
+    ``#define NAME 1`` line each, as :func:`compose` does. Compute shaders have no ES 3.00 form."""
+    source, _ = compose(name)
+    first, rest = source.split("\n", 1)
+    if first.strip() != "#version 330":
+        raise ShaderError(f"shader file {name!r} is GLSL {first.split()[-1]}; only #version 330 shaders have a GLSL ES 3.00 form")
+    return "\n".join(GLSL_ES_HEADER) + "\n" + rest
 
 
 _MESA_LOCATION = re.compile(r"(\d+):(\d+)\((\d+)\)")

@@ -1,0 +1,180 @@
+"""One web page of a painting's relief: WebGL2, drawn by the package's own shaders, no network at all.
+
+:func:`write_page` writes a self-contained HTML file (the painting, its heights, the shaders and the
+page's script inlined) or, for a folder, ``index.html`` with its two images beside it. The shaders are
+the ones ``impasto render`` compiles, composed here and turned into GLSL ES 3.00
+(:func:`impasto.gl.programs.glsl_es`); the page's script (``page.js``) sets the same uniforms the
+renderer sets, from settings with the keys of a settings file (:mod:`impasto.settings_file`).
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..validate import check_range
+
+__all__ = ["write_page", "page_html", "Page", "WEB_SHADERS", "IMAGE_FORMATS", "DEFAULT_QUALITY"]
+
+#: The package's shaders the page compiles (composed, as GLSL ES 3.00).
+WEB_SHADERS = ("surface.vert", "surface.frag", "fullscreen.vert", "gradient.frag", "visibility.frag",
+               "occlusion_horizons.frag", "occlusion.frag", "present.frag")
+#: How the painting is stored in the page: lossy JPEG or WebP at ``quality``, or lossless PNG.
+IMAGE_FORMATS = ("jpeg", "webp", "png")
+DEFAULT_QUALITY = 90
+
+
+@dataclass(frozen=True)
+class Page:
+    """A page written: its files, and its weight in bytes (all of them)."""
+
+    files: tuple[Path, ...]
+    weight: int
+
+
+def _asset(name: str) -> str:
+    return resources.files("impasto").joinpath("web", name).read_text(encoding="utf-8")
+
+
+def painting_bytes(painting: np.ndarray, image_format: str = "jpeg", quality: int = DEFAULT_QUALITY) -> bytes:
+    """The painting (uint8 sRGB (H, W, 3)) encoded as the page stores it: JPEG (4:2:0, as cameras save
+    them) or WebP at ``quality``, or PNG."""
+    from PIL import Image
+
+    image = Image.fromarray(np.ascontiguousarray(painting[..., :3]))
+    buf = io.BytesIO()
+    if image_format == "png":
+        image.save(buf, "PNG", compress_level=6)
+    elif image_format == "webp":
+        image.save(buf, "WEBP", quality=int(quality), method=4)
+    else:
+        image.save(buf, "JPEG", quality=int(quality), subsampling="4:2:0")
+    return buf.getvalue()
+
+
+def height_bytes(height: np.ndarray) -> tuple[bytes, tuple[float, float]]:
+    """The heightfield as an 8-bit RGB PNG whose red and green hold the high and low bytes of 16 bits
+    (browsers decode PNGs to 8 bits a channel), and the range ``(lo, hi)`` the 16 bits span: ``(0, 1)``
+    for heights in [0, 1] (a 16-bit PNG's exactly), else the heights' own."""
+    from PIL import Image
+
+    h = np.asarray(height, np.float64)
+    lo, hi = (0.0, 1.0) if h.min() >= 0.0 and h.max() <= 1.0 else (float(h.min()), float(h.max()))
+    q = np.round((h - lo) / max(hi - lo, 1e-30) * 65535.0).clip(0, 65535).astype(np.uint16)
+    rgb = np.zeros(h.shape + (3,), np.uint8)
+    rgb[..., 0], rgb[..., 1] = q >> 8, q & 255
+    buf = io.BytesIO()
+    Image.fromarray(rgb).save(buf, "PNG", compress_level=9)
+    return buf.getvalue(), (lo, hi)
+
+
+def page_data(inputs, settings, images: dict) -> dict:
+    """What the page's script reads: the settings it opens on, the facts of the renderer it needs (camera
+    presets, default grid, shadow steps, the occlusion's offsets, the plane's tangent gradients), the
+    shaders, the images (data URLs or file names)."""
+    from ..camera import PERSPECTIVE_FILL
+    from ..gl.programs import glsl_es
+    from ..heightfield import SHADOW_MAX_STEPS, occlusion_offsets
+    from ..mesh import plane
+    from ..scene import Camera, RenderSettings, default_grid
+    from ..settings_file import settings_to_dict
+
+    hh, hw = inputs.height.shape
+    ph, pw = inputs.painting.shape[:2]
+    aspect = pw / ph
+    table = occlusion_offsets(hh, hw, aspect)
+    padded = np.zeros((8, 8, 3))
+    padded[:, : table.shape[1]] = table
+    unit = plane(aspect, 1)  # the plane's tangent gradients are the same at every vertex
+    return {
+        "settings": settings_to_dict(settings),
+        "defaults": settings_to_dict(RenderSettings()),
+        "painting": {"width": pw, "height": ph, "name": Path(inputs.painting_name).name},
+        "heights": {"width": hw, "height": hh, "range": list(images.pop("height_range"))},
+        "height_range": [float(inputs.height.min()), float(inputs.height.max())],
+        "images": images,
+        "shaders": {name: glsl_es(name) for name in WEB_SHADERS},
+        "facts": {
+            "camera_presets": Camera._DEFAULTS,
+            "perspective_fill": PERSPECTIVE_FILL,
+            "default_grid": default_grid(hh),
+            "shadow_max_steps": int(SHADOW_MAX_STEPS),
+            "occlusion_offsets": [float(x) for x in padded.reshape(-1)],
+            "grad_u": [float(x) for x in unit.grad_u[0]],
+            "grad_v": [float(x) for x in unit.grad_v[0]],
+        },
+    }
+
+
+def page_html(data: dict) -> str:
+    """The page: its HTML, style and script, with ``data`` (:func:`page_data`) inlined as JSON."""
+    text = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")  # (no "</script>" inside the JSON)
+    return (_asset("page.html").replace("/*IMPASTO_STYLE*/", _asset("page.css"))
+            .replace("/*IMPASTO_DATA*/", text).replace("/*IMPASTO_SCRIPT*/", _asset("page.js"))
+            .replace("IMPASTO_TITLE", data["painting"]["name"]))
+
+
+def _data_url(kind: str, data: bytes) -> str:
+    return f"data:{kind};base64,{base64.b64encode(data).decode('ascii')}"
+
+
+def write_page(painting, height=None, out="page.html", *, settings=None, quality: int = DEFAULT_QUALITY,
+               image_format: str = "jpeg", inputs=None, **options) -> Page:
+    """Write the web page of a painting's relief.
+
+    Parameters
+    ----------
+    painting, height : as for :func:`impasto.render` (a painting folder gives its height scale)
+    out : a ``.html`` file (self-contained: images inlined) or a folder (``index.html`` with
+        ``painting.jpg|webp|png`` and ``height.png`` beside it, for paintings too large to inline; such
+        a page must be served over HTTP: browsers refuse images from ``file://`` to WebGL)
+    settings, **options : the view the page opens on, as for :func:`impasto.render`
+    quality : JPEG or WebP quality of the painting, 1-100
+    image_format : ``jpeg``, ``webp`` or ``png`` (lossless)
+    inputs : the painting and height already read (:func:`impasto.folder.resolve_inputs` of the same
+        ``painting, height``), so they are not read again
+
+    Returns the :class:`Page` written (its files and weight in bytes).
+    """
+    from ..folder import input_paths, resolve_inputs
+    from ..outputs import Outputs
+    from ..render import view_settings
+    from ..validate import check_choice
+
+    check_choice("image format", image_format, IMAGE_FORMATS)
+    quality = int(check_range("quality", quality))
+    inputs = inputs if inputs is not None else resolve_inputs(painting, height)
+    view = view_settings(inputs, settings, **options)
+    if view.mesh != "plane":
+        raise InputError(f"a web page draws the painting's plane; got mesh {str(view.mesh)!r}")
+    picture = painting_bytes(inputs.painting, image_format, quality)
+    heights, height_range = height_bytes(inputs.height)
+    suffix = {"jpeg": "jpg"}.get(image_format, image_format)
+    mime = f"image/{image_format}"
+    out = Path(out)
+    folder = out.suffix.lower() != ".html"
+    with Outputs(inputs=input_paths(painting, height)) as outputs:
+        if folder:
+            names = ("index.html", f"painting.{suffix}", "height.png")
+            outputs.folder(out, owned=names)
+            images = {"painting": names[1], "height": names[2], "height_range": height_range}
+            html = page_html(page_data(inputs, view, images))
+            files = [out / n for n in names]
+            contents: tuple[bytes | str, ...] = (html, picture, heights)
+            for path, data in zip(files, contents):
+                outputs.write(path, data)
+        else:
+            target = outputs.file(out, kinds=(".html",))
+            images = {"painting": _data_url(mime, picture), "height": _data_url("image/png", heights), "height_range": height_range}
+            html = page_html(page_data(inputs, view, images))
+            outputs.write(target, html)
+            files = [target]
+    weight = sum(p.stat().st_size for p in files)
+    return Page(tuple(files), weight)
