@@ -108,8 +108,10 @@ def test_the_command_line_and_its_errors(tmp_path, capsys, monkeypatch):
     photos = _photos(tmp_path / "in", n=2)
     manifest = tmp_path / "list.jsonl"
     manifest.write_text("".join(json.dumps({"path": str(p), "style": "pointillist"}) + "\n" for p in photos))
-    assert main(["batch", str(manifest), "-o", str(tmp_path / "out"), "--workers", "1", "--then", "render:top", "--seed", "1"]) == 0
+    assert main(["batch", str(manifest), "-o", str(tmp_path / "out"), "--workers", "1", "--then", "render:top", "--then", "web:oblique",
+                 "--seed", "1"]) == 0
     assert (tmp_path / "out" / "p0" / "render_top.png").is_file()
+    assert '"camera":{"preset":"oblique"}' in (tmp_path / "out" / "p1" / "page.html").read_text()
     assert json.loads((tmp_path / "out" / "p1" / "params.json").read_text())["params"]["style"] == "pointillist"
     capsys.readouterr()
     assert main(["batch", str(photos[0]), "-o", str(tmp_path / "x"), "--then", "sing:loud"]) == 1

@@ -18,6 +18,7 @@ batch. Workers are processes with one thread each, so each holds its own EGL con
 ``render:CAM`` ``impasto render`` of the folder with ``--camera CAM`` -> ``render_CAM.png``
 ``export:glb`` ``impasto export`` -> ``painting.glb`` (or ``gltf``: ``painting.gltf`` and its files)
 ``animate:M``  ``impasto animate --motion M`` at 360 px wide, 2 s at 12 fps -> ``M.gif``
+``web[:CAM]``  ``impasto web`` of the folder (with ``--camera CAM``) -> ``page.html``
 ============== ================================================================
 
 Needs the ``batch`` extra: ``pip install 'impasto[batch]'`` (dask, distributed).
@@ -46,7 +47,7 @@ JOBS = ("paint", "render", "export", "animate")
 MANIFEST = "manifest.jsonl"
 _MARK = "batch.json"
 _INSTALL = "impasto batch needs dask and distributed: pip install 'impasto[batch]'"
-_STEPS = {"render": "render:CAMERA", "export": "export:glb|gltf", "animate": "animate:light|orbit|height"}
+_STEPS = {"render": "render:CAMERA", "export": "export:glb|gltf", "animate": "animate:light|orbit|height", "web": "web[:CAMERA]"}
 
 
 def _dask():
@@ -78,7 +79,7 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
         raise InputError(f"--job must be one of {', '.join(JOBS)}; got {job!r}")
     for step in then:
         kind, _, arg = str(step).partition(":")
-        if kind not in _STEPS or not arg:
+        if kind not in _STEPS or not (arg or kind == "web"):
             raise InputError(f"--then must be one of {', '.join(_STEPS.values())}; got {step!r}")
     found: list[tuple[Path, dict]] = []
     ignored: list[dict] = []
@@ -145,6 +146,8 @@ def _step_argv(step: str, folder: Path) -> list[str]:
         return ["render", str(folder), "-o", str(folder / f"render_{arg}.png"), "--camera", arg]
     if kind == "export":
         return ["export", str(folder), "-o", str(folder / f"painting.{arg}")]
+    if kind == "web":
+        return ["web", str(folder), "-o", str(folder / "page.html"), *(["--camera", arg] if arg else [])]
     return ["animate", str(folder), "-o", str(folder / f"{arg}.gif"), "--motion", arg, "--seconds", "2", "--fps", "12",
             "--size", "360x240"]
 

@@ -179,7 +179,7 @@ def _batch_command(command) -> None:
                    help="the command run per input (default paint)")
     p.add_argument("--then", action="append", default=[], metavar="STEP",
                    help="after the job, on its folder: render:CAMERA (render_CAMERA.png), export:glb|gltf, animate:light|orbit|height "
-                        "(a 2 s GIF); repeat for more")
+                        "(a 2 s GIF), web[:CAMERA] (page.html); repeat for more")
     p.add_argument("--workers", type=_int("--workers", minimum=1, maximum=1024), metavar="N",
                    help="local worker processes (default: the cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (tcp://host:8786) instead of local workers; "
@@ -266,7 +266,7 @@ def _web_command(command) -> None:
     _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="page.html (one file, images inlined: opens from file:// or any static host) or a folder "
-                        "(index.html, the painting and height.png beside it, for paintings too large to inline; "
+                        "(index.html, the painting and height.webp beside it, for paintings too large to inline; "
                         "served over HTTP, as browsers refuse file:// images to WebGL)")
     p.add_argument("--quality", type=_ranged("--quality"), default=DEFAULT_QUALITY, metavar="Q",
                    help=f"JPEG or WebP quality of the painting, 1-100 (default {DEFAULT_QUALITY})")

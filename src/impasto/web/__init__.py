@@ -60,9 +60,10 @@ def painting_bytes(painting: np.ndarray, image_format: str = "jpeg", quality: in
 
 
 def height_bytes(height: np.ndarray) -> tuple[bytes, tuple[float, float]]:
-    """The heightfield as an 8-bit RGB PNG whose red and green hold the high and low bytes of 16 bits
-    (browsers decode PNGs to 8 bits a channel), and the range ``(lo, hi)`` the 16 bits span: ``(0, 1)``
-    for heights in [0, 1] (a 16-bit PNG's exactly), else the heights' own."""
+    """The heightfield as a lossless WebP whose red and green hold the high and low bytes of 16 bits
+    (browsers decode images to 8 bits a channel; lossless WebP is exact, and a third smaller than PNG
+    on painted relief), and the range ``(lo, hi)`` the 16 bits span: ``(0, 1)`` for heights in [0, 1]
+    (a 16-bit PNG's exactly), else the heights' own."""
     from PIL import Image
 
     h = np.asarray(height, np.float64)
@@ -71,7 +72,7 @@ def height_bytes(height: np.ndarray) -> tuple[bytes, tuple[float, float]]:
     rgb = np.zeros(h.shape + (3,), np.uint8)
     rgb[..., 0], rgb[..., 1] = q >> 8, q & 255
     buf = io.BytesIO()
-    Image.fromarray(rgb).save(buf, "PNG", compress_level=9)
+    Image.fromarray(rgb).save(buf, "WEBP", lossless=True, method=2, quality=50)  # (more effort: 1 % smaller, 10x slower)
     return buf.getvalue(), (lo, hi)
 
 
@@ -133,7 +134,7 @@ def write_page(painting, height=None, out="page.html", *, settings=None, quality
     ----------
     painting, height : as for :func:`impasto.render` (a painting folder gives its height scale)
     out : a ``.html`` file (self-contained: images inlined) or a folder (``index.html`` with
-        ``painting.jpg|webp|png`` and ``height.png`` beside it, for paintings too large to inline; such
+        ``painting.jpg|webp|png`` and ``height.webp`` beside it, for paintings too large to inline; such
         a page must be served over HTTP: browsers refuse images from ``file://`` to WebGL)
     settings, **options : the view the page opens on, as for :func:`impasto.render`
     quality : JPEG or WebP quality of the painting, 1-100
@@ -162,7 +163,7 @@ def write_page(painting, height=None, out="page.html", *, settings=None, quality
     folder = out.suffix.lower() != ".html"
     with Outputs(inputs=input_paths(painting, height)) as outputs:
         if folder:
-            names = ("index.html", f"painting.{suffix}", "height.png")
+            names = ("index.html", f"painting.{suffix}", "height.webp")
             outputs.folder(out, owned=names)
             images = {"painting": names[1], "height": names[2], "height_range": height_range}
             html = page_html(page_data(inputs, view, images))
@@ -172,7 +173,7 @@ def write_page(painting, height=None, out="page.html", *, settings=None, quality
                 outputs.write(path, data)
         else:
             target = outputs.file(out, kinds=(".html",))
-            images = {"painting": _data_url(mime, picture), "height": _data_url("image/png", heights), "height_range": height_range}
+            images = {"painting": _data_url(mime, picture), "height": _data_url("image/webp", heights), "height_range": height_range}
             html = page_html(page_data(inputs, view, images))
             outputs.write(target, html)
             files = [target]

@@ -1,0 +1,149 @@
+"""The web page: writing it, and drawing it in a browser, beside the floors measured in the same run.
+
+    python benchmarks/bench_web.py [--runs 5]
+
+1. ``impasto web FOLDER -o page.html`` of the bundled photo painted at 600x400, as a fresh process,
+   alternated with a process floor (start Python, import numpy and Pillow, read the folder's painting
+   and heights, write a file of them); medians.
+2. In headless Chromium (Debian's ``chromium``, software WebGL2 through SwiftShader, a 600x400 window):
+   the time from opening the page to its first full frame (``impasto.ready``: images decoded, shaders
+   compiled, slopes, shadows and occlusion made, drawn); the frame time while the light is dragged
+   (a new light each frame, drawn without multisampling as the page does while dragging) and with a new
+   light at full quality; beside impasto's own renderer drawing the same frames at the same size and
+   settings (a new light each frame, timed to ``ctx.finish()``), in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from bench_startup import impasto, run
+
+WEB_FLOOR = """
+import sys
+import numpy
+from PIL import Image
+a = numpy.asarray(Image.open(sys.argv[1])); b = numpy.asarray(Image.open(sys.argv[2]))
+open(sys.argv[3], "wb").write(a.tobytes() + b.tobytes())
+"""
+
+SIZE = (600, 400)
+
+
+def _browser_rows(page_path: Path, runs: int):
+    from playwright.sync_api import sync_playwright
+
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if not chromium:
+        raise SystemExit("bench_web needs Debian's chromium (apt install chromium)")
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=chromium, args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader"])
+        firsts = []
+        for _ in range(runs):
+            page = b.new_page(viewport={"width": SIZE[0], "height": SIZE[1]})
+            t = time.perf_counter()
+            page.goto(page_path.as_uri())
+            page.evaluate("() => window.impasto.ready")
+            firsts.append(time.perf_counter() - t)
+            page.close()
+        page = b.new_page(viewport={"width": SIZE[0], "height": SIZE[1]})
+        page.goto(page_path.as_uri())
+        page.evaluate("() => window.impasto.ready")
+        page.keyboard.press("h")  # the panel hidden: the drag starts on the painting
+        drag = []
+        for _ in range(3):
+            page.mouse.move(300, 200)
+            page.mouse.down()
+            page.evaluate("() => new Promise((r) => requestAnimationFrame(() => r()))")
+            for k in range(1, 21):
+                page.mouse.move(300 + 14 * k, 200 - 9 * k)
+                page.evaluate("() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(() => r())))")
+            drag += page.evaluate("() => window.impasto.frameTime()")[-20:]
+            page.mouse.up()
+        full = []
+        for k in range(10):
+            page.evaluate("(k) => window.impasto.set({light: {kind: 'directional', direction: [Math.cos(k), Math.sin(k), 0.6]}})", k)
+            page.evaluate("() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(() => r())))")
+            full.append(page.evaluate("() => window.impasto.frameTime()")[-1])
+        settings = page.evaluate("() => window.impasto.settings()")
+        b.close()
+    return statistics.median(firsts), statistics.median(drag), statistics.median(full), settings
+
+
+def _renderer_rows(folder: Path, settings: dict):
+    """impasto's renderer: the page's frames at the same size and settings, a new light each frame."""
+    import math
+
+    from _common import gpu_times
+
+    from impasto.gl import Renderer
+    from impasto.folder import resolve_inputs
+    from impasto.scene import DirectionalLight
+    from impasto.settings_file import settings_from_dict
+
+    inputs = resolve_inputs(folder)
+    base = settings_from_dict({**settings, "size": list(SIZE)})
+    r = Renderer(inputs.painting, inputs.height)
+    out = {}
+    for label, samples in (("drag", 1), ("full", base.samples)):
+        count = iter(range(10**6))
+
+        def frame(samples=samples):
+            k = next(count)
+            light = DirectionalLight((math.cos(0.1 * k), math.sin(0.1 * k), 0.6))
+            r.render(base.replace(light=light, samples=samples))
+
+        out[label] = statistics.median(gpu_times(r.ctx, frame, 20, warmup=3))
+    r.release()
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=5)
+    args = ap.parse_args()
+
+    from impasto.samples import demo_photo_path
+
+    work = Path(tempfile.mkdtemp(prefix="impasto-bench-web-"))
+    try:
+        folder = work / "folder"
+        subprocess.run(impasto("paint", demo_photo_path(), "-o", folder), check=True, capture_output=True)
+        page = work / "page.html"
+        floor_cmd = [sys.executable, "-c", WEB_FLOOR, str(folder / "painting.png"), str(folder / "height.png"), str(work / "floor.bin")]
+        web_cmd = impasto("web", folder, "-o", page)
+        floors, webs = [], []
+        for _ in range(args.runs):
+            floors.append(run(floor_cmd)[0])
+            webs.append(run(web_cmd)[0])
+        floor, web = statistics.median(floors), statistics.median(webs)
+        first, drag, full, settings = _browser_rows(page, args.runs)
+        ours = _renderer_rows(folder, settings)
+
+        print(f"{args.runs} alternated runs, medians; the page is {page.stat().st_size / 1e6:.2f} MB")
+        print()
+        print("| writing the page (600x400 painting folder) | seconds | x floor |")
+        print("|:---|---:|---:|")
+        print(f"| process floor: python, numpy, Pillow, read the painting and heights, write a file | {floor:.2f} | 1.00 |")
+        print(f"| impasto web FOLDER -o page.html | {web:.2f} | {web / floor:.2f} |")
+        print()
+        print(f"| in headless Chromium, software WebGL2, {SIZE[0]}x{SIZE[1]} | ms | impasto's renderer, ms | x renderer |")
+        print("|:---|---:|---:|---:|")
+        print(f"| open to first full frame (shadows and occlusion) | {first * 1000:.0f} | | |")
+        print(f"| a frame while the light is dragged (no multisampling) | {drag:.1f} | {ours['drag'] * 1000:.1f} | "
+              f"{drag / (ours['drag'] * 1000):.2f} |")
+        print(f"| a frame with a new light, full quality ({settings['samples']} samples) | {full:.1f} | {ours['full'] * 1000:.1f} | "
+              f"{full / (ours['full'] * 1000):.2f} |")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
