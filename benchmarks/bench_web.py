@@ -83,8 +83,8 @@ def _renderer_rows(folder: Path, settings: dict):
 
     from _common import gpu_times
 
-    from impasto.gl import Renderer
     from impasto.folder import resolve_inputs
+    from impasto.gl import Renderer
     from impasto.scene import DirectionalLight
     from impasto.settings_file import settings_from_dict
 

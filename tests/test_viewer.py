@@ -88,6 +88,7 @@ def test_window_events_grid_rebuild_and_bad_mesh(display, folder):
     assert "nor an existing file" in out["bad_mesh_message"] and out["mesh_after_bad_file"] == "plane"
     assert out["gl_error"] == "GL_NO_ERROR"
     assert out["record_frames"] == 4 and out["record_size"] == out["record_drawn_size"]  # 0.5 s at 8 fps
+    assert out["web_page_view"] == out["viewer_view"]  # the page opens on the view on screen
 
 
 def test_the_scene_is_drawn_beside_the_settings_panel(display, folder):

@@ -250,6 +250,24 @@ def test_a_painting_larger_than_the_browser_s_textures_is_scaled_and_says_so(tmp
     opened.page.close()
 
 
+def test_without_float_targets_the_page_draws_what_it_can_and_says_so(tmp_path, browser):
+    """A browser without EXT_color_buffer_float: no slope, shadow or occlusion textures can be made; the
+    page says so and draws the painting lit by the plane's own normal (the texture mode's picture)."""
+    paint, height = _painting(tmp_path)
+    path = write_page(paint, height, tmp_path / "page.html", image_format="png").files[0]
+    page = browser.new_page()
+    page.add_init_script("""{ const get = WebGL2RenderingContext.prototype.getExtension;
+        WebGL2RenderingContext.prototype.getExtension = function (name) {
+          return name === "EXT_color_buffer_float" ? null : get.call(this, name); }; }""")
+    page.goto(path.as_uri())
+    assert page.evaluate("() => window.impasto.ready.then(() => true)")
+    assert "EXT_color_buffer_float" in " ".join(page.evaluate("() => window.impasto.messages"))
+    url = page.evaluate("() => window.impasto.snapshot({size: [288, 192], mode: 'texture'})")
+    got = np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB"))
+    assert _psnr(got, impasto.render(paint, height, mode="texture", size=(288, 192))) >= 35.0
+    page.close()
+
+
 def test_without_webgl2_the_page_shows_the_painting_and_says_why(tmp_path, playwright):
     paint, height = _painting(tmp_path)
     path = write_page(paint, height, tmp_path / "page.html").files[0]

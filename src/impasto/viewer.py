@@ -374,7 +374,7 @@ class Viewer:
         return (az2, el2) if ch_az or ch_el else None
 
     def _view_section(self) -> None:
-        """Camera presets, reset, help, and what the view writes: a screenshot, a film."""
+        """Camera presets, reset, help, and what the view writes: a screenshot, a film, a web page."""
         imgui, nav = self.imgui, self.nav
         for preset in CAMERA_PRESETS:
             if imgui.button(preset):
@@ -392,6 +392,9 @@ class Viewer:
         imgui.same_line()
         if imgui.button("record 4 s"):  # the same film impasto animate writes, from this view
             self.message = self._record_message(MOTIONS[self.record_motion])
+        imgui.same_line()
+        if imgui.button("web page"):  # impasto web of this view
+            self.message = self._web_message()
 
     # ------------------------------------------------------------------ outputs
     def _screenshot_message(self) -> str:
@@ -428,6 +431,21 @@ class Viewer:
             return write_film(None, self.drawn, motion, frames, fps, path, renderer=self.renderer)[0]
         finally:
             self.wnd.fbo.use()
+
+    def web_page(self, path=None) -> Path:
+        """Write the web page of the view on screen (:func:`impasto.web.write_page`: it opens on these
+        settings, at the window's size); returns the file."""
+        from .web import write_page
+
+        path = Path(path or f"impasto-{time.strftime('%Y%m%d-%H%M%S')}.html")
+        s = self.view_settings()
+        return write_page(self.renderer.painting, self.renderer.height, path, settings=s.replace(size=None)).files[0]
+
+    def _web_message(self) -> str:
+        try:
+            return f"wrote {self.web_page()}"
+        except ImpastoError as exc:
+            return str(exc)
 
     def _record_message(self, motion: str) -> str:
         try:

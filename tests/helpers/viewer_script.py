@@ -118,6 +118,14 @@ with Image.open(rec) as im:
 out["record_drawn_size"] = list(v.drawn.size)
 v.frame()
 
+# the web page button's page: it opens on the view on screen
+page = v.web_page(pathlib.Path(tempfile.mkdtemp()) / "view.html")
+html = page.read_text()
+data = json.loads(html.split('id="impasto-data">', 1)[1].split("</script>", 1)[0].replace("<\\/", "</"))
+seen = v.view_settings()
+out["web_page_view"] = [data["settings"]["mode"], data["settings"]["camera"], data["settings"]["height_scale"]]
+out["viewer_view"] = [seen.mode, {k: v for k, v in vars(seen.camera).items() if v is not None}, seen.height_scale]
+
 # a bad mesh file: the message is shown, the old mesh stays
 v.nav.settings = v.nav.settings.replace(mesh="/no/such/mesh.obj")
 for _ in range(50):

@@ -653,11 +653,14 @@
     } else if (gesture.kind === "pan") {
       const k = lastView.unitsPerPx * (window.devicePixelRatio || 1);
       set({ camera: { pan: [c.pan[0] - dx * k, c.pan[1] + dy * k] } });
-    } else if (gesture.kind === "pinch" && pointers.size >= 2) {
+    } else if (gesture.kind === "pinch" && pointers.size >= 2) { // two fingers: spread zooms, moving pans
       const [a, b] = [...pointers.values()];
       const spread = Math.hypot(a[0] - b[0], a[1] - b[1]);
-      if (gesture.spread === null) gesture.spread = spread;
-      set({ camera: { zoom: Math.max(1e-3, Math.min(1e3, c.zoom * (spread / Math.max(gesture.spread, 1)))) } });
+      const mid = [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2];
+      if (gesture.spread === null) { gesture.spread = spread; gesture.mid = mid; }
+      const k = lastView.unitsPerPx * (window.devicePixelRatio || 1);
+      set({ camera: { zoom: Math.max(1e-3, Math.min(1e3, c.zoom * (spread / Math.max(gesture.spread, 1)))),
+                      pan: [c.pan[0] - (mid[0] - gesture.mid[0]) * k, c.pan[1] + (mid[1] - gesture.mid[1]) * k] } });
     }
   });
   const release = (e) => {
