@@ -8,9 +8,9 @@
 2. In headless Chromium (Debian's ``chromium``, software WebGL2 through SwiftShader, a 600x400 window):
    the time from opening the page to its first full frame (``impasto.ready``: images decoded, shaders
    compiled, slopes, shadows and occlusion made, drawn); the frame time while the light is dragged
-   (a new light each frame, drawn without multisampling as the page does while dragging) and with a new
-   light at full quality; beside impasto's own renderer drawing the same frames at the same size and
-   settings (a new light each frame, timed to ``ctx.finish()``), in the same run.
+   (a new light each frame, the viewer's quick frame: half size, no multisampling, grid 64, stretched
+   over the window) and with a new light at full quality; beside impasto's own renderer drawing what
+   the viewer draws for the same (a new light each frame, timed to ``ctx.finish()``), in the same run.
 """
 
 from __future__ import annotations
@@ -35,6 +35,41 @@ open(sys.argv[3], "wb").write(a.tobytes() + b.tobytes())
 """
 
 SIZE = (600, 400)
+
+#: The floor of the two OpenGLs on the same work: a fragment pass that reads a float texture 32 times a
+#: texel (as a shadow march does) into a float target the painting's size, the same GLSL in both.
+FLOOR_FRAGMENT = """
+uniform sampler2D u_height;
+out float f_out;
+void main() {
+    vec2 uv = gl_FragCoord.xy / vec2(textureSize(u_height, 0));
+    float best = 0.0;
+    for (int k = 1; k <= 32; ++k) best = max(best, textureLod(u_height, uv + vec2(0.003, 0.002) * float(k), 0.0).r);
+    f_out = best;
+}
+"""
+FLOOR_JS = """(source) => {
+  const c = document.createElement("canvas"), gl = c.getContext("webgl2");
+  gl.getExtension("EXT_color_buffer_float"); gl.getExtension("OES_texture_float_linear");
+  const [w, h] = [%d, %d];
+  const tex = (data) => { const t = gl.createTexture(); gl.bindTexture(gl.TEXTURE_2D, t);
+    gl.texImage2D(gl.TEXTURE_2D, 0, gl.R32F, w, h, 0, gl.RED, gl.FLOAT, data);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR); return t; };
+  const src = tex(new Float32Array(w * h).map((_, i) => Math.sin(i))), dst = tex(null);
+  const fbo = gl.createFramebuffer(); gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
+  gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, dst, 0);
+  const sh = (type, text) => { const s = gl.createShader(type); gl.shaderSource(s, text); gl.compileShader(s); return s; };
+  const p = gl.createProgram();
+  gl.attachShader(p, sh(gl.VERTEX_SHADER, "#version 300 es\\nvoid main() { " +
+    "vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2)); gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }"));
+  gl.attachShader(p, sh(gl.FRAGMENT_SHADER, "#version 300 es\\nprecision highp float;\\n" + source));
+  gl.linkProgram(p); gl.useProgram(p); gl.bindTexture(gl.TEXTURE_2D, src); gl.viewport(0, 0, w, h);
+  const px = new Float32Array(4), times = [];
+  for (let k = 0; k < 15; k++) { const t = performance.now(); gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.FLOAT, px); times.push(performance.now() - t); }
+  return times.sort((a, b) => a - b)[7];
+}""" % SIZE
 
 
 def _browser_rows(page_path: Path, runs: int):
@@ -73,8 +108,9 @@ def _browser_rows(page_path: Path, runs: int):
             page.evaluate("() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(() => r())))")
             full.append(page.evaluate("() => window.impasto.frameTime()")[-1])
         settings = page.evaluate("() => window.impasto.settings()")
+        floor = page.evaluate(FLOOR_JS, FLOOR_FRAGMENT)
         b.close()
-    return statistics.median(firsts), statistics.median(drag), statistics.median(full), settings
+    return statistics.median(firsts), statistics.median(drag), statistics.median(full), settings, floor
 
 
 def _renderer_rows(folder: Path, settings: dict):
@@ -85,22 +121,45 @@ def _renderer_rows(folder: Path, settings: dict):
 
     from impasto.folder import resolve_inputs
     from impasto.gl import Renderer
+    from impasto.navigation import DRAG_DOWNSCALE, DRAG_GRID
     from impasto.scene import DirectionalLight
     from impasto.settings_file import settings_from_dict
 
     inputs = resolve_inputs(folder)
     base = settings_from_dict({**settings, "size": list(SIZE)})
     r = Renderer(inputs.painting, inputs.height)
+    # what the viewer draws while a button is held (Viewer._while_dragging), and at full quality
+    quick = base.replace(size=(SIZE[0] // DRAG_DOWNSCALE, SIZE[1] // DRAG_DOWNSCALE), samples=1,
+                         grid=min(r.grid_for(base), DRAG_GRID))
     out = {}
-    for label, samples in (("drag", 1), ("full", base.samples)):
+    for label, view in (("drag", quick), ("full", base)):
         count = iter(range(10**6))
 
-        def frame(samples=samples):
+        def frame(view=view):
             k = next(count)
             light = DirectionalLight((math.cos(0.1 * k), math.sin(0.1 * k), 0.6))
-            r.render(base.replace(light=light, samples=samples))
+            r.render(view.replace(light=light))
 
         out[label] = statistics.median(gpu_times(r.ctx, frame, 20, warmup=3))
+    import moderngl
+    import numpy as np
+
+    ctx = r.ctx
+    w, h = SIZE
+    src = ctx.texture(SIZE, 1, np.sin(np.arange(w * h, dtype=np.float32)).tobytes(), dtype="f4")
+    dst = ctx.texture(SIZE, 1, dtype="f4")
+    fbo = ctx.framebuffer([dst])
+    prog = ctx.program(vertex_shader="#version 330\nvoid main() { vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));"
+                                     " gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }",
+                       fragment_shader="#version 330\n" + FLOOR_FRAGMENT)
+    vao = ctx.vertex_array(prog, [])
+    src.use(0)
+
+    def floor_pass():
+        fbo.use()
+        vao.render(moderngl.TRIANGLES, vertices=3)
+
+    out["floor"] = statistics.median(gpu_times(ctx, floor_pass, 15, warmup=3))
     r.release()
     return out
 
@@ -124,7 +183,7 @@ def main() -> None:
             floors.append(run(floor_cmd)[0])
             webs.append(run(web_cmd)[0])
         floor, web = statistics.median(floors), statistics.median(webs)
-        first, drag, full, settings = _browser_rows(page, args.runs)
+        first, drag, full, settings, floor_web = _browser_rows(page, args.runs)
         ours = _renderer_rows(folder, settings)
 
         print(f"{args.runs} alternated runs, medians; the page is {page.stat().st_size / 1e6:.2f} MB")
@@ -136,8 +195,10 @@ def main() -> None:
         print()
         print(f"| in headless Chromium, software WebGL2, {SIZE[0]}x{SIZE[1]} | ms | impasto's renderer, ms | x renderer |")
         print("|:---|---:|---:|---:|")
+        print(f"| floor: the same fragment pass (32 float reads a texel) in both OpenGLs | {floor_web:.1f} | "
+              f"{ours['floor'] * 1000:.1f} | {floor_web / (ours['floor'] * 1000):.2f} |")
         print(f"| open to first full frame (shadows and occlusion) | {first * 1000:.0f} | | |")
-        print(f"| a frame while the light is dragged (no multisampling) | {drag:.1f} | {ours['drag'] * 1000:.1f} | "
+        print(f"| a frame while the light is dragged (the viewer's quick frame) | {drag:.1f} | {ours['drag'] * 1000:.1f} | "
               f"{drag / (ours['drag'] * 1000):.2f} |")
         print(f"| a frame with a new light, full quality ({settings['samples']} samples) | {full:.1f} | {ours['full'] * 1000:.1f} | "
               f"{full / (ours['full'] * 1000):.2f} |")

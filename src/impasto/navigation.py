@@ -16,7 +16,8 @@ from typing import Callable
 from .camera import View, frame_camera
 from .scene import MODES, SHADING, WIREFRAME, Camera, Light, RenderSettings, light_angles
 
-__all__ = ["Navigator", "KEY_BINDINGS", "help_text", "plane_frame", "ORBIT_DEG_PER_PX", "ZOOM_STEP", "ZOOM_RANGE"]
+__all__ = ["Navigator", "KEY_BINDINGS", "help_text", "plane_frame", "ORBIT_DEG_PER_PX", "ZOOM_STEP", "ZOOM_RANGE", "DRAG_GRID",
+           "DRAG_DOWNSCALE"]
 
 #: Degrees of orbit per pixel of drag.
 ORBIT_DEG_PER_PX = 0.4
@@ -28,6 +29,10 @@ ZOOM_RANGE = (0.1, 5.0)
 ELEVATION_RANGE = (2.0, 89.5)
 #: The elevation range of a dragged light (degrees above the painting).
 LIGHT_ELEVATION_RANGE = (1.0, 90.0)
+#: While a button is held a view is drawn this many times smaller each way, without multisampling and
+#: with at most DRAG_GRID segments (the viewer's and the web page's quick frames), so dragging keeps up
+#: on a CPU renderer; released, the full view comes back.
+DRAG_DOWNSCALE, DRAG_GRID = 2, 64
 
 #: Key -> (action, what the help overlay says).
 KEY_BINDINGS: dict[str, tuple[str, str]] = {

@@ -25,7 +25,7 @@ from .errors import ImpastoError
 from .gl.screen import Presenter, raw_bytes, read_rgb
 from .heightfield import NORMAL_FILTERS
 from .mesh import BUILTIN_MESHES
-from .navigation import KEY_BINDINGS, Navigator, help_text
+from .navigation import DRAG_DOWNSCALE, DRAG_GRID, KEY_BINDINGS, Navigator, help_text
 from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Material, RenderSettings
 
 __all__ = ["Viewer", "ViewerUnavailableError"]
@@ -85,7 +85,7 @@ class Viewer:
 
     def __init__(self, painting, height, settings: RenderSettings, *, size=(1280, 720), title="impasto",
                  frames: int | None = None, screenshot=None, save_settings=None, outputs=None, panel: bool = True,
-                 drag_grid: int | None = 64):
+                 drag_grid: int | None = DRAG_GRID):
         Window, imgui, ImguiRenderer = _import_window()
         self.imgui = imgui
         try:
@@ -249,7 +249,7 @@ class Viewer:
         if self._drag_button is None or not self.drag_grid:
             return settings
         w, h = settings.size
-        quick = settings.replace(size=(max(1, w // 2), max(1, h // 2)), samples=1)
+        quick = settings.replace(size=(max(1, w // DRAG_DOWNSCALE), max(1, h // DRAG_DOWNSCALE)), samples=1)
         if settings.mesh in BUILTIN_MESHES and self.renderer.grid_for(settings) > self.drag_grid:
             quick = quick.replace(grid=self.drag_grid)
         return quick

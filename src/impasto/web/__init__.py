@@ -46,7 +46,7 @@ def _asset(name: str) -> str:
 def painting_bytes(painting: np.ndarray, image_format: str = "jpeg", quality: int = DEFAULT_QUALITY) -> bytes:
     """The painting (uint8 sRGB (H, W, 3)) encoded as the page stores it: JPEG (4:2:0, as cameras save
     them) or WebP at ``quality``, or PNG."""
-    from PIL import Image
+    from PIL import Image, JpegImagePlugin, PngImagePlugin, WebPImagePlugin  # noqa: F401  (registered: no Image.init(), 50 ms)
 
     image = Image.fromarray(np.ascontiguousarray(painting[..., :3]))
     buf = io.BytesIO()
@@ -64,7 +64,7 @@ def height_bytes(height: np.ndarray) -> tuple[bytes, tuple[float, float]]:
     (browsers decode images to 8 bits a channel; lossless WebP is exact, and a third smaller than PNG
     on painted relief), and the range ``(lo, hi)`` the 16 bits span: ``(0, 1)`` for heights in [0, 1]
     (a 16-bit PNG's exactly), else the heights' own."""
-    from PIL import Image
+    from PIL import Image, WebPImagePlugin  # noqa: F401  (registered: no Image.init(), 50 ms)
 
     h = np.asarray(height, np.float64)
     lo, hi = (0.0, 1.0) if h.min() >= 0.0 and h.max() <= 1.0 else (float(h.min()), float(h.max()))
@@ -84,6 +84,7 @@ def page_data(inputs, settings, images: dict) -> dict:
     from ..gl.programs import glsl_es
     from ..heightfield import SHADOW_MAX_STEPS, occlusion_offsets
     from ..mesh import plane
+    from ..navigation import DRAG_DOWNSCALE, DRAG_GRID
     from ..scene import Camera, RenderSettings, default_grid
     from ..settings_file import settings_to_dict
 
@@ -107,6 +108,8 @@ def page_data(inputs, settings, images: dict) -> dict:
             "perspective_fill": PERSPECTIVE_FILL,
             "default_grid": default_grid(hh),
             "shadow_max_steps": int(SHADOW_MAX_STEPS),
+            "drag_downscale": DRAG_DOWNSCALE,
+            "drag_grid": DRAG_GRID,
             "occlusion_offsets": [float(x) for x in padded.reshape(-1)],
             "grad_u": [float(x) for x in unit.grad_u[0]],
             "grad_v": [float(x) for x in unit.grad_v[0]],

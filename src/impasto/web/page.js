@@ -530,7 +530,7 @@
   }
 
   // the drawn picture to the window: the sRGB texture decoded on sampling, encoded again by present.frag
-  function present(t, size) {
+  function present(t, size) { // (size: the window's; the picture is stretched over it)
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
     gl.viewport(0, 0, canvas.width, canvas.height);
     gl.disable(gl.DEPTH_TEST);
@@ -588,6 +588,7 @@
   }
 
   let pending = null;
+  const onePixel = new Uint8Array(4);
   function windowSize() {
     const dpr = window.devicePixelRatio || 1;
     const w = Math.max(1, Math.round(canvas.clientWidth * dpr)), h = Math.max(1, Math.round(canvas.clientHeight * dpr));
@@ -598,11 +599,16 @@
     pending = null;
     const size = windowSize();
     const t0 = performance.now();
-    // while the pointer drags, a fast frame (no multisampling); the full one when it stops
-    const s = dragging ? merged(current, { samples: 1 }) : current;
-    const { target: t } = draw(s, size);
+    // while the pointer drags, the viewer's quick frame (smaller, no multisampling, a coarser grid),
+    // stretched over the window; the full one when it stops
+    let s = current, drawn = size;
+    if (dragging) {
+      drawn = size.map((x) => Math.max(1, Math.floor(x / FACTS.drag_downscale)));
+      s = merged(current, { samples: 1, grid: Math.min(current.grid ?? FACTS.default_grid, FACTS.drag_grid) });
+    }
+    const { target: t } = draw(s, drawn);
     present(t, size);
-    gl.finish();
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, onePixel); // waits for the frame (finish() need not)
     frameTimes.push(performance.now() - t0);
     if (frameTimes.length > 30) frameTimes.shift();
     $("status").textContent = `${(frameTimes.reduce((a, b) => a + b, 0) / frameTimes.length).toFixed(1)} ms`;
