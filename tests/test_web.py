@@ -70,7 +70,7 @@ class Opened:
     """A page opened from file:// with the network blocked: what it asked for and said is kept."""
 
     def __init__(self, browser, path: Path, hash_: str = ""):
-        self.page = browser.new_page(viewport={"width": 480, "height": 320})
+        self.page = browser.new_page(viewport={"width": 720, "height": 480})
         self.requests, self.errors = [], []
         self.page.on("pageerror", lambda e: self.errors.append(str(e)))
 
@@ -217,12 +217,12 @@ def test_a_drag_moves_the_light_as_documented_and_the_link_keeps_the_view(tmp_pa
     opened.page.keyboard.press("h")  # the panel hidden: the whole window is the painting's
     assert opened.page.is_hidden("#panel") and opened.page.is_visible("#show")
     mouse = opened.page.mouse
-    mouse.move(240, 160)
+    mouse.move(360, 240)
     mouse.down()
     d = opened.settings()["light"]["direction"]
     assert d[2] > 0.999, d
-    mouse.move(400, 160, steps=4)
-    mouse.move(479, 160, steps=2)
+    mouse.move(600, 240, steps=4)
+    mouse.move(719, 240, steps=2)
     mouse.up()
     d = opened.settings()["light"]["direction"]
     assert d[0] > 0.95 and abs(d[1]) < 0.05 and 0 < d[2] < 0.3, d
@@ -279,6 +279,20 @@ def test_without_webgl2_the_page_shows_the_painting_and_says_why(tmp_path, playw
         assert page.evaluate("() => window.impasto.ready.then(() => 'drawn', (e) => e.message)") == "no WebGL2"
     finally:
         b.close()
+
+
+def test_on_a_phone_the_page_starts_with_the_painting_and_the_panel_a_tap_away(tmp_path, browser):
+    paint, height = _painting(tmp_path)
+    path = write_page(paint, height, tmp_path / "page.html").files[0]
+    page = browser.new_page(viewport={"width": 390, "height": 700}, device_scale_factor=3, has_touch=True)
+    page.goto(path.as_uri())
+    assert page.evaluate("() => window.impasto.ready.then(() => true)")
+    assert page.is_hidden("#panel") and page.is_visible("#show")
+    # drawn at the screen's own pixels: 3 device pixels per CSS pixel
+    assert page.evaluate("() => [document.getElementById('view').width, document.getElementById('view').height]") == [1170, 2100]
+    page.tap("#show")
+    assert page.is_visible("#panel")
+    page.close()
 
 
 def test_the_command_writes_the_page_and_says_its_weight(tmp_path, capsys):

@@ -611,7 +611,7 @@
     gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, onePixel); // waits for the frame (finish() need not)
     frameTimes.push(performance.now() - t0);
     if (frameTimes.length > 30) frameTimes.shift();
-    $("status").textContent = `${(frameTimes.reduce((a, b) => a + b, 0) / frameTimes.length).toFixed(1)} ms`;
+    $("status").textContent = `${frameTimes[frameTimes.length - 1].toFixed(0)} ms a frame`;
   }
   function redraw() { if (!pending) pending = requestAnimationFrame(frame); }
   function set(changes, fromUser = true) {
@@ -745,6 +745,7 @@
     gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, false);
     current = merged(PAGE, fromHash());
     syncPanel();
+    if (window.innerWidth < 640) togglePanel(); // a phone: the painting first, the panel a tap away
     frame();
     readyResolve(true);
   }).catch((err) => {
