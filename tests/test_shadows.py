@@ -206,6 +206,24 @@ def test_hard_shadows_from_the_horizon_map_match_the_march_at_any_azimuth(render
     assert min(scores.values()) >= 0.9, scores
 
 
+@pytest.mark.parametrize("size", [0.0, 6.0])
+def test_the_gpu_lookup_of_the_horizon_map_is_the_numpy_one(renderer, size):
+    """horizon_visibility.frag (impasto.glsl's impasto_horizon_visibility) against
+    heightfield.horizon_visibility on the same map, lights on and between its azimuths, both signs of the
+    height scale, overhead."""
+    h = _strokes_and_bumps(64, 96)
+    r = renderer(np.full(h.shape + (3,), 128, np.uint8), h)
+    for scale in (0.08, -0.08):
+        m = r.relief.read_horizons(scale)
+        for azimuth, elevation in ((0.0, 20.0), (33.0, 15.0), (100.0, 30.0), (200.0, 12.0), (0.0, 90.0)):
+            s = RenderSettings(height_scale=scale, light=Light.raking(azimuth, elevation), light_size=size)
+            gpu = _read_r32f(r.relief.visibility(s, horizons=True))
+            ref = horizon_visibility(m, scale, s.light.direction, size)
+            assert np.abs(gpu - ref).max() < 1e-3 or (np.abs(gpu - ref) > 1e-3).mean() < 0.002, (scale, azimuth, elevation)
+            if elevation < 90.0:
+                assert 0.01 < (ref < 0.5).mean() < 0.9, (scale, azimuth, elevation)  # light and shadow
+
+
 @pytest.mark.parametrize("method", ["sweep", "rays"])
 def test_soft_shadows_from_the_horizon_map_have_the_march_s_penumbra(renderer, method):
     """A wall under a 30-degree light 4 and 10 degrees across, lit along one of the map's azimuths and

@@ -15,7 +15,7 @@ heightfield's size, one fragment per texel, made once for the settings it depend
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Callable
 
 import numpy as np
 
@@ -177,27 +177,43 @@ class ReliefPasses:
             u_aspect=self.aspect, u_z_max=self.z_max(settings),
             u_light_radius=float(np.radians(settings.light_size) / 2.0), u_max_steps=int(SHADOW_MAX_STEPS)))
 
-    def _looked_up(self, settings: RenderSettings, light: DirectionalLight):
-        """The visibility of a directional light from the horizon map: the two azimuths either side of the
-        light's (:func:`~impasto.heightfield.horizon_weights`), each a channel of its texture."""
+    def horizon_lookup(self, settings: RenderSettings) -> tuple[dict, dict]:
+        """What looking a directional light up in the horizon map (:meth:`horizons`) takes: the map's
+        textures with the two azimuths either side of the light's (:func:`~impasto.heightfield.horizon_weights`;
+        ``u_horizon_a`` and ``u_horizon_b``, the same texture where it holds both) and the uniforms of
+        impasto.glsl's ``impasto_horizon_visibility`` (for horizon_visibility.frag, or a shader of one's
+        own). A light overhead sees everything: no weight, never shadowed."""
+        light = settings.light
+        if not isinstance(light, DirectionalLight):
+            raise InputError(f"only a directional light is looked up in the horizon map; got {type(light).__name__}")
         d = np.asarray(light.direction, np.float64)
         lxy = float(np.hypot(d[0], d[1]))
-        if lxy < 1e-6:  # overhead: never shadowed
-            return self._texel_pass("constant.frag", (), {}, u_value=1.0)
         maps = self.horizons(settings.height_scale)
         (k0, w0), (k1, w1) = horizon_weights(d)
-        two = k0 // 4 != k1 // 4
         weights = [[0.0] * 4, [0.0] * 4]
-        weights[0][k0 % 4] = w0
-        weights[two][k1 % 4] += w1  # one texture read when it holds both
-        soft = settings.light_size > 0
-        textures = {"u_horizon_a": maps[k0 // 4], **({"u_horizon_b": maps[k1 // 4]} if two else {})}
-        uniforms: dict[str, Any] = {"u_horizon_weight_a": tuple(weights[0]), **({"u_horizon_weight_b": tuple(weights[1])} if two else {}),
-                    "u_height_scale": float(settings.height_scale), "u_light_tan": float(d[2] / lxy)}
-        if soft:
-            uniforms.update(u_light_elevation=float(np.arctan2(d[2], lxy)), u_light_radius=float(np.radians(settings.light_size) / 2.0))
-        defines = (("TWO_TEXTURES",) if two else ()) + (("SOFT",) if soft else ())
-        return self._texel_pass("horizon_visibility.frag", defines, textures, **uniforms)
+        if lxy >= 1e-6:
+            two = k0 // 4 != k1 // 4
+            weights[0][k0 % 4] = w0
+            weights[two][k1 % 4] += w1
+        else:
+            k1 = k0
+        textures = {"u_horizon_a": maps[k0 // 4], "u_horizon_b": maps[k1 // 4]}
+        uniforms = {"u_horizon_weight_a": tuple(weights[0]), "u_horizon_weight_b": tuple(weights[1]),
+                    "u_height_scale": float(settings.height_scale), "u_light_elevation": float(np.arctan2(d[2], lxy)),
+                    "u_light_radius": float(np.radians(settings.light_size) / 2.0)}
+        return textures, uniforms
+
+    def _looked_up(self, settings: RenderSettings, light: DirectionalLight):
+        """The visibility of a directional light from the horizon map, texel by texel (horizon_visibility.frag:
+        one texture read, or two where the light's azimuths lie in two of the map's textures)."""
+        d = np.asarray(light.direction, np.float64)
+        if float(np.hypot(d[0], d[1])) < 1e-6:  # overhead: never shadowed
+            return self._texel_pass("constant.frag", (), {}, u_value=1.0)
+        textures, uniforms = self.horizon_lookup(settings)
+        if textures["u_horizon_a"] is textures["u_horizon_b"]:
+            del textures["u_horizon_b"], uniforms["u_horizon_weight_b"]
+            return self._texel_pass("horizon_visibility.frag", (), textures, **uniforms)
+        return self._texel_pass("horizon_visibility.frag", ("TWO_TEXTURES",), textures, **uniforms)
 
     def occlusion(self, settings: RenderSettings):
         """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy
