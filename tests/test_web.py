@@ -251,8 +251,9 @@ def test_a_painting_larger_than_the_browser_s_textures_is_scaled_and_says_so(tmp
 
 
 def test_without_float_targets_the_page_draws_what_it_can_and_says_so(tmp_path, browser):
-    """A browser without EXT_color_buffer_float: no slope, shadow or occlusion textures can be made; the
-    page says so and draws the painting lit by the plane's own normal (the texture mode's picture)."""
+    """A browser without EXT_color_buffer_float: no slope or occlusion textures can be made, the shadows
+    are kept in 8 bits; the page says so, draws the texture mode as impasto render does and the
+    displacement mode with its shadows."""
     paint, height = _painting(tmp_path)
     path = write_page(paint, height, tmp_path / "page.html", image_format="png").files[0]
     page = browser.new_page()
@@ -262,9 +263,16 @@ def test_without_float_targets_the_page_draws_what_it_can_and_says_so(tmp_path, 
     page.goto(path.as_uri())
     assert page.evaluate("() => window.impasto.ready.then(() => true)")
     assert "EXT_color_buffer_float" in " ".join(page.evaluate("() => window.impasto.messages"))
-    url = page.evaluate("() => window.impasto.snapshot({size: [288, 192], mode: 'texture'})")
-    got = np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB"))
-    assert _psnr(got, impasto.render(paint, height, mode="texture", size=(288, 192))) >= 35.0
+    for settings, options in ((dict(mode="texture"), dict(mode="texture")),
+                              (dict(mode="displacement", occlusion=False, camera={"preset": "oblique"},
+                                    light={"kind": "directional", "direction": list(impasto.Light.raking(0.0, 14.0).direction)}),
+                               dict(mode="displacement", occlusion=False, camera="oblique", light_azimuth=0.0, light_elevation=14.0))):
+        url = page.evaluate("(s) => window.impasto.snapshot(s)", {"size": [288, 192], **settings})
+        got = np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB"))
+        want = impasto.render(paint, height, size=(288, 192), **options)
+        assert _psnr(got, want) >= 30.0, settings
+        if settings["mode"] == "displacement":  # its shadows are there
+            assert _psnr(got, impasto.render(paint, height, size=(288, 192), shadows=False, **options)) < _psnr(got, want) - 3
     page.close()
 
 

@@ -173,7 +173,10 @@
   const floatLinear = !!gl.getExtension("OES_texture_float_linear");
   const maxTexture = gl.getParameter(gl.MAX_TEXTURE_SIZE);
   const maxSamples = gl.getParameter(gl.MAX_SAMPLES);
-  if (!floatTargets) say("This browser cannot render to float textures (EXT_color_buffer_float): shadows, occlusion and per-pixel normals are off.");
+  if (!floatTargets) {
+    say("This browser cannot render to float textures (EXT_color_buffer_float): shadows are kept in 8 bits; " +
+        "occlusion and per-pixel normals are off (normal mode shows the plane's own normal, both the displaced mesh's).");
+  }
 
   function compile(vertex, fragment, defines) {
     const source = (name) => {
@@ -228,14 +231,18 @@
     return t;
   }
   const FLOAT_FILTER = floatLinear ? gl.LINEAR : gl.NEAREST;
-  const FORMATS = { 1: [gl.R32F, gl.RED], 2: [gl.RG32F, gl.RG], 4: [gl.RGBA32F, gl.RGBA] };
+  const FORMATS = { 1: [gl.R32F, gl.RED], 2: [gl.RG32F, gl.RG], 4: [gl.RGBA32F, gl.RGBA], unorm: [gl.R8, gl.RED] };
 
   const emptyVao = gl.createVertexArray();
-  // a fullscreen pass over the heightfield into `targets` float textures of `components` channels
+  // a fullscreen pass over the heightfield into `targets` float textures of `components` channels (or
+  // "unorm": one 8-bit channel, for values in [0, 1] where float textures cannot be rendered to)
   function texelPass(fragment, defines, textures, values, components = 1, targets = 1) {
     const [w, h] = [relief.width, relief.height];
     const made = [];
-    for (let i = 0; i < targets; i++) made.push(texture(w, h, FORMATS[components][0], FORMATS[components][1], gl.FLOAT, null, FLOAT_FILTER));
+    for (let i = 0; i < targets; i++) {
+      made.push(components === "unorm" ? texture(w, h, gl.R8, gl.RED, gl.UNSIGNED_BYTE, null, gl.LINEAR)
+                                       : texture(w, h, FORMATS[components][0], FORMATS[components][1], gl.FLOAT, null, FLOAT_FILTER));
+    }
     const fbo = gl.createFramebuffer();
     gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
     made.forEach((t, i) => gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0 + i, gl.TEXTURE_2D, t, 0));
@@ -378,7 +385,7 @@
         const aspect = DATA.painting.width / DATA.painting.height;
         this.visibility.set(key, texelPass("visibility.frag", s.light.kind === "point" ? ["POINT_LIGHT"] : [], { u_height: this.texture }, {
           u_light: this.lightOf(s), u_height_scale: s.height_scale, u_midlevel: s.midlevel, u_aspect: aspect, u_z_max: this.zMax(s),
-          u_light_radius: rad(s.light_size) / 2, u_max_steps: { int: FACTS.shadow_max_steps } }));
+          u_light_radius: rad(s.light_size) / 2, u_max_steps: { int: FACTS.shadow_max_steps } }, floatTargets ? 1 : "unorm"));
       }
       return this.visibility.get(key);
     }
@@ -465,7 +472,7 @@
   // draw `settings` into a target of `size`; returns the target (its colour texture resolved)
   function draw(settings, size) {
     const s = flatEquivalent(settings);
-    const shadows = s.shadows && s.mode !== "texture" && floatTargets;
+    const shadows = s.shadows && s.mode !== "texture";
     const occluded = s.occlusion && s.mode !== "texture" && floatTargets;
     const normals = pixelNormals(s) && floatTargets;
     const view = viewOf(s, size);
