@@ -162,6 +162,10 @@ def test_bad_options_name_what_was_expected(tmp_path):
         write_page(paint, height, tmp_path / "p.html", image_format="gif")
     with pytest.raises(impasto.InputError, match="plane"):
         write_page(paint, height, tmp_path / "p.html", mesh="sphere")
+    with pytest.raises(impasto.InputError, match="no wireframe"):
+        write_page(paint, height, tmp_path / "p.html", wireframe="overlay")
+    with pytest.raises(impasto.InputError, match="a .html file or a folder; got .*p.png"):
+        write_page(paint, height, tmp_path / "p.png")
     assert not (tmp_path / "p.html").exists()
 
 

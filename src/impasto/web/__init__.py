@@ -158,11 +158,15 @@ def write_page(painting, height=None, out="page.html", *, settings=None, quality
     view = view_settings(inputs, settings, **options)
     if view.mesh != "plane":
         raise InputError(f"a web page draws the painting's plane; got mesh {str(view.mesh)!r}")
+    if view.wireframe != "off":
+        raise InputError(f"a web page draws no wireframe; got wireframe {view.wireframe!r}")
+    out = Path(out)
+    if out.suffix and out.suffix.lower() != ".html":
+        raise InputError(f"a web page is a .html file or a folder; got {str(out)!r}")
     picture = painting_bytes(inputs.painting, image_format, quality)
     heights, height_range = height_bytes(inputs.height)
     suffix = {"jpeg": "jpg"}.get(image_format, image_format)
     mime = f"image/{image_format}"
-    out = Path(out)
     folder = out.suffix.lower() != ".html"
     with Outputs(inputs=input_paths(painting, height)) as outputs:
         if folder:
