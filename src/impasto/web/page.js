@@ -49,11 +49,6 @@
     const az = rad(azimuth), el = rad(elevation);
     return [Math.cos(el) * Math.cos(az), Math.cos(el) * Math.sin(az), Math.sin(el)];
   }
-  function lightAngles(light) {
-    const [x, y, z] = light.kind === "point" ? light.position : light.direction;
-    const n = Math.hypot(x, y, z) || 1;
-    return [(Math.atan2(y, x) * 180) / Math.PI, (Math.asin(Math.max(-1, Math.min(1, z / n))) * 180) / Math.PI];
-  }
 
   // impasto.camera, the same framing: look_at, orthographic, perspective, frame_camera
   function lookAt(eye, forward, up) {
@@ -738,8 +733,8 @@
       const { target: t } = draw(s, size);
       return pngOf(pixelsOf(t, size), size);
     },
+    /** The last frames' times, ms (each waited for). */
     frameTime: () => frameTimes.slice(),
-    lightAt: (x, y) => lightAt(x, y),
     messages,
   };
 
