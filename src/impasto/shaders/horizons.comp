@@ -22,7 +22,7 @@ uniform float u_sign;
 uniform float u_cols_per_row;   // heightfield columns per row along the same object distance
 const int SLICES = 32;          // impasto.heightfield.HORIZON_SLICES
 const int HULL = 256;           // (a power of two: a ring)
-const int NEAR = 4;             // texels of distance read along the ray (fewer miss strokes' edges)
+const int NEAR = 6;             // texels of distance read along the ray (fewer miss strokes' edges)
 vec2 hull[HULL];                // (distance walked, height) of the hull's vertices, the nearest last
 
 void main()
