@@ -121,6 +121,11 @@ def test_figures_and_demo(gl, inputs, tmp_path, capsys):
     from impasto.animate import frame_settings, gif_durations
 
     assert np.array_equal(np.asarray(Image.open(demo / "render_oblique.png")), impasto.render(demo, camera="oblique", size=(960, 640)))
+    # its web page is impasto web's of the folder, opening on the oblique view
+    from impasto.web import write_page
+
+    write_page(demo, out=tmp_path / "again.html", camera="oblique")
+    assert (demo / "page.html").read_text() == (tmp_path / "again.html").read_text()
     with Image.open(demo / "light_sweep.gif") as gif:
         frames, delays = [], []
         for k in range(gif.n_frames):

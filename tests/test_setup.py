@@ -43,9 +43,9 @@ def test_the_readme_sets_up_and_runs_the_demo_verbatim_without_a_system_pip(tmp_
     done = subprocess.run(command, shell=True, cwd=repo, env=env, capture_output=True, text=True, timeout=1200)
     assert done.returncode == 0, (done.stdout[-3000:], done.stderr[-3000:])
     demo = repo / "impasto-demo"
-    for name in ("painting.png", "height.png", "preview.png", "render_oblique.png", "fig4.png", "light_sweep.gif"):
+    for name in ("painting.png", "height.png", "preview.png", "render_oblique.png", "fig4.png", "light_sweep.gif", "page.html"):
         assert (demo / name).is_file() and (demo / name).stat().st_size > 1000, name
-    assert f"wrote 17 files to {demo.resolve()}" in done.stdout
+    assert f"wrote 18 files to {demo.resolve()}" in done.stdout
 
 
 def test_ci_runs_the_readmes_test_command_as_written():

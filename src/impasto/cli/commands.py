@@ -403,6 +403,7 @@ def cmd_demo(args) -> int:
     for f in files:
         print(f"  {f}")
     print(f"look at it in 3D: impasto view {folder}    (the viewer extra: pip install '.[viewer]' in impasto's folder)")
+    print(f"or in a browser: open {folder / 'page.html'}")
     return 0
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import InputError
 from ..validate import check_range
 
-__all__ = ["write_page", "page_html", "Page", "WEB_SHADERS", "IMAGE_FORMATS", "DEFAULT_QUALITY"]
+__all__ = ["write_page", "page_files", "page_html", "folder_names", "Page", "WEB_SHADERS", "IMAGE_FORMATS", "DEFAULT_QUALITY"]
 
 #: The package's shaders the page compiles (composed, as GLSL ES 3.00).
 WEB_SHADERS = ("surface.vert", "surface.frag", "fullscreen.vert", "gradient.frag", "visibility.frag",
@@ -76,7 +76,7 @@ def height_bytes(height: np.ndarray) -> tuple[bytes, tuple[float, float]]:
     return buf.getvalue(), (lo, hi)
 
 
-def page_data(inputs, settings, images: dict) -> dict:
+def page_data(inputs, settings, images: dict, height_range: tuple[float, float]) -> dict:
     """What the page's script reads: the settings it opens on, the facts of the renderer it needs (camera
     presets, default grid, shadow steps, the occlusion's offsets, the plane's tangent gradients), the
     shaders, the images (data URLs or file names)."""
@@ -99,7 +99,7 @@ def page_data(inputs, settings, images: dict) -> dict:
         "settings": settings_to_dict(settings),
         "defaults": settings_to_dict(RenderSettings()),
         "painting": {"width": pw, "height": ph, "name": Path(inputs.painting_name).name},
-        "heights": {"width": hw, "height": hh, "range": list(images.pop("height_range"))},
+        "heights": {"width": hw, "height": hh, "range": list(height_range)},
         "height_range": [float(inputs.height.min()), float(inputs.height.max())],
         "images": images,
         "shaders": {name: glsl_es(name) for name in WEB_SHADERS},
@@ -129,9 +129,37 @@ def _data_url(kind: str, data: bytes) -> str:
     return f"data:{kind};base64,{base64.b64encode(data).decode('ascii')}"
 
 
+def page_files(inputs, view, *, quality: int = DEFAULT_QUALITY, image_format: str = "jpeg", inline: bool = True) -> dict:
+    """The page's files by name, their contents: ``{"page.html": text}`` with its images inlined, or (not
+    ``inline``) ``index.html`` with ``painting.jpg|webp|png`` and ``height.webp`` beside it. ``inputs``:
+    :func:`impasto.folder.resolve_inputs`'s; ``view``: the :class:`~impasto.scene.RenderSettings` the page
+    opens on (the plane, no wireframe: what the page draws)."""
+    from ..validate import check_choice
+
+    check_choice("image format", image_format, IMAGE_FORMATS)
+    quality = int(check_range("quality", quality))
+    if view.mesh != "plane":
+        raise InputError(f"a web page draws the painting's plane; got mesh {str(view.mesh)!r}")
+    if view.wireframe != "off":
+        raise InputError(f"a web page draws no wireframe; got wireframe {view.wireframe!r}")
+    picture = painting_bytes(inputs.painting, image_format, quality)
+    heights, height_range = height_bytes(inputs.height)
+    if inline:
+        images = {"painting": _data_url(f"image/{image_format}", picture), "height": _data_url("image/webp", heights)}
+        return {"page.html": page_html(page_data(inputs, view, images, height_range))}
+    index, painting_name, height_name = folder_names(image_format)
+    html = page_html(page_data(inputs, view, {"painting": painting_name, "height": height_name}, height_range))
+    return {index: html, painting_name: picture, height_name: heights}
+
+
+def folder_names(image_format: str = "jpeg") -> tuple[str, str, str]:
+    """The files of a folder page: ``index.html``, the painting (``painting.jpg|webp|png``), ``height.webp``."""
+    return "index.html", f"painting.{ {'jpeg': 'jpg'}.get(image_format, image_format) }", "height.webp"
+
+
 def write_page(painting, height=None, out="page.html", *, settings=None, quality: int = DEFAULT_QUALITY,
                image_format: str = "jpeg", inputs=None, **options) -> Page:
-    """Write the web page of a painting's relief.
+    """Write the web page of a painting's relief (:func:`page_files`).
 
     Parameters
     ----------
@@ -152,37 +180,20 @@ def write_page(painting, height=None, out="page.html", *, settings=None, quality
     from ..render import view_settings
     from ..validate import check_choice
 
-    check_choice("image format", image_format, IMAGE_FORMATS)
-    quality = int(check_range("quality", quality))
-    inputs = inputs if inputs is not None else resolve_inputs(painting, height)
-    view = view_settings(inputs, settings, **options)
-    if view.mesh != "plane":
-        raise InputError(f"a web page draws the painting's plane; got mesh {str(view.mesh)!r}")
-    if view.wireframe != "off":
-        raise InputError(f"a web page draws no wireframe; got wireframe {view.wireframe!r}")
     out = Path(out)
     if out.suffix and out.suffix.lower() != ".html":
         raise InputError(f"a web page is a .html file or a folder; got {str(out)!r}")
-    picture = painting_bytes(inputs.painting, image_format, quality)
-    heights, height_range = height_bytes(inputs.height)
-    suffix = {"jpeg": "jpg"}.get(image_format, image_format)
-    mime = f"image/{image_format}"
-    folder = out.suffix.lower() != ".html"
+    inline = bool(out.suffix)
+    check_choice("image format", image_format, IMAGE_FORMATS)
     with Outputs(inputs=input_paths(painting, height)) as outputs:
-        if folder:
-            names = ("index.html", f"painting.{suffix}", "height.webp")
-            outputs.folder(out, owned=names)
-            images = {"painting": names[1], "height": names[2], "height_range": height_range}
-            html = page_html(page_data(inputs, view, images))
-            files = [out / n for n in names]
-            contents: tuple[bytes | str, ...] = (html, picture, heights)
-            for path, data in zip(files, contents):
-                outputs.write(path, data)
+        if inline:
+            files = [outputs.file(out, kinds=(".html",))]
         else:
-            target = outputs.file(out, kinds=(".html",))
-            images = {"painting": _data_url(mime, picture), "height": _data_url("image/webp", heights), "height_range": height_range}
-            html = page_html(page_data(inputs, view, images))
-            outputs.write(target, html)
-            files = [target]
-    weight = sum(p.stat().st_size for p in files)
-    return Page(tuple(files), weight)
+            site = outputs.folder(out, owned=folder_names(image_format))
+            files = [site / name for name in folder_names(image_format)]
+        inputs = inputs if inputs is not None else resolve_inputs(painting, height)
+        view = view_settings(inputs, settings, **options)
+        contents = page_files(inputs, view, quality=quality, image_format=image_format, inline=inline)
+        for path, data in zip(files, contents.values()):
+            outputs.write(path, data)
+    return Page(tuple(files), sum(p.stat().st_size for p in files))
