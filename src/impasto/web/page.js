@@ -581,8 +581,8 @@
   }
   function syncPanel() {
     $("mode").value = current.mode;
+    $("height_scale").max = Math.max(0.2, Math.abs(PAGE.height_scale) * 4, Math.abs(current.height_scale)); // (before the value)
     $("height_scale").value = current.height_scale;
-    $("height_scale").max = Math.max(0.2, Math.abs(PAGE.height_scale) * 4);
     $("shadows").checked = current.shadows;
     $("occlusion").checked = current.occlusion;
     $("lighting").checked = current.material.blend === 0;
