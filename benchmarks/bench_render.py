@@ -162,9 +162,12 @@ def moving_light(args, painting, height, marched, fbo, size):
     steep = RenderSettings(light_size=4.0, light=Light.raking(135.0, 15.0))
     steeps = [steep.replace(height_scale=0.05 + 1e-5 * k) for k in range(1, 4)]  # (scales not seen before)
     march = statistics.median(sum((gpu_times(ctx, lambda s=s: marched.relief.visibility(s), 1, warmup=0) for s in steeps), []))
+    one_read = _one_read_pass(ctx, horizon.relief.horizons()[0], fbo)
     rows = {
         "`both`, no shadows": lambda: marched.draw(base, size),
         "+ shadows, the same light (its visibility kept: the floor of a light change)": lambda: horizon.draw(lit(0), size),
+        "+ shadows, the same light, and a pass of one read of the map a texel (the floor of a lookup)":
+            lambda: (one_read(), horizon.draw(lit(0), size)),
         "+ shadows, a new light each frame, marched": lambda: marched.draw(lit(next(count)), size),
         "+ shadows, a new light each frame, horizon map": lambda: horizon.draw(lit(next(count)), size),
         "+ soft shadows (4 deg), a new light each frame, horizon map": lambda: horizon.draw(lit(next(count), light_size=4.0), size),
@@ -195,6 +198,29 @@ def moving_light(args, painting, height, marched, fbo, size):
         print(f"| horizon map by {method}, first in a relief (its program built) | {t * 1000:.0f} | {memory:.0f} MB |")
     print(f"| for scale: a soft (4 deg) march of a light 15 deg high, {marched.relief.march_steps(steep)} steps | {march * 1000:.0f} | |")
     horizon.release()
+
+
+def _one_read_pass(ctx, texture, fbo):
+    """A pass over the heightfield that reads one texel of ``texture`` a texel into an R32F target and
+    does nothing else: the least any per-texel lookup of the horizon map costs."""
+    import moderngl
+
+    w, h = texture.size
+    target = ctx.texture((w, h), 1, dtype="f4")
+    out = ctx.framebuffer([target])
+    prog = ctx.program(vertex_shader="#version 330\nvoid main() { vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));"
+                                     " gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }",
+                       fragment_shader="#version 330\nuniform sampler2D u_map; out float f;\n"
+                                       "void main() { f = texelFetch(u_map, ivec2(gl_FragCoord.xy), 0).r < 0.5 ? 1.0 : 0.0; }")
+    vao = ctx.vertex_array(prog, [])
+
+    def run():
+        out.use()
+        texture.use(0)
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        fbo.use()
+
+    return run
 
 
 if __name__ == "__main__":
