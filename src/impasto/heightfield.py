@@ -29,6 +29,7 @@ __all__ = [
     "PAPER_OFFSET",
     "gradient_uv",
     "texel_centres",
+    "occlusion_offset_table",
     "paper_normals",
     "normals",
     "encode_normal_map",
@@ -262,6 +263,15 @@ def occlusion_offsets(rows: int, cols: int, aspect: float | None = None, directi
             if ox or oy:
                 out[k, j] = (ox, -oy, math.hypot(ox * a / cols, oy / rows))
     return out
+
+
+def occlusion_offset_table(rows: int, cols: int, aspect: float | None = None) -> np.ndarray:
+    """:func:`occlusion_offsets` as the renderer's occlusion_horizons.frag reads it (``u_offsets[64]``):
+    (64, 3), the 8 directions' steps each padded with zero rows (distance 0: skipped) to 8."""
+    table = occlusion_offsets(rows, cols, aspect)
+    padded = np.zeros((8, 8, 3))
+    padded[:, : table.shape[1]] = table
+    return padded.reshape(-1, 3)
 
 
 def ambient_occlusion(height, height_scale: float, aspect: float | None = None, directions: int = 8,

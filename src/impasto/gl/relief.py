@@ -15,7 +15,7 @@ heightfield's size, one fragment per texel, made once for the settings it depend
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -28,7 +28,7 @@ from ..heightfield import (
     SHADOW_MAX_STEPS,
     horizon_reach,
     horizon_weights,
-    occlusion_offsets,
+    occlusion_offset_table,
 )
 from ..scene import DirectionalLight, PointLight, RenderSettings
 from .context import bind_default_framebuffer
@@ -177,43 +177,26 @@ class ReliefPasses:
             u_aspect=self.aspect, u_z_max=self.z_max(settings),
             u_light_radius=float(np.radians(settings.light_size) / 2.0), u_max_steps=int(SHADOW_MAX_STEPS)))
 
-    def horizon_lookup(self, settings: RenderSettings) -> tuple[dict, dict]:
-        """What looking a directional light up in the horizon map (:meth:`horizons`) takes: the map's
-        textures with the two azimuths either side of the light's (:func:`~impasto.heightfield.horizon_weights`;
-        ``u_horizon_a`` and ``u_horizon_b``, the same texture where it holds both) and the uniforms of
-        impasto.glsl's ``impasto_horizon_visibility`` (for horizon_visibility.frag, or a shader of one's
-        own). A light overhead sees everything: no weight, never shadowed."""
-        light = settings.light
-        if not isinstance(light, DirectionalLight):
-            raise InputError(f"only a directional light is looked up in the horizon map; got {type(light).__name__}")
+    def _looked_up(self, settings: RenderSettings, light: DirectionalLight):
+        """The visibility of a directional light from the horizon map, texel by texel (horizon_visibility.frag,
+        impasto.glsl's ``impasto_horizon_visibility``): the two azimuths either side of the light's
+        (:func:`~impasto.heightfield.horizon_weights`), one texture read, or two where they lie in two of
+        the map's textures."""
         d = np.asarray(light.direction, np.float64)
         lxy = float(np.hypot(d[0], d[1]))
+        if lxy < 1e-6:  # overhead: never shadowed
+            return self._texel_pass("constant.frag", (), {}, u_value=1.0)
         maps = self.horizons(settings.height_scale)
         (k0, w0), (k1, w1) = horizon_weights(d)
+        two = k0 // 4 != k1 // 4
         weights = [[0.0] * 4, [0.0] * 4]
-        if lxy >= 1e-6:
-            two = k0 // 4 != k1 // 4
-            weights[0][k0 % 4] = w0
-            weights[two][k1 % 4] += w1
-        else:
-            k1 = k0
-        textures = {"u_horizon_a": maps[k0 // 4], "u_horizon_b": maps[k1 // 4]}
-        uniforms = {"u_horizon_weight_a": tuple(weights[0]), "u_horizon_weight_b": tuple(weights[1]),
+        weights[0][k0 % 4] = w0
+        weights[two][k1 % 4] += w1  # one texture read when it holds both
+        textures = {"u_horizon_a": maps[k0 // 4], **({"u_horizon_b": maps[k1 // 4]} if two else {})}
+        uniforms: dict[str, Any] = {"u_horizon_weight_a": tuple(weights[0]), **({"u_horizon_weight_b": tuple(weights[1])} if two else {}),
                     "u_height_scale": float(settings.height_scale), "u_light_elevation": float(np.arctan2(d[2], lxy)),
                     "u_light_radius": float(np.radians(settings.light_size) / 2.0)}
-        return textures, uniforms
-
-    def _looked_up(self, settings: RenderSettings, light: DirectionalLight):
-        """The visibility of a directional light from the horizon map, texel by texel (horizon_visibility.frag:
-        one texture read, or two where the light's azimuths lie in two of the map's textures)."""
-        d = np.asarray(light.direction, np.float64)
-        if float(np.hypot(d[0], d[1])) < 1e-6:  # overhead: never shadowed
-            return self._texel_pass("constant.frag", (), {}, u_value=1.0)
-        textures, uniforms = self.horizon_lookup(settings)
-        if textures["u_horizon_a"] is textures["u_horizon_b"]:
-            del textures["u_horizon_b"], uniforms["u_horizon_weight_b"]
-            return self._texel_pass("horizon_visibility.frag", (), textures, **uniforms)
-        return self._texel_pass("horizon_visibility.frag", ("TWO_TEXTURES",), textures, **uniforms)
+        return self._texel_pass("horizon_visibility.frag", ("TWO_TEXTURES",) if two else (), textures, **uniforms)
 
     def occlusion(self, settings: RenderSettings):
         """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy
@@ -230,12 +213,10 @@ class ReliefPasses:
         sign = 1.0 if height_scale >= 0 else -1.0
         if sign not in self._occlusion_rises:
             hh, hw = self.height.shape
-            table = occlusion_offsets(hh, hw, self.aspect)  # (8 directions, at most 8 steps, 3)
-            padded = np.zeros((8, 8, 3))
-            padded[:, : table.shape[1]] = table
+            table = occlusion_offset_table(hh, hw, self.aspect)
             self._occlusion_rises[sign] = self._texel_pass(
                 "occlusion_horizons.frag", (), {"u_height": self.height_texture}, components=4, targets=2,
-                u_sign=sign, u_offsets=[tuple(o) for o in padded.reshape(-1, 3)])
+                u_sign=sign, u_offsets=[tuple(o) for o in table])
         return self._occlusion_rises[sign]
 
     def horizons(self, sign: float = 1.0) -> list:
