@@ -144,6 +144,46 @@ def test_a_folder_page_keeps_its_images_beside_it(tmp_path):
     assert page.weight == sum(p.stat().st_size for p in (tmp_path / "site").iterdir())
 
 
+def test_a_folder_page_draws_served_over_http(tmp_path, browser):
+    """The folder page loads its two images by URL: served over HTTP (what it is for), it draws what
+    impasto render draws and asks for nothing but its own three files."""
+    import functools
+    import http.server
+    import threading
+
+    paint, height = _painting(tmp_path)
+    write_page(paint, height, tmp_path / "site", image_format="png")
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(tmp_path / "site"))
+    handler.log_message = lambda *args: None
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    origin = f"http://127.0.0.1:{server.server_address[1]}/"
+    page = browser.new_page()
+    asked = []
+    page.route("**/*", lambda r: (asked.append(r.request.url), r.continue_() if r.request.url.startswith(origin) else r.abort()))
+    try:
+        page.goto(origin + "index.html")
+        assert page.evaluate("() => window.impasto.ready.then(() => true)")
+        url = page.evaluate("() => window.impasto.snapshot({size: [288, 192]})")
+        got = np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB"))
+        assert _psnr(got, impasto.render(paint, height, size=(288, 192))) >= 35.0
+        assert sorted(u[len(origin):] for u in asked) == ["height.webp", "index.html", "painting.png"], asked
+    finally:
+        page.close()
+        server.shutdown()
+        server.server_close()
+
+
+def test_a_painting_s_name_is_text_in_the_page(tmp_path):
+    """A file name with HTML in it, or with the page's own placeholders, stays the painting's name."""
+    paint, height = _painting(tmp_path)
+    named = tmp_path / "<b>&x-IMPASTO_TITLE-_*IMPASTO_DATA*_.png"
+    paint.rename(named)
+    html = write_page(named, height, tmp_path / "page.html").files[0].read_text()
+    assert "<title>&lt;b&gt;&amp;x-IMPASTO_TITLE-_*IMPASTO_DATA*_.png: impasto</title>" in html
+    assert html.count('id="impasto-data"') == 1 and "<b>&x" not in html.split('id="impasto-data"')[0]
+
+
 def test_the_heights_keep_16_bits_in_the_page(tmp_path):
     from impasto.web import height_bytes
 

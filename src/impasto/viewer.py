@@ -434,7 +434,7 @@ class Viewer:
 
     def web_page(self, path=None) -> Path:
         """Write the web page of the view on screen (:func:`impasto.web.write_page`: it opens on these
-        settings, at the window's size); returns the file."""
+        settings, drawn at the size of the browser's window); returns the file."""
         from .web import write_page
 
         path = Path(path or f"impasto-{time.strftime('%Y%m%d-%H%M%S')}.html")

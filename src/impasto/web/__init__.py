@@ -10,9 +10,11 @@ renderer sets, from settings with the keys of a settings file (:mod:`impasto.set
 from __future__ import annotations
 
 import base64
+import dataclasses
+import html
 import io
 import json
-from dataclasses import dataclass
+import re
 from importlib import resources
 from pathlib import Path
 
@@ -31,7 +33,7 @@ IMAGE_FORMATS = ("jpeg", "webp", "png")
 DEFAULT_QUALITY = 90
 
 
-@dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True)
 class Page:
     """A page written: its files, and its weight in bytes (all of them)."""
 
@@ -82,35 +84,33 @@ def page_data(inputs, settings, images: dict, height_range: tuple[float, float])
     shaders, the images (data URLs or file names)."""
     from ..camera import PERSPECTIVE_FILL
     from ..gl.programs import glsl_es
-    from ..heightfield import SHADOW_MAX_STEPS, occlusion_offsets
+    from ..gl.recent import KEEP_RECENT
+    from ..heightfield import SHADOW_MAX_STEPS, occlusion_offset_table
     from ..mesh import plane
     from ..navigation import DRAG_DOWNSCALE, DRAG_GRID
-    from ..scene import Camera, RenderSettings, default_grid
+    from ..scene import CAMERA_PRESETS, Camera, RenderSettings, default_grid
     from ..settings_file import settings_to_dict
 
     hh, hw = inputs.height.shape
     ph, pw = inputs.painting.shape[:2]
     aspect = pw / ph
-    table = occlusion_offsets(hh, hw, aspect)
-    padded = np.zeros((8, 8, 3))
-    padded[:, : table.shape[1]] = table
     unit = plane(aspect, 1)  # the plane's tangent gradients are the same at every vertex
     return {
         "settings": settings_to_dict(settings),
         "defaults": settings_to_dict(RenderSettings()),
         "painting": {"width": pw, "height": ph, "name": Path(inputs.painting_name).name},
         "heights": {"width": hw, "height": hh, "range": list(height_range)},
-        "height_range": [float(inputs.height.min()), float(inputs.height.max())],
         "images": images,
         "shaders": {name: glsl_es(name) for name in WEB_SHADERS},
         "facts": {
-            "camera_presets": Camera._DEFAULTS,
+            "camera_presets": {p: dataclasses.asdict(Camera(p).resolved()) for p in CAMERA_PRESETS},
             "perspective_fill": PERSPECTIVE_FILL,
             "default_grid": default_grid(hh),
             "shadow_max_steps": int(SHADOW_MAX_STEPS),
+            "keep_recent": KEEP_RECENT,
             "drag_downscale": DRAG_DOWNSCALE,
             "drag_grid": DRAG_GRID,
-            "occlusion_offsets": [float(x) for x in padded.reshape(-1)],
+            "occlusion_offsets": [float(x) for x in occlusion_offset_table(hh, hw, aspect).reshape(-1)],
             "grad_u": [float(x) for x in unit.grad_u[0]],
             "grad_v": [float(x) for x in unit.grad_v[0]],
         },
@@ -120,9 +120,10 @@ def page_data(inputs, settings, images: dict, height_range: tuple[float, float])
 def page_html(data: dict) -> str:
     """The page: its HTML, style and script, with ``data`` (:func:`page_data`) inlined as JSON."""
     text = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")  # (no "</script>" inside the JSON)
-    return (_asset("page.html").replace("/*IMPASTO_STYLE*/", _asset("page.css"))
-            .replace("/*IMPASTO_DATA*/", text).replace("/*IMPASTO_SCRIPT*/", _asset("page.js"))
-            .replace("IMPASTO_TITLE", data["painting"]["name"]))
+    parts = {"/*IMPASTO_STYLE*/": _asset("page.css"), "/*IMPASTO_SCRIPT*/": _asset("page.js"), "/*IMPASTO_DATA*/": text,
+             "IMPASTO_TITLE": html.escape(data["painting"]["name"])}
+    # one pass over the template: nothing put in (a painting's name) is taken for a placeholder
+    return re.sub("|".join(re.escape(k) for k in parts), lambda m: parts[m.group(0)], _asset("page.html"))
 
 
 def _data_url(kind: str, data: bytes) -> str:

@@ -148,7 +148,7 @@
 
   // ---------------------------------------------------------------- WebGL2
   const canvas = $("view");
-  const gl = canvas.getContext("webgl2", { antialias: false, depth: false, alpha: false, preserveDrawingBuffer: true });
+  const gl = canvas.getContext("webgl2", { antialias: false, depth: false, alpha: false });
   const messages = [];
   function say(text) { messages.push(text); $("message").textContent = messages.join(" "); }
 
@@ -226,7 +226,7 @@
     return t;
   }
   const FLOAT_FILTER = floatLinear ? gl.LINEAR : gl.NEAREST;
-  const FORMATS = { 1: [gl.R32F, gl.RED], 2: [gl.RG32F, gl.RG], 4: [gl.RGBA32F, gl.RGBA], unorm: [gl.R8, gl.RED] };
+  const FORMATS = { 1: [gl.R32F, gl.RED], 2: [gl.RG32F, gl.RG], 4: [gl.RGBA32F, gl.RGBA] };
 
   const emptyVao = gl.createVertexArray();
   // a fullscreen pass over the heightfield into `targets` float textures of `components` channels (or
@@ -351,6 +351,19 @@
     return mesh.get(rows);
   }
 
+  // `cache`'s texture for `key`, made by `make` if new; the last few used are kept (a dragged light, a
+  // moved height slider), the least recently used deleted (as impasto.gl.recent.Recent)
+  function recent(cache, key, make) {
+    const t = cache.has(key) ? cache.get(key) : make();
+    cache.delete(key);
+    cache.set(key, t); // (a Map iterates in insertion order: the first is the least recently used)
+    while (cache.size > FACTS.keep_recent) {
+      const [old, u] = cache.entries().next().value;
+      gl.deleteTexture(u); cache.delete(old);
+    }
+    return t;
+  }
+
   class Relief {
     constructor(h) {
       this.width = h.width; this.height = h.height;
@@ -371,18 +384,11 @@
     }
     lightOf(s) { return s.light.kind === "point" ? s.light.position : s.light.direction; }
     visibilityOf(s) {
-      const key = JSON.stringify([s.light, s.height_scale, s.midlevel, s.light_size]);
-      if (!this.visibility.has(key)) {
-        if (this.visibility.size >= 4) { // the last few kept: a dragged light
-          const [old, t] = this.visibility.entries().next().value;
-          gl.deleteTexture(t); this.visibility.delete(old);
-        }
-        const aspect = DATA.painting.width / DATA.painting.height;
-        this.visibility.set(key, texelPass("visibility.frag", s.light.kind === "point" ? ["POINT_LIGHT"] : [], { u_height: this.texture }, {
+      const aspect = DATA.painting.width / DATA.painting.height;
+      return recent(this.visibility, JSON.stringify([s.light, s.height_scale, s.midlevel, s.light_size]), () =>
+        texelPass("visibility.frag", s.light.kind === "point" ? ["POINT_LIGHT"] : [], { u_height: this.texture }, {
           u_light: this.lightOf(s), u_height_scale: s.height_scale, u_midlevel: s.midlevel, u_aspect: aspect, u_z_max: this.zMax(s),
           u_light_radius: rad(s.light_size) / 2, u_max_steps: { int: FACTS.shadow_max_steps } }, floatTargets ? 1 : "unorm"));
-      }
-      return this.visibility.get(key);
     }
     occlusionOf(s) {
       const sign = s.height_scale >= 0 ? 1 : -1;
@@ -390,16 +396,9 @@
         this.rises.set(sign, texelPass("occlusion_horizons.frag", [], { u_height: this.texture },
                                        { u_sign: sign, u_offsets: { vec3s: FACTS.occlusion_offsets } }, 4, 2));
       }
-      const key = s.height_scale;
-      if (!this.occlusions.has(key)) {
-        if (this.occlusions.size >= 4) {
-          const [old, t] = this.occlusions.entries().next().value;
-          gl.deleteTexture(t); this.occlusions.delete(old);
-        }
-        const [r0, r1] = this.rises.get(sign);
-        this.occlusions.set(key, texelPass("occlusion.frag", [], { u_rises0: r0, u_rises1: r1 }, { u_height_scale: s.height_scale }));
-      }
-      return this.occlusions.get(key);
+      const [r0, r1] = this.rises.get(sign);
+      return recent(this.occlusions, s.height_scale, () =>
+        texelPass("occlusion.frag", [], { u_rises0: r0, u_rises1: r1 }, { u_height_scale: s.height_scale }));
     }
   }
 
