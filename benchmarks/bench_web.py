@@ -91,16 +91,20 @@ def _browser_rows(page_path: Path, runs: int):
         page = b.new_page(viewport={"width": SIZE[0], "height": SIZE[1]})
         page.goto(page_path.as_uri())
         page.evaluate("() => window.impasto.ready")
-        page.keyboard.press("h")  # the panel hidden: the drag starts on the painting
+        if page.is_visible("#panel"):  # (a narrow window starts with it hidden)
+            page.keyboard.press("h")  # the panel hidden: the drag starts on the painting
         drag = []
         for _ in range(3):
             page.mouse.move(300, 200)
             page.mouse.down()
+            before = page.evaluate("() => window.impasto.settings().light")
             page.evaluate("() => new Promise((r) => requestAnimationFrame(() => r()))")
             for k in range(1, 21):
                 page.mouse.move(300 + 14 * k, 200 - 9 * k)
                 page.evaluate("() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(() => r())))")
             drag += page.evaluate("() => window.impasto.frameTime()")[-20:]
+            if page.evaluate("() => window.impasto.settings().light") == before:
+                raise SystemExit("bench_web: the drag did not move the light (is something over the painting?)")
             page.mouse.up()
         full = []
         for k in range(10):

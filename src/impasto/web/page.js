@@ -148,7 +148,9 @@
 
   // ---------------------------------------------------------------- WebGL2
   const canvas = $("view");
-  const gl = canvas.getContext("webgl2", { antialias: false, depth: false, alpha: false });
+  // (the drawing buffer kept: the frame's one-pixel read that waits for it is cheaper so, 34 against 52 ms a
+  // dragged frame in headless Chromium)
+  const gl = canvas.getContext("webgl2", { antialias: false, depth: false, alpha: false, preserveDrawingBuffer: true });
   const messages = [];
   function say(text) { messages.push(text); $("message").textContent = messages.join(" "); }
 
