@@ -1,5 +1,6 @@
 """Films: frames per second of a light sweep written as .mp4, beside the renderer's own frame rate for the
-same frames in the same run (rendered and read back, nothing encoded).
+same frames in the same run (rendered and read back, nothing encoded); a paint film against a light
+sweep, and a repaint at scale 4 against painting a photo of its size.
 
     python benchmarks/bench_animate.py [--frames 24] [--size 1280x720] [--rounds 3]
 
@@ -65,6 +66,7 @@ def _run(args, work: Path, w: int, h: int) -> None:
     print(f"| rendered and read back (the renderer's rate) | {r:.2f} | 1.00 |")
     print(f"| written as .mp4 (H.264) | {f:.2f} | {f / r:.2f} |")
     _shadows_or_not(args, work)
+    _paint_film_and_repaint(args, work)
 
 
 def _shadows_or_not(args, work: Path) -> None:
@@ -90,6 +92,45 @@ def _shadows_or_not(args, work: Path) -> None:
     print("|:---|---:|---:|")
     print(f"| shadows and occlusion off | {off:.2f} | 1.00 |")
     print(f"| shadows and occlusion on (the defaults) | {on:.2f} | {on / off:.2f} |")
+
+
+def _paint_film_and_repaint(args, work: Path) -> None:
+    """The whole ``impasto animate --motion paint`` (10 s at 24 fps, no hold) against a 10 s light sweep of
+    the same folder (PNG frames, the painting's size: no encoder hides the renderer); and ``impasto repaint
+    --scale 4`` against painting a photo of that larger size (the demo photo upscaled); alternated rounds,
+    medians, each a fresh process."""
+    import subprocess
+    import sys
+
+    from PIL import Image
+
+    exe = str(Path(sys.executable).with_name("impasto"))
+    painted = work / "painted"
+    w, h = Image.open(painted / "painting.png").size
+    big = work / "big_photo.png"
+    Image.open(painted / "painting.png").resize((4 * w, 4 * h), Image.LANCZOS).save(big)
+    commands = {
+        "light sweep, 10 s": [exe, "animate", str(painted), "--motion", "light", "--seconds", "10", "-o", str(work / "sweep")],
+        "paint film, 10 s": [exe, "animate", str(painted), "--motion", "paint", "--seconds", "10", "--hold", "0",
+                             "-o", str(work / "paint")],
+        f"repaint --scale 4 ({4 * w}x{4 * h})": [exe, "repaint", str(painted), "-o", str(work / "x4"), "--scale", "4", "--no-preview"],
+        f"paint a {4 * w}x{4 * h} photo": [exe, "paint", str(big), "-o", str(work / "big"), "--no-preview"],
+    }
+    times: dict = {name: [] for name in commands}
+    for _ in range(args.rounds):
+        for name, command in commands.items():
+            t = time.perf_counter()
+            subprocess.run(command, check=True, capture_output=True)
+            times[name].append(time.perf_counter() - t)
+    med = {name: statistics.median(v) for name, v in times.items()}
+    names = list(commands)
+    print()
+    print(f"| {w}x{h} painting, whole commands | seconds | ratio |")
+    print("|:---|---:|---:|")
+    print(f"| {names[0]} | {med[names[0]]:.2f} | 1.00 |")
+    print(f"| {names[1]} | {med[names[1]]:.2f} | {med[names[1]] / med[names[0]]:.2f} x the sweep |")
+    print(f"| {names[3]} | {med[names[3]]:.2f} | 1.00 |")
+    print(f"| {names[2]} | {med[names[2]]:.2f} | {med[names[2]] / med[names[3]]:.2f} x painting |")
 
 
 if __name__ == "__main__":

@@ -78,7 +78,7 @@ def flat_turning(result, photo: np.ndarray) -> float:
     flat = mag <= np.quantile(mag, 0.30)
     h, w = mag.shape
     angles = []
-    for batch, layer in zip(result.layers, result.layer_index):
+    for batch, layer in ((b.strokes, b.layer) for b in result.batches):
         if layer != 0:
             continue
         for k in range(len(batch)):

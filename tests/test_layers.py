@@ -78,7 +78,7 @@ def _cycles(graph) -> list[list[str]]:
 def test_the_reading_of_imports_sees_every_kind():
     # the test reads what it must: function-local, relative, "from . import" and absolute imports
     assert "impasto.gl.renderer" in GRAPH["impasto.render"] or "impasto.gl" in GRAPH["impasto.render"]  # local, inside render()
-    assert "impasto.painter.ribbons" in GRAPH["impasto.painter.layers"]
+    assert "impasto.painter.ribbons" in GRAPH["impasto.painter.record"]
     assert "moderngl" in GRAPH["impasto.gl.context"] and "numpy" in GRAPH["impasto.heightfield"]
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.references import shapes
 from PIL import Image, ImageFilter
 
 from impasto.cli import main
@@ -20,6 +21,11 @@ from impasto.painter.ribbons import ribbon_chunks
 from impasto.painter.strokes import StrokeLayer, bspline_beziers, bspline_samples, jitter_colors, place_strokes, trace_strokes
 
 
+def strokes_of(p):
+    """The strokes of each batch of painting ``p``, in paint order."""
+    return [b.strokes for b in p.batches]
+
+
 def ramp(w=96, h=64, axis=1):
     """A grey ramp 20..230 along ``axis`` (1: x, left to right), uint8 (h, w, 3)."""
     t = np.linspace(20, 230, w if axis == 1 else h)
@@ -32,25 +38,10 @@ def paper_px(style):
     return tuple(r * REFERENCE_SIDE / 100 for r in STYLES[style]["radii"])
 
 
-def shapes(w=120, h=80, seed=3):
-    """Discs of saturated colours on a softly waving blue: much for every layer to correct, and a
-    gradient almost everywhere (as in a photo)."""
-    rng = np.random.default_rng(seed)
-    yy, xx = np.mgrid[0:h, 0:w]
-    img = np.zeros((h, w, 3), np.float64)
-    img[:] = (30, 60, 160)
-    img += (25 * np.sin(xx / 7.0 + 0.5 * np.sin(yy / 5.0)))[..., None]
-    for _ in range(14):
-        cx, cy, r = rng.uniform(0, w), rng.uniform(0, h), rng.uniform(3, 14)
-        img[(xx - cx) ** 2 + (yy - cy) ** 2 < r * r] = rng.uniform(0, 255, 3)
-    img[:, (xx[0] // 9) % 2 == 0] *= 0.8
-    return img.astype(np.uint8)
-
-
 def directions(result):
     """Unit chord directions of every stroke segment, (N, 2)."""
     out = []
-    for b in result.layers:
+    for b in strokes_of(result):
         for k in range(len(b)):
             p = b.points[k, : b.count[k]]
             if len(p) > 1:
@@ -168,7 +159,7 @@ def test_strokes_on_a_noisy_ramp_stay_straight(gl):
     photo = np.clip(ramp(160, 120) + rng.normal(0, 6, (120, 160, 3)), 0, 255).astype(np.uint8)
     r = paint(photo, radii=(6,), threshold=5)
     turns = []
-    for b in r.layers:
+    for b in strokes_of(r):
         for k in range(len(b)):
             p = b.points[k, : b.count[k]]
             if len(p) > 2:
@@ -239,7 +230,7 @@ def _layer(points, radius, color=(255, 128, 0)):
 def test_straight_stroke_covers_a_capsule(gl):
     c = _canvas(gl)
     try:
-        c.draw(_layer([[12, 24], [22, 24], [32, 24], [42, 24]], 6.0), ribbon_chunks, alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1),
+        c.draw(_layer([[12, 24], [22, 24], [32, 24], [42, 24]], 6.0), ribbon_chunks, alpha=1.0, depth=np.array([0.5]), base=np.zeros(1),
                thickness=1.0, variant=np.zeros(1))
         rgba = c.read_color()
     finally:
@@ -260,7 +251,7 @@ def test_hidden_stroke_leaves_no_relief_and_heights_do_not_add(gl):
         c = _canvas(gl)
         try:
             for k, layer in enumerate(layers):
-                c.draw(layer, ribbon_chunks, alpha=1.0, depth=(1 - (k + 1) / 4, 1 - k / 4),
+                c.draw(layer, ribbon_chunks, alpha=1.0, depth=np.array([1 - (k + 0.5) / 4]),
                        base=np.array([2.0 * k]), thickness=3.0 if layer is under else 1.0, variant=np.zeros(1))
             results.append((c.read_color(), c.read_height()))
         finally:
@@ -280,7 +271,7 @@ def test_a_translucent_stroke_never_blends_over_itself(gl):
     loop = [[10, 24], [30, 24], [50, 24], [30, 25], [10, 26]]
     c = _canvas(gl)
     try:
-        c.draw(_layer(loop, 6.0), ribbon_chunks, alpha=0.5, depth=(0.0, 1.0), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
+        c.draw(_layer(loop, 6.0), ribbon_chunks, alpha=0.5, depth=np.array([0.5]), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
         a = c.read_color()[..., 3]
     finally:
         c.release()
@@ -334,10 +325,10 @@ def test_styles_differ_as_the_paper_says(gl):
     imp = paint(photo, style="impressionist", radii=paper_px("impressionist"))
     exp = paint(photo, style="expressionist", radii=paper_px("expressionist"))
     poi = paint(photo, style="pointillist", radii=paper_px("pointillist"))
-    mean_len = lambda r: np.mean(np.concatenate([b.count for b in r.layers]))
+    mean_len = lambda r: np.mean(np.concatenate([b.count for b in strokes_of(r)]))
     assert mean_len(exp) > mean_len(imp) + 2
-    assert all(np.all(b.count == 1) for b in poi.layers)  # dots
-    assert {b.radius for b in poi.layers} == {4.0, 2.0}
+    assert all(np.all(b.count == 1) for b in strokes_of(poi))  # dots
+    assert {b.radius for b in strokes_of(poi)} == {4.0, 2.0}
     wash = paint(photo, style="colorist-wash", radii=paper_px("colorist-wash"))
     assert wash.stats[-1].strokes < imp.stats[-1].strokes  # T 200 vs 100: fewer cells repainted in the last layer
     # a wash is translucent (alpha 0.5): the canvas shows through where an opaque style covers
@@ -378,7 +369,7 @@ def test_same_seed_same_bits_other_seed_other_painting(gl):
     b = paint(photo, style="expressionist", seed=5)
     c = paint(photo, style="expressionist", seed=6)
     assert np.array_equal(a.painting, b.painting) and np.array_equal(a.height, b.height)
-    assert all(np.array_equal(x.points, y.points) for x, y in zip(a.layers, b.layers))
+    assert all(np.array_equal(x.points, y.points) for x, y in zip(strokes_of(a), strokes_of(b)))
     assert not np.array_equal(a.painting, c.painting)
 
 
@@ -495,14 +486,14 @@ def test_a_small_stroke_on_a_thick_one_sits_on_top(gl):
     small = _layer([[20, 24], [32, 24], [44, 24]], 3.0, color=(0, 0, 255))
     c = _canvas(gl)
     try:
-        c.draw(thick, ribbon_chunks, alpha=1.0, depth=(0.5, 1.0), base=np.zeros(1), thickness=4.0, variant=np.zeros(1))
+        c.draw(thick, ribbon_chunks, alpha=1.0, depth=np.array([0.75]), base=np.zeros(1), thickness=4.0, variant=np.zeros(1))
         below = c.read_height()
         c.set_below(below)  # the first layer has dried
-        c.draw(small, ribbon_chunks, alpha=1.0, depth=(0.0, 0.5), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
+        c.draw(small, ribbon_chunks, alpha=1.0, depth=np.array([0.25]), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
         after = c.read_height()
         alone = _canvas(gl)
         try:
-            alone.draw(small, ribbon_chunks, alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
+            alone.draw(small, ribbon_chunks, alpha=1.0, depth=np.array([0.5]), base=np.zeros(1), thickness=1.0, variant=np.zeros(1))
             small_alone = alone.read_height()
             cover = alone.read_color()[..., 3]
         finally:
@@ -518,14 +509,14 @@ def test_a_small_stroke_on_a_thick_one_sits_on_top(gl):
 
 
 def test_paint_never_engraves_and_hidden_paint_does_not_pile_up(gl):
-    from impasto.painter import layers
+    from impasto.painter import layers, record
 
     r = paint(shapes(), seed=1, radii=paper_px("impressionist"))
     assert all(s.lowered <= 0.05 for s in r.stats[1:]), [s.lowered for s in r.stats]
     # the same, measured outside the painter: a painting of the first two layers only paints the same
     # strokes (the stream of random numbers is the same), so the third layer's effect is the difference
     two = paint(shapes(), seed=1, radii=r.params.radii[:2])
-    assert all(np.array_equal(a.points, b.points) for a, b in zip(two.layers, r.layers))
+    assert all(np.array_equal(a.points, b.points) for a, b in zip(strokes_of(two), strokes_of(r)))
     px = lambda p: p.height * p.height_scale * p.painting.shape[0]
     before, after = px(two), px(r)
     covered = (np.abs(after - before) > 1e-4) | np.any(two.painting != r.painting, axis=2)
@@ -535,7 +526,7 @@ def test_paint_never_engraves_and_hidden_paint_does_not_pile_up(gl):
     # the height is bounded by the layers (each at most its thickest stroke), not by how many strokes
     # were painted over one another
     p = r.params
-    per_layer = [p.relief * R * (1 + layers._LOAD_SPREAD) * (1 + layers._PRESSURE) + p.buildup * p.relief * R
+    per_layer = [p.relief * R * (1 + layers._LOAD_SPREAD) * (1 + record.PRESSURE) + p.buildup * p.relief * R
                  for R in p.radii]
     height_px = r.height * r.height_scale * r.painting.shape[0]
     assert height_px.max() <= sum(per_layer) + 1e-3
@@ -550,7 +541,7 @@ def test_a_dot_is_round(gl):
     dot = StrokeLayer(np.array([[[32.0, 24.0]]], np.float32), np.array([1], np.int32), np.zeros((1, 3), np.float32), 6.0)
     c = _canvas(gl)
     try:
-        c.draw(dot, ribbon_chunks, alpha=1.0, depth=(0.0, 1.0), base=np.zeros(1), thickness=2.0, variant=np.zeros(1))
+        c.draw(dot, ribbon_chunks, alpha=1.0, depth=np.array([0.5]), base=np.zeros(1), thickness=2.0, variant=np.zeros(1))
         h = c.read_height()
     finally:
         c.release()
@@ -638,7 +629,7 @@ def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
     assert np.array_equal(np.asarray(Image.open(tmp_path / "f" / "preview.png")), shown)
     strokes = json.loads((tmp_path / "f" / "strokes.json").read_text())["strokes"]
     k = 0
-    for batch in p.layers:
+    for batch in strokes_of(p):
         for i in range(len(batch)):
             s = strokes[k]
             assert s["points"] == np.round(batch.points[i, : batch.count[i]].astype(np.float64), 2).tolist()
@@ -651,25 +642,30 @@ def test_every_folder_file_reads_back_to_what_it_was_given(gl, tmp_path):
 def test_strokes_json_is_written_as_json_dumps_writes_it(gl):
     """The fast writer of strokes.json gives json.dumps's text character for character (same numbers,
     shortest form), for long strokes and for dots, and its number formatting is repr's on hard cases."""
-    from impasto.folder import strokes_json_text
     from impasto.io import decimal_strings
+    from impasto.painter.record import strokes_json_text
 
     def reference(p):  # the straightforward way: a dict of lists of rounded floats, through json.dumps
         strokes, order = [], 0
-        for batch, layer, variant in zip(p.layers, p.layer_index, p.variants):
-            pts = np.round(batch.points.astype(np.float64), 2)
-            cols = np.round(batch.color.astype(np.float64), 1)
-            for k in range(len(batch)):
-                strokes.append({"order": order, "layer": layer, "radius": batch.radius, "color": cols[k].tolist(),
-                                "opacity": p.params.alpha, "brush_variant": int(variant[k]),
-                                "points": pts[k, : batch.count[k]].tolist()})
+        for index, b in enumerate(p.batches):
+            pts = np.round(b.strokes.points.astype(np.float64), 2)
+            cols = np.round(b.strokes.color.astype(np.float64), 1)
+            for k in range(len(b)):
+                strokes.append({"order": order, "layer": b.layer, "batch": index, "radius": b.strokes.radius,
+                                "color": cols[k].tolist(), "opacity": float(b.opacity[k]), "brush_variant": int(b.variant[k]),
+                                "mirror": int(b.mirror[k]), "load": round(float(b.load[k]), 4),
+                                "pressure_phase": round(float(b.phase[k]), 4), "pressure_period": round(float(b.period[k]), 2),
+                                "points": pts[k, : b.strokes.count[k]].tolist()})
                 order += 1
-        header = {k: v for k, v in json.loads(strokes_json_text(p)).items() if k != "strokes"}
+        header = {k: v for k, v in json.loads(text(p)).items() if k != "strokes"}
         return json.dumps({**header, "strokes": strokes}, separators=(",", ":"))
+
+    def text(p):
+        return strokes_json_text(p.batches, (p.painting.shape[1], p.painting.shape[0]), p.params.brush)
 
     for style in ("impressionist", "pointillist"):
         p = paint(shapes(), style=style, seed=1)
-        assert strokes_json_text(p) == reference(p), style
+        assert text(p) == reference(p), style
     hard = np.array([-0.0, 0.0, 0.005, 0.015, 2.675, -1.005, 0.1, 123456.785, 99.995, -0.004, 1e-9, 640.0, 7.1])
     for decimals in (1, 2):
         expected = [repr(float(v)) for v in np.round(hard, decimals)]

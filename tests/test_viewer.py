@@ -106,3 +106,18 @@ def test_bad_files_exit_with_a_message_and_no_window(display, tmp_path):
                           ([str(tmp_path)], "is not an impasto painting folder")):
         p = run(["-m", "impasto.cli", "view", *args, "--frames", "1"], display)
         assert p.returncode == 1 and message in p.stderr and "Traceback" not in p.stderr, p.stderr
+
+
+def test_the_stroke_slider_shows_the_painting_after_its_first_strokes(display, tmp_path):
+    from helpers.references import shapes
+
+    import impasto
+    from impasto.folder import write_painting_folder
+
+    write_painting_folder(impasto.paint(shapes(60, 40), seed=1), tmp_path)
+    p = run([str(HELPER), str(tmp_path), "strokes"], display)
+    assert p.returncode == 0, p.stderr
+    seen = json.loads(p.stdout.strip().splitlines()[-1])
+    n = seen.pop("count")
+    assert len(seen) == 3 and all(seen.values()), seen
+    assert n > 30

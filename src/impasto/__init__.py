@@ -14,6 +14,7 @@ from .errors import GLUnavailableError, ImpastoError, InputError, ShaderError
 from .heightfield import NORMAL_FILTERS, decode_normal_map, encode_normal_map, gradient_uv, normals
 from .io import read_height, read_painting, write_png
 from .painter import STYLES, Painting, PaintParams, paint
+from .painter.replay import repaint
 from .render import build_settings, render
 from .scene import CAMERA_PRESETS, MODES, Camera, DirectionalLight, Light, Material, PointLight, RenderSettings
 
@@ -24,6 +25,7 @@ __all__ = [
     "capture",
     "build_settings",
     "paint",
+    "repaint",
     "Painting",
     "PaintParams",
     "STYLES",

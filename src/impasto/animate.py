@@ -1,4 +1,5 @@
-"""Films of a painting: a light sweeping round it, the camera turning round it, or its relief growing.
+"""Films of a painting: a light sweeping round it, the camera turning round it, its relief growing, or
+the painting itself being painted again, stroke by stroke, as lit paint.
 
 ``frame_settings(base, motion, frames)`` says what each frame is (plain settings, no OpenGL);
 ``animate(...)`` renders them with one :class:`~impasto.gl.Renderer` (mesh, textures and programs made
@@ -15,7 +16,9 @@ a folder numbered PNGs ``frame_0000.png`` ... (no suffix)
 
 ``light`` and ``orbit`` turn a full circle in ``frames`` steps and loop seamlessly (the last frame is one
 step before the first, not a copy of it); ``height`` grows the height scale from 0 to the given one and
-back, ``s (1 - cos(2 pi k / frames)) / 2``. Video frames are encoded by ffmpeg's own process while the
+back, ``s (1 - cos(2 pi k / frames)) / 2``; ``paint`` lays the strokes of an ``impasto paint`` folder down
+again in their order (:func:`paint_schedule`: the same painted area a frame, a short rest at the end
+of each layer), then holds the finished painting. Video frames are encoded by ffmpeg's own process while the
 next frames render. Sizes are rounded down to even numbers for the video codecs (said on stderr by the CLI).
 """
 
@@ -32,11 +35,18 @@ from .errors import ImpastoError, InputError
 from .scene import Light, RenderSettings, light_angles
 from .validate import check_choice, check_number
 
-__all__ = ["MOTIONS", "VIDEO_SUFFIXES", "frame_settings", "film_length", "animate", "render_film", "film_size",
+__all__ = ["MOTIONS", "VIEW_MOTIONS", "PAINT_SECONDS", "PAINT_HOLD", "LAYER_PAUSE", "paint_schedule", "paint_film", "film_plan",
+           "VIDEO_SUFFIXES", "frame_settings", "film_length", "animate", "render_film", "film_size",
            "write_film", "gif_bytes", "gif_durations", "output_kind", "VIDEO_COLOUR", "FILM_RANGES", "DEFAULT_SECONDS",
            "DEFAULT_FPS"]
 
-MOTIONS = ("light", "orbit", "height")
+MOTIONS = ("light", "orbit", "height", "paint")
+#: The motions of a view (:func:`frame_settings`); ``paint`` changes the painting itself (:func:`paint_film`).
+VIEW_MOTIONS = ("light", "orbit", "height")
+#: A paint film's default seconds of painting, and of the finished painting held after them.
+PAINT_SECONDS, PAINT_HOLD = 10.0, 2.0
+#: Seconds a paint film rests at the end of each layer but the last (the change of brush is seen).
+LAYER_PAUSE = 0.25
 VIDEO_SUFFIXES = (".mp4", ".webm", ".gif")
 #: The colour of every video impasto writes, as ffmpeg's frame parameters: BT.709 matrix and primaries
 #: (those of sRGB), the sRGB transfer curve, limited range. The frames are converted so and tagged so.
@@ -75,7 +85,7 @@ def frame_settings(base: RenderSettings, motion: str, frames: int) -> list[Rende
     camera's azimuth turning the same way at its elevation, distance and zoom; ``height``: the height
     scale ``s (1 - cos(2 pi k / frames)) / 2`` for the base scale ``s``.
     """
-    check_choice("motion", motion, MOTIONS)
+    check_choice("motion", motion, VIEW_MOTIONS)
     frames = int(check_number("frames", frames, minimum=1, integer=True))
     out = []
     if motion == "light":
@@ -116,16 +126,71 @@ def render_film(renderer, settings: list[RenderSettings]) -> Iterator[np.ndarray
         renderer.horizons = previous
 
 
+def paint_schedule(batches, frames: int, pause: int = 0) -> list[int]:
+    """How many strokes each of ``frames`` frames shows, laying ``batches`` (a painting's
+    :class:`~impasto.painter.record.Batch` es) down again: the same painted area a frame (a stroke's area is
+    its length plus its caps times its width), so the few large first strokes do not flash by and the
+    thousands of small last ones do not drag; each layer but the last gets a frame that shows it done,
+    held ``pause`` frames more. The last frame shows every stroke."""
+    frames = int(check_number("frames", frames, minimum=1, integer=True))
+    areas: list[np.ndarray] = []
+    ends: list[tuple[int, int]] = []  # (layer, strokes down at its end)
+    for b in batches:
+        p, r = b.strokes.points.astype(np.float64), b.strokes.radius
+        length = np.linalg.norm(np.diff(p, axis=1), axis=2).sum(axis=1)  # (padding repeats the last point: 0)
+        areas.append(2.0 * r * (length + 2.0 * r))
+        if ends and ends[-1][0] == b.layer:
+            ends[-1] = (b.layer, ends[-1][1] + len(b))
+        else:
+            ends.append((b.layer, (ends[-1][1] if ends else 0) + len(b)))
+    area = np.cumsum(np.concatenate(areas)) if areas else np.zeros(0)
+    total = len(area)
+    if total == 0:
+        return [0] * frames
+    layer_ends = [e for _, e in ends[:-1]]
+    if frames - (pause + 1) * len(layer_ends) < 1:
+        pause = 0  # too short a film to rest
+    if frames - len(layer_ends) < 1:
+        layer_ends = []  # too short to show each layer done
+    moving = frames - (pause + 1) * len(layer_ends)
+    counts = np.minimum(np.searchsorted(area, area[-1] * np.arange(1, moving + 1) / moving) + 1, total).tolist()
+    counts[-1] = total
+    out: list[int] = []
+    pending = list(layer_ends)
+    for n in counts:
+        while pending and n > pending[0]:
+            out += [pending.pop(0)] * (pause + 1)  # a frame of the layer done, and its rest
+        out.append(n)
+    return out
+
+
+def paint_film(renderer, replay, settings: RenderSettings, schedule: list[int], height_scale: float) -> Iterator[np.ndarray]:
+    """The frames of a painting laid down again: for each count of ``schedule`` the strokes of ``replay``
+    (a :class:`~impasto.painter.replay.Replay`) up to it, rendered by ``renderer`` with ``settings`` at the
+    finished painting's ``height_scale`` (the paint is as high as it will be when dry). The strokes are
+    laid once, onto one canvas, as the film goes; a count that repeats repeats its frame."""
+    last, frame = -1, np.zeros((0, 0, 3), np.uint8)
+    for n in schedule:
+        if n != last:
+            replay.advance(n)
+            renderer.set_surface(*replay.surface(height_scale))
+            frame, last = renderer.render(settings), n
+        yield frame
+
+
 def animate(painting, height=None, *, motion: str = "light", frames: int | None = None, fps: float = 24.0,
-            seconds: float | None = None, settings: RenderSettings | None = None, out=None,
+            seconds: float | None = None, hold: float | None = None, settings: RenderSettings | None = None, out=None,
             progress: Callable[[int, int], None] | None = None, **options):
     """A film of the painting: the frames as arrays (a generator) or, given ``out``, written there.
 
     Parameters
     ----------
     painting, height : as for :func:`impasto.render` (a painting folder gives its height scale)
-    motion : ``light``, ``orbit`` or ``height`` (:func:`frame_settings`)
-    frames, fps, seconds : the film's length (:func:`film_length`; default 4 s at 24 fps)
+    motion : ``light``, ``orbit`` or ``height`` (:func:`frame_settings`), or ``paint``: the strokes of the
+        ``impasto paint`` folder ``painting`` laid down again (:func:`paint_film`)
+    frames, fps, seconds : the film's length (:func:`film_length`; default 4 s at 24 fps); for ``paint`` the
+        length of the painting (default :data:`PAINT_SECONDS`), after which ``hold`` seconds (default
+        :data:`PAINT_HOLD`) show the finished painting
     settings, **options : the view the motion starts from, as for :func:`impasto.render`
     out : a ``.mp4``, ``.webm`` or ``.gif`` file, or a folder for PNG frames; None: yield the frames
     progress : called with (frames done, frames in all) while writing
@@ -135,23 +200,60 @@ def animate(painting, height=None, *, motion: str = "light", frames: int | None 
     from .folder import resolve_inputs
     from .render import view_settings
 
-    check_choice("motion", motion, MOTIONS)
-    count, fps = film_length(frames, fps, seconds)
+    count, fps, record, hold_frames = film_plan(motion, painting, height, frames, fps, seconds, hold)
     inputs = resolve_inputs(painting, height)
     base = view_settings(inputs, settings, **options)
     if out is None:
-        return _frames(inputs, base, motion, count)
-    return write_film(inputs, base, motion, count, fps, out, progress=progress)
+        return _frames(inputs, base, motion, count, fps, record, hold_frames)
+    return write_film(inputs, base, motion, count, fps, out, progress=progress, record=record, hold=hold_frames)
 
 
-def _frames(inputs, base, motion, count):
+def film_plan(motion: str, painting, height, frames: int | None, fps: float, seconds: float | None, hold: float | None):
+    """What a film of ``motion`` is: ``(frames, fps, record, hold frames)``. For ``paint``: the painting folder's
+    stroke record (:func:`impasto.painter.replay.read_record`), ``frames`` or ``seconds`` (default
+    :data:`PAINT_SECONDS`) of painting, and ``hold`` seconds (default :data:`PAINT_HOLD`) after; for the
+    other motions no record and no hold (giving one is an error)."""
+    check_choice("motion", motion, MOTIONS)
+    if motion != "paint":
+        if hold is not None:
+            raise InputError("hold is for the paint motion (the finished painting held at the end)")
+        return (*film_length(frames, fps, seconds), None, 0)
+    from .painter.replay import read_record
+
+    if height is not None:
+        raise InputError("the paint motion takes a painting folder alone (its strokes.json), not a painting and a height")
+    count, fps = film_length(frames, fps, PAINT_SECONDS if frames is None and seconds is None else seconds)
+    hold = PAINT_HOLD if hold is None else check_number("hold", hold, minimum=0, maximum=FILM_RANGES["seconds"]["maximum"])
+    return count, fps, read_record(painting), int(round(hold * fps))
+
+
+def _frames(inputs, base, motion, count, fps, record, hold_frames):
     from .gl import Renderer
 
     renderer = Renderer(inputs.painting, inputs.height)
     try:
-        yield from render_film(renderer, frame_settings(base, motion, count))
+        yield from _film(renderer, base, motion, count, record, _schedule(motion, count, record, hold_frames, fps))
     finally:
         renderer.release()
+
+
+def _schedule(motion: str, count: int, record, hold_frames: int, fps: float) -> list[int] | None:
+    """A paint film's strokes a frame (:func:`paint_schedule`, then the hold); None for the other motions."""
+    if motion != "paint":
+        return None
+    schedule = paint_schedule(record.batches, count, int(round(LAYER_PAUSE * fps)))
+    return schedule + [schedule[-1]] * hold_frames
+
+
+def _film(renderer, base: RenderSettings, motion: str, count: int, record, schedule) -> Iterator[np.ndarray]:
+    """The frames of the film."""
+    if schedule is None:
+        yield from render_film(renderer, frame_settings(base, motion, count))
+        return
+    from .painter.replay import Replay
+
+    with Replay(record) as replay:
+        yield from paint_film(renderer, replay, base, schedule, record.height_scale)
 
 
 def output_kind(out) -> str:
@@ -175,9 +277,10 @@ def _ffmpeg():
 
 
 def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float, out, *, renderer=None,
-               progress=None) -> list[Path]:
+               progress=None, record=None, hold: int = 0) -> list[Path]:
     """Render and write the film; returns the files written. Everything is checked before the first frame
-    and written through :class:`~impasto.outputs.Outputs` (a stopped film leaves nothing)."""
+    and written through :class:`~impasto.outputs.Outputs` (a stopped film leaves nothing). A ``paint`` film
+    takes the folder's ``record`` (:func:`impasto.painter.replay.read_record`) and ``hold`` frames more."""
     from .gl import Renderer
     from .outputs import Outputs
 
@@ -190,7 +293,10 @@ def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float
         size = base.size if base.size is not None else (inputs.painting.shape[1], inputs.painting.shape[0])
     size = film_size(size, kind)
     base = base.replace(size=size)
-    settings = frame_settings(base, motion, count)
+    if motion == "paint" and record is None:
+        raise InputError("a paint film needs the painting folder's record of its strokes")
+    schedule = _schedule(motion, count, record, hold, fps)
+    count = count if schedule is None else len(schedule)
     outputs = Outputs()
     try:
         if kind == "folder":
@@ -203,7 +309,8 @@ def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float
         made = renderer is None
         renderer = Renderer(inputs.painting, inputs.height) if made else renderer
         try:
-            files = _write(kind, render_film(renderer, settings), out, fps, size, count, outputs, progress)
+            films = _film(renderer, base, motion, count, record, schedule)
+            files = _write(kind, films, out, fps, size, count, outputs, progress)
         finally:
             if made:
                 renderer.release()

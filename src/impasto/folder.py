@@ -28,10 +28,11 @@ import numpy as np
 from ._version import __version__
 from .errors import InputError
 from .heightfield import normal_map
-from .io import decimal_strings, height_png_bytes, png_bytes, read_data_file, read_height, read_painting_mode
+from .io import height_png_bytes, png_bytes, read_data_file, read_height, read_painting_mode
 from .outputs import Outputs
 from .painter.layers import CANVAS_COLOR
 from .painter.params import COMPOSITING, JITTER_RULE, PaintParams
+from .painter.record import strokes_json_text
 from .painter.strokes import bspline_beziers
 from .scene import DEFAULT_HEIGHT_SCALE
 from .validate import as_height, as_painting, check_range
@@ -41,7 +42,7 @@ if TYPE_CHECKING:
 
 __all__ = ["FOLDER_FILES", "PAINTING_FILE", "HEIGHT_FILE", "PARAMS_FILE", "Inputs", "is_painting_folder", "folder_inputs",
            "read_params", "recorded_height_scale", "choose_height_scale", "resolve_inputs", "input_paths", "paint_params_file",
-           "write_painting_folder", "folder_contents", "strokes_json_text"]
+           "write_painting_folder", "folder_contents"]
 
 #: The two files every painting folder holds (painted or captured), and the one that records its height scale.
 PAINTING_FILE, HEIGHT_FILE, PARAMS_FILE = "painting.png", "height.png", "params.json"
@@ -197,48 +198,6 @@ def paint_params_file(path) -> "PaintParams":
 # ---------------------------------------------------------------------- writing
 
 
-def _strokes_json_header(p: "Painting") -> dict:
-    h, w = p.painting.shape[:2]
-    return {
-        "width": w,
-        "height": h,
-        "coordinates": "image pixels: x to the right, y down, origin at the top-left corner of the image",
-        "color": "sRGB 0..255",
-        "curve": "clamped uniform cubic B-spline through the control points, radius in pixels, round caps",
-        "brush": p.params.brush,
-    }
-
-
-#: Strokes formatted at once by :func:`strokes_json_text` (its temporary strings stay a few MB).
-_JSON_CHUNK = 2048
-
-
-def strokes_json_text(p: "Painting") -> str:
-    """strokes.json's text: the header of :func:`_strokes_json_header` and every stroke (order, layer,
-    radius, colour to 0.1, opacity, brush variant, points to 0.01 px) in paint order. It is the text
-    ``json.dumps(..., separators=(",", ":"))`` gives for that dict, character for character (a test
-    compares them), several times faster: the numbers come from tables, a chunk of strokes at a time."""
-    head = _strokes_json_header(p)
-    parts = []
-    order = 0
-    opacity = json.dumps(p.params.alpha)
-    for batch, layer, variant in zip(p.layers, p.layer_index, p.variants):
-        radius = json.dumps(batch.radius)
-        fixed = f'"layer":{layer},"radius":{radius},'
-        for first in range(0, len(batch), _JSON_CHUNK):  # a chunk at a time: the strings of a whole batch are big
-            part = slice(first, first + _JSON_CHUNK)
-            pts = decimal_strings(batch.points[part], 2)
-            pairs = ("[" + pts[..., 0] + "," + pts[..., 1] + "]").tolist()  # (strokes, L) of "[x,y]"
-            cols = decimal_strings(batch.color[part], 1).tolist()
-            for k, n in enumerate(batch.count[part].tolist()):
-                points = ",".join(pairs[k][:n])
-                c = cols[k]
-                parts.append(f'{{"order":{order},{fixed}"color":[{c[0]},{c[1]},{c[2]}],"opacity":{opacity},'
-                             f'"brush_variant":{int(variant[first + k])},"points":[{points}]}}')
-                order += 1
-    return json.dumps(head, separators=(",", ":"))[:-1] + ',"strokes":[' + ",".join(parts) + "]}"
-
-
 def _strokes_svg(p: "Painting") -> str:
     """The strokes as SVG paths, in paint order. Coordinates are integers in tenths of a pixel (the
     viewBox is ten times the image), which keeps the file small and quick to write."""
@@ -254,7 +213,7 @@ def _strokes_svg(p: "Painting") -> str:
     ]
     op = "" if alpha >= 1 else f' stroke-opacity="{alpha:g}"'
     fop = "" if alpha >= 1 else f' fill-opacity="{alpha:g}"'
-    for batch in p.layers:
+    for batch in (b.strokes for b in p.batches):
         r10 = f"{10 * batch.radius:g}"
         width = f"{20 * batch.radius:g}"
         colors = np.clip(np.rint(batch.color), 0, 255).astype(int).tolist()
@@ -286,8 +245,8 @@ def _params_json(p: "Painting", source: str) -> dict:
         "params": p.params.to_dict(),
         "height_scale": p.height_scale,
         "strokes": p.stroke_count,
-        "layers": [{"radius": s.radius, "strokes": s.strokes, "seconds": round(s.seconds, 4), "mean_error": round(s.error, 3)}
-                   for s in p.stats],
+        "layers": [{"radius": s.radius, "strokes": s.strokes, "seconds": round(s.seconds, 4),
+                    "mean_error": None if s.error is None else round(s.error, 3)} for s in p.stats],
         "canvas_color": list(CANVAS_COLOR),
         "compositing": COMPOSITING,
         "jitter": JITTER_RULE,
@@ -313,7 +272,7 @@ def folder_contents(p: "Painting", *, source: str = "array",
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
         jobs = {PAINTING_FILE: pool.submit(png_bytes, p.painting), HEIGHT_FILE: pool.submit(height_png_bytes, p.height),
                 "normal.png": pool.submit(normal_png),
-                "strokes.json": pool.submit(strokes_json_text, p),
+                "strokes.json": pool.submit(strokes_json_text, p.batches, (p.painting.shape[1], p.painting.shape[0]), p.params.brush),
                 "strokes.svg": pool.submit(_strokes_svg, p),
                 PARAMS_FILE: pool.submit(lambda: json.dumps(_params_json(p, source), indent=2))}
         if preview is not None:

@@ -17,16 +17,20 @@ import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .animate import DEFAULT_FPS, DEFAULT_SECONDS, MOTIONS
+from .animate import DEFAULT_FPS, DEFAULT_SECONDS, VIEW_MOTIONS
 from .errors import ImpastoError
 from .gl.screen import Presenter, raw_bytes, read_rgb
 from .heightfield import NORMAL_FILTERS
 from .mesh import BUILTIN_MESHES
 from .navigation import DRAG_DOWNSCALE, DRAG_GRID, KEY_BINDINGS, Navigator, help_text
 from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Material, RenderSettings
+
+if TYPE_CHECKING:
+    from .painter.replay import Replay
 
 __all__ = ["Viewer", "ViewerUnavailableError"]
 
@@ -80,12 +84,13 @@ class Viewer:
     ``frames``: close after that many frames (scripted runs, tests, benchmarks); ``screenshot``: write
     the last frame there as PNG when closing; ``save_settings``: write the settings seen last there;
     ``drag_grid``: the grid drawn (at half resolution) while a mouse button is held (None: always the full
-    settings).
+    settings); ``record``: the painting's strokes (:func:`impasto.painter.replay.read_record`), for a
+    slider that shows the painting after any number of them (:meth:`show_strokes`).
     """
 
     def __init__(self, painting, height, settings: RenderSettings, *, size=(1280, 720), title="impasto",
                  frames: int | None = None, screenshot=None, save_settings=None, outputs=None, panel: bool = True,
-                 drag_grid: int | None = DRAG_GRID):
+                 drag_grid: int | None = DRAG_GRID, record=None):
         Window, imgui, ImguiRenderer = _import_window()
         self.imgui = imgui
         try:
@@ -119,6 +124,9 @@ class Viewer:
         self.message = ""
         self.mesh_file = ""
         self.record_motion = 0  # the film the record button writes: light sweep, turntable, height
+        self.stroke_record = record
+        self.strokes = record.stroke_count if record is not None else 0  # strokes shown (the slider)
+        self._replay: Replay | None = None  # the strokes laid down again, once the slider moves
         self._last_click = (0.0, 0, 0, None)
         self._drag_button = None
         imgui.create_context()
@@ -293,6 +301,11 @@ class Viewer:
             imgui.text_wrapped(self.message)
         changes = self._surface_section(s)
         imgui.separator()
+        if self.stroke_record is not None:
+            changed, n = imgui.slider_int("strokes", self.strokes, 0, self.stroke_record.stroke_count)
+            if changed:
+                self.show_strokes(n)
+            imgui.separator()
         changes["material"] = self._material_section(s.material)
         imgui.separator()
         light = self._light_section(s, changes)
@@ -302,6 +315,20 @@ class Viewer:
         nav.settings = s2.replace(**{k: v for k, v in changes.items() if getattr(s2, k) != v})
         if light is not None:
             nav.set_light(*light)
+
+    def show_strokes(self, count: int) -> None:
+        """Show the painting as its first ``count`` strokes leave it: laid down onward from those shown, or
+        again from the first when going back (onto one canvas, kept while the viewer is open)."""
+        from .painter.replay import Replay
+
+        count = max(0, min(int(count), self.stroke_record.stroke_count))
+        if self._replay is None or count < self._replay.done:
+            if self._replay is not None:
+                self._replay.release()
+            self._replay = Replay(self.stroke_record, ctx=self.ctx)
+        self._replay.advance(count)
+        self.renderer.set_surface(*self._replay.surface(self.stroke_record.height_scale))
+        self.strokes = count
 
     def _combo(self, label, value, options):
         changed, index = self.imgui.combo(label, options.index(value), list(options))
@@ -388,10 +415,10 @@ class Viewer:
         if imgui.button("screenshot"):
             self.message = self._screenshot_message()
         imgui.same_line()
-        _, self.record_motion = imgui.combo("##motion", self.record_motion, [_MOTION_LABELS[m] for m in MOTIONS])
+        _, self.record_motion = imgui.combo("##motion", self.record_motion, [_MOTION_LABELS[m] for m in VIEW_MOTIONS])
         imgui.same_line()
         if imgui.button("record 4 s"):  # the same film impasto animate writes, from this view
-            self.message = self._record_message(MOTIONS[self.record_motion])
+            self.message = self._record_message(VIEW_MOTIONS[self.record_motion])
         imgui.same_line()
         if imgui.button("web page"):  # impasto web of this view
             self.message = self._web_message()
@@ -491,6 +518,8 @@ class Viewer:
             self._write_closing_files()
         finally:
             self.pool.shutdown(wait=False, cancel_futures=True)
+            if self._replay is not None:
+                self._replay.release()
             self.renderer.release()
             self.wnd.destroy()
         return count

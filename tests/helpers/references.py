@@ -33,3 +33,18 @@ def angle_deg(a, b):
     a = a / np.linalg.norm(a, axis=-1, keepdims=True)
     b = b / np.linalg.norm(b, axis=-1, keepdims=True)
     return np.degrees(np.arccos(np.clip((a * b).sum(-1), -1, 1)))
+
+
+def shapes(w=120, h=80, seed=3):
+    """Discs of saturated colours on a softly waving blue: much for every layer to correct, and a
+    gradient almost everywhere (as in a photo)."""
+    rng = np.random.default_rng(seed)
+    yy, xx = np.mgrid[0:h, 0:w]
+    img = np.zeros((h, w, 3), np.float64)
+    img[:] = (30, 60, 160)
+    img += (25 * np.sin(xx / 7.0 + 0.5 * np.sin(yy / 5.0)))[..., None]
+    for _ in range(14):
+        cx, cy, r = rng.uniform(0, w), rng.uniform(0, h), rng.uniform(3, 14)
+        img[(xx - cx) ** 2 + (yy - cy) ** 2 < r * r] = rng.uniform(0, 255, 3)
+    img[:, (xx[0] // 9) % 2 == 0] *= 0.8
+    return img.astype(np.uint8)

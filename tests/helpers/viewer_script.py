@@ -18,6 +18,27 @@ from impasto.viewer import Viewer
 inputs = resolve_inputs(sys.argv[1])
 start = RenderSettings(camera=Camera("oblique"), height_scale=0.02, samples=1, grid=32)
 out = {}
+if sys.argv[2:] == ["strokes"]:
+    # the stroke slider: the painting after its first n strokes, forward and back, is the replay's
+    from impasto.painter.replay import Replay, read_record
+
+    record = read_record(sys.argv[1])
+    v = Viewer(inputs.painting, inputs.height, start, size=(320, 200), panel=False, record=record)
+    for n in (record.stroke_count // 3, record.stroke_count // 2, 10):
+        v.show_strokes(n)
+        v.frame()
+        with Replay(record) as r:
+            r.advance(n)
+            painting, height = r.surface(record.height_scale)
+        ref = render(painting, height, settings=v.drawn)
+        out[f"strokes_{n}"] = bool(np.array_equal(v.read_screen(), ref))
+    out["count"] = record.stroke_count
+    v.pool.shutdown()
+    v._replay.release()
+    v.renderer.release()
+    v.wnd.destroy()
+    print(json.dumps(out))
+    sys.exit(0)
 if sys.argv[2:] == ["panel"]:
     # with the settings panel shown, the scene is drawn beside it, none of it under the panel
     v = Viewer(inputs.painting, inputs.height, start, size=(900, 300), panel=True)

@@ -108,9 +108,16 @@ def cmd_view(args) -> int:
                 if getattr(args, name) is None:
                     setattr(args, name, value)  # a viewer starts in 3D, and without llvmpipe's costly multisampling
         settings = _settings(args, inputs)
+        record = None
+        if args.height is None and Path(args.painting).is_dir():
+            from ..painter.replay import recorded
+
+            record, why = recorded(args.painting)  # the stroke slider, where the folder was painted
+            if record is None and (Path(args.painting) / "strokes.json").exists():
+                _say(f"impasto view: no stroke slider: {why}")
         viewer = Viewer(inputs.painting, inputs.height, settings, size=args.window, frames=args.frames,
                         screenshot=args.screenshot, save_settings=args.save_settings, outputs=out, panel=not args.no_panel,
-                        drag_grid=args.drag_grid or None,
+                        drag_grid=args.drag_grid or None, record=record,
                         title=f"impasto - {Path(args.painting).name}")
         frames = viewer.run()
     _say(f"impasto view: {frames} frames, {viewer.clock.frame_ms:.1f} ms a frame ({viewer.clock.fps:.1f} fps)")
@@ -237,12 +244,12 @@ def cmd_normals(args) -> int:
 
 
 def cmd_animate(args) -> int:
-    from ..animate import film_length, film_size, output_kind, write_film
+    from ..animate import film_plan, film_size, output_kind, write_film
     from ..folder import resolve_inputs
 
     t = time.perf_counter()
     kind = output_kind(args.output)
-    count, fps = film_length(args.frames, args.fps, args.seconds)
+    count, fps, record, hold = film_plan(args.motion, args.painting, args.height, args.frames, args.fps, args.seconds, args.hold)
     inputs = resolve_inputs(args.painting, args.height)
     _warn("animate", inputs)
     if args.motion == "orbit" and args.camera is None and not args.settings:
@@ -252,11 +259,11 @@ def cmd_animate(args) -> int:
     if film_size(size, kind) != size:
         _say(f"impasto animate: the size {size[0]}x{size[1]} is rounded to {film_size(size, kind)[0]}x"
              f"{film_size(size, kind)[1]} (the video codec needs even sizes)")
-    bar = _FilmProgress(count)
-    files = write_film(inputs, settings, args.motion, count, fps, args.output, progress=bar)
+    bar = _FilmProgress(count + hold)
+    files = write_film(inputs, settings, args.motion, count, fps, args.output, progress=bar, record=record, hold=hold)
     bar.done()
     note = _scale_note(settings, inputs, args.height_scale is not None or bool(args.settings))
-    _say(f"wrote {args.output} ({count} frames at {fps:g} fps, {args.motion}, {note}, "
+    _say(f"wrote {args.output} ({count + hold} frames at {fps:g} fps, {args.motion}, {note}, "
          f"{time.perf_counter() - t:.1f} s)")
     for f in files[:1] if kind != "folder" else files[:1] + files[-1:]:
         print(f)
@@ -264,15 +271,17 @@ def cmd_animate(args) -> int:
 
 
 class _FilmProgress:
-    """``[####    ] frame k/N, T s left`` on stderr (on a terminal; else a line every tenth)."""
+    """``[####    ] frame k/N, T s left`` on stderr (on a terminal; else a line every tenth); ``unit`` names
+    what is counted."""
 
-    def __init__(self, total: int, width: int = 24):
+    def __init__(self, total: int, width: int = 24, unit: str = "frame"):
         self.total, self.width, self.tty, self.t0, self.last = total, width, sys.stderr.isatty(), time.perf_counter(), -1
+        self.unit = unit
 
     def __call__(self, done: int, total: int) -> None:
         spent = time.perf_counter() - self.t0
         left = spent / done * (total - done) if done else 0.0
-        line = f"[{'#' * round(self.width * done / total):<{self.width}}] frame {done}/{total}, {left:.0f} s left"
+        line = f"[{'#' * round(self.width * done / total):<{self.width}}] {self.unit} {done}/{total}, {left:.0f} s left"
         if self.tty:
             print("\r" + line.ljust(60), end="", file=sys.stderr, flush=True)
         elif done * 10 // total != self.last:
@@ -388,6 +397,34 @@ def cmd_paint(args) -> int:
     return 0
 
 
+def cmd_repaint(args) -> int:
+    from ..folder import FOLDER_FILES, write_painting_folder
+    from ..outputs import Outputs
+    from ..painter.replay import Replay, read_record
+    from ..render import preview_image
+
+    t = time.perf_counter()
+    record = read_record(args.folder)
+    with Outputs(inputs={"painting folder": [Path(args.folder) / name for name in FOLDER_FILES]}) as out:
+        folder = out.folder(args.output, owned=FOLDER_FILES)  # checked before the painting, not after
+        with Replay(record, args.scale) as replay:
+            bar = _FilmProgress(replay.total, unit="stroke")
+            replay.advance(replay.total, lambda done: bar(done, replay.total))
+            bar.done()
+            result = replay.painting()
+        painted = time.perf_counter() - t
+        _say(f"writing {folder}{'' if args.no_preview else ' (rendering preview.png)'} ...")
+        preview = None if args.no_preview else lambda: preview_image(result.painting, result.height, result.height_scale)
+        files = write_painting_folder(result, folder, source=f"{args.folder} repainted at scale {args.scale:g}",
+                                      preview=preview, outputs=out)
+    h, w = result.painting.shape[:2]
+    _say(f"repainted {w}x{h} with {result.stroke_count} strokes in {painted:.2f} s (brush textures: the same 256x64 texels "
+         f"a stroke, magnified); wrote {len(files)} files in {time.perf_counter() - t:.2f} s")
+    for f in files:
+        print(f)
+    return 0
+
+
 def cmd_demo(args) -> int:
     from ..demo import DEMO_FILES, demo_contents
     from ..outputs import Outputs
@@ -410,4 +447,4 @@ def cmd_demo(args) -> int:
 #: The handler of each command.
 COMMANDS = {"paint": cmd_paint, "render": cmd_render, "view": cmd_view, "export": cmd_export, "maps": cmd_maps,
             "glsl": cmd_glsl, "normals": cmd_normals, "figures": cmd_figures, "animate": cmd_animate,
-            "capture": cmd_capture, "demo": cmd_demo, "web": cmd_web}
+            "capture": cmd_capture, "demo": cmd_demo, "web": cmd_web, "repaint": cmd_repaint}

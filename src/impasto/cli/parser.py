@@ -7,7 +7,7 @@ import argparse
 import functools
 import re
 
-from ..animate import DEFAULT_FPS, DEFAULT_SECONDS, FILM_RANGES, MOTIONS
+from ..animate import DEFAULT_FPS, DEFAULT_SECONDS, FILM_RANGES, MOTIONS, PAINT_HOLD, PAINT_SECONDS
 from ..folder import FOLDER_FILES
 from ..heightfield import DEFAULT_NORMAL_FILTER, NORMAL_FILTERS, SLOPE_FILTERS
 from ..mesh import BUILTIN_MESHES
@@ -29,7 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     # options are taken only as written: --radi is no --radii (argparse's prefix matching is off)
     command = functools.partial(sub.add_parser, allow_abbrev=False)
-    for add in (_paint_command, _render_command, _view_command, _animate_command, _capture_command, _batch_command,
+    for add in (_paint_command, _repaint_command, _render_command, _view_command, _animate_command, _capture_command, _batch_command,
                 _figures_command, _normals_command, _export_command, _maps_command, _web_command, _glsl_command, _demo_command):
         add(command)  # in the order --help lists them
     return parser
@@ -104,20 +104,25 @@ def _view_command(command) -> None:
 
 def _animate_command(command) -> None:
     """``impasto animate``'s options."""
-    p = command("animate", help="a film of the painting: a light sweep, a turntable or growing relief",
+    p = command("animate", help="a film of the painting: a light sweep, a turntable, growing relief, or its painting",
                        description="Render a film of PAINTING with HEIGHT (or an 'impasto paint' folder): the light's azimuth "
-                                   "turning a full circle (light), the camera turning round the painting (orbit), or the "
-                                   "height scale growing from 0 and back (height). The render options set the view the "
-                                   "motion starts from. OUT: .mp4 (H.264) or .webm (VP9, both need pip install "
+                                   "turning a full circle (light), the camera turning round the painting (orbit), the "
+                                   "height scale growing from 0 and back (height), or, from a folder 'impasto paint' wrote, "
+                                   "its strokes laid down again in their order as lit paint, the same painted area a frame, "
+                                   "resting a moment at each layer's end, then the finished painting held (paint). The "
+                                   "render options set the view. OUT: .mp4 (H.264) or .webm (VP9, both need pip install "
                                    "'impasto[video]'), .gif, or a folder of numbered PNGs.")
     _add_painting(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="film.mp4, film.webm, film.gif, or a folder for PNG frames")
     p.add_argument("--motion", choices=MOTIONS, default="light",
-                   help="light (a raking-light sweep) | orbit (a turntable; camera oblique unless given) | height (default light)")
+                   help="light (a raking-light sweep) | orbit (a turntable; camera oblique unless given) | height | "
+                        "paint (the strokes of an 'impasto paint' folder laid down again) (default light)")
     p.add_argument("--frames", type=_num("--frames", **FILM_RANGES["frames"]), metavar="N",
-                   help="frames in the film (default: --seconds x --fps)")
+                   help="frames in the film (paint: of the painting, before --hold) (default: --seconds x --fps)")
     p.add_argument("--seconds", type=_num("--seconds", **FILM_RANGES["seconds"]), metavar="S",
-                   help=f"length (default {DEFAULT_SECONDS:g})")
+                   help=f"length (paint: of the painting, before --hold) (default {DEFAULT_SECONDS:g}; paint {PAINT_SECONDS:g})")
+    p.add_argument("--hold", type=_num("--hold", minimum=0, maximum=FILM_RANGES["seconds"]["maximum"]), metavar="S",
+                   help=f"paint: seconds the finished painting is held at the end (default {PAINT_HOLD:g})")
     p.add_argument("--fps", type=_num("--fps", **FILM_RANGES["fps"]), default=DEFAULT_FPS, metavar="F",
                    help=f"frames per second (default {DEFAULT_FPS:g})")
     p.add_argument("--settings", metavar="FILE",
@@ -253,6 +258,24 @@ def _maps_command(command) -> None:
     p.add_argument("--midlevel", type=_ranged("--midlevel"), default=0.0, metavar="M", help="height that stays on the surface (default 0)")
     p.add_argument("--normal-filter", choices=SLOPE_FILTERS, default=DEFAULT_NORMAL_FILTER,
                    help="central | sobel | scharr (default central)")
+
+
+def _repaint_command(command) -> None:
+    """``impasto repaint``'s options."""
+    from ..painter.replay import MAX_SCALE
+
+    p = command("repaint", help="paint a painting again at any size from its recorded strokes (for print and close-ups)",
+                       description="Lay the strokes of a folder 'impasto paint' wrote down again, SCALE times larger: the same "
+                                   "strokes in the same order, their points, radii and pressure waves scaled, onto a canvas "
+                                   "SCALE times larger, with its relief; no photo and no layer search. At scale 1 it gives "
+                                   "the folder's painting.png and height.png bit for bit. What does not scale: each brush "
+                                   "texture is 256x64 texels whatever the stroke's size, so large scales magnify its "
+                                   "bristle ridges. Writes a painting folder as 'impasto paint' does.")
+    p.add_argument("folder", metavar="DIR", help="a folder written by 'impasto paint' (its strokes.json and params.json)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="the folder to write the larger painting to")
+    p.add_argument("--scale", type=_num("--scale", minimum=1, maximum=MAX_SCALE), default=2.0, metavar="K",
+                   help=f"how many times larger, 1 to {MAX_SCALE:g}, making whole pixels (default 2)")
+    p.add_argument("--no-preview", action="store_true", help="do not render preview.png")
 
 
 def _web_command(command) -> None:

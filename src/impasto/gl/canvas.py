@@ -91,7 +91,7 @@ class StrokeCanvas:
             raise InputError(f"below must be of shape ({self.height}, {self.width}); got {h.shape}")
         self.below.write(h.tobytes())
 
-    def draw(self, layer, ribbons, *, alpha: float, depth: tuple[float, float], base: np.ndarray,
+    def draw(self, layer, ribbons, *, alpha, depth: np.ndarray, base: np.ndarray,
              thickness, variant: np.ndarray, mirror=None, phase=None, frequency=None, pressure: float = 0.0,
              progress=None) -> None:
         """Composite ``layer``'s strokes in order: a :class:`~impasto.painter.strokes.StrokeLayer` (its
@@ -99,8 +99,8 @@ class StrokeCanvas:
         ``chunk`` strokes at a time as ``(strokes so far, vertices, triangles)``
         (:func:`impasto.painter.ribbons.ribbon_chunks`).
 
-        ``depth`` = (near, far) is this batch's slice of the depth range: stroke ``k`` of ``S`` lies at
-        ``far - (far - near) (k + 1) / (S + 1)``, so each batch must get a slice nearer than the last.
+        ``alpha`` (scalar or (S,)) is each stroke's opacity and ``depth`` (S,) its depth in [0, 1), each
+        stroke nearer than every one before it (depth test LESS: a stroke blends once over itself).
         ``base`` (S,) is each stroke's base height above the paint below (:meth:`set_below`) and
         ``thickness`` (scalar or (S,)) its relief, pixels; ``variant`` (S,) picks the brush texture and
         ``mirror`` (S,) of +-1 flips it across the stroke. The relief is multiplied along the stroke by
@@ -112,7 +112,6 @@ class StrokeCanvas:
         s = len(layer)
         if s == 0:
             return
-        near, far = depth
         # three texels per stroke (stroke.vert): (r, g, b, alpha), (radius, mirror, base, thickness),
         # (depth, variant, pressure phase, pressure frequency)
         data = np.zeros((s, 3, 4), np.float32)
@@ -122,7 +121,7 @@ class StrokeCanvas:
         data[:, 1, 1] = 1.0 if mirror is None else mirror
         data[:, 1, 2] = base
         data[:, 1, 3] = thickness
-        data[:, 2, 0] = far - (far - near) * (np.arange(s) + 1) / (s + 1)
+        data[:, 2, 0] = depth
         data[:, 2, 1] = variant
         data[:, 2, 2] = 0.0 if phase is None else phase
         data[:, 2, 3] = 0.0 if frequency is None else frequency

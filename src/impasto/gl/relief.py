@@ -305,23 +305,42 @@ class ReliefPasses:
             fbo.release()
         return made if targets else made[0]
 
-    def release(self) -> None:
-        """Free the textures."""
+    def set_height(self, height: np.ndarray) -> list:
+        """Another heightfield of the same shape (a painting as it grows): written into the height texture,
+        and everything made from the old one dropped (the programs stay). Returns the mipmapped textures
+        it released (those it handed to ``lazy_mipmaps``)."""
+        if height.shape != self.height.shape:
+            raise InputError(f"the new heightfield must be {self.height.shape[1]}x{self.height.shape[0]} like the first; "
+                             f"got {height.shape[1]}x{height.shape[0]}")
+        self.height = height
+        self.height_range = (float(height.min()), float(height.max()))
+        self.height_texture.write(np.ascontiguousarray(height[::-1]).tobytes())
+        self._height_mipmaps, self._marched_steps = False, 0
+        return self._drop_made()
+
+    def _drop_made(self) -> list:
+        """Release what was made from the heightfield (keeping the programs); returns the gradient textures."""
         self._visibility.clear()
         self._occlusions.clear()
-        for tex in self._spare:
-            tex.release()
-        self._spare.clear()
         for made in (*self._horizons.values(), *self._occlusion_rises.values()):
             for tex in made:
                 tex.release()
         self._horizons, self._occlusion_rises = {}, {}
+        gradients = list(set(self._gradients.values()))  # (use_slopes shares one texture among the filters)
+        for tex in gradients:
+            tex.release()
+        self._gradients = {}
+        return gradients
+
+    def release(self) -> None:
+        """Free the textures."""
+        self._drop_made()
+        for tex in self._spare:
+            tex.release()
+        self._spare.clear()
         for one in self._passes.values():
             one.release()
         if self._sweep is not None:
             self._sweep.release()
         self._passes, self._sweep = {}, None
-        for tex in set(self._gradients.values()):  # (use_slopes shares one texture among the filters)
-            tex.release()
-        self._gradients = {}
         self.height_texture.release()

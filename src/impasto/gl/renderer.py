@@ -94,6 +94,15 @@ class _GpuMesh:
                 b.release()
 
 
+def _decal_bytes(painting: np.ndarray) -> bytes:
+    """The decal texture's data for ``painting`` (H, W, 3) uint8: RGBA, opaque, bottom row first."""
+    ph, pw = painting.shape[:2]
+    rgba = np.empty((ph, pw, 4), dtype=np.uint8)
+    rgba[:, :, :3] = painting[::-1]
+    rgba[:, :, 3] = 255
+    return rgba.tobytes()
+
+
 class Renderer:
     """Draws one painting + heightfield under any :class:`~impasto.scene.RenderSettings`.
 
@@ -133,10 +142,7 @@ class Renderer:
         check_texture_size(self.ctx, "the painting", pw, ph)
         check_texture_size(self.ctx, "the heightfield", self.height.shape[1], self.height.shape[0])
         clear_errors(self.ctx)
-        rgba = np.empty((ph, pw, 4), dtype=np.uint8)
-        rgba[:, :, :3] = self.painting[::-1]
-        rgba[:, :, 3] = 255
-        self.decal = self.ctx.texture((pw, ph), 4, rgba.tobytes(), internal_format=GL_SRGB8_ALPHA8)
+        self.decal = self.ctx.texture((pw, ph), 4, _decal_bytes(self.painting), internal_format=GL_SRGB8_ALPHA8)
         self._no_mipmaps: list = []  # textures whose mipmaps are built when a view first minifies them
         self._lazy_mipmaps(self.decal)
         self.decal.repeat_x = self.decal.repeat_y = False
@@ -144,6 +150,20 @@ class Renderer:
         self._programs: dict = {}
         self._meshes = Recent(lambda gm: gm.release())  # a viewer's grid slider visits many grids
         self._targets = Recent(self._release_target)  # (size, samples) -> (fbo, resolve): a resized window asks for many
+
+    def set_surface(self, painting, height) -> None:
+        """Draw another painting and heightfield of the same sizes from now on (a painting as it grows, a
+        frame at a time): the textures are rewritten, the programs and meshes kept."""
+        painting, height = as_painting(painting), as_height(height)
+        if painting.shape != self.painting.shape:
+            raise InputError(f"the new painting must be {self.painting.shape[1]}x{self.painting.shape[0]} like the first; "
+                             f"got {painting.shape[1]}x{painting.shape[0]}")
+        released = self.relief.set_height(height)
+        self._no_mipmaps = [t for t in self._no_mipmaps if t not in released]
+        self.painting, self.height = painting, height
+        self.decal.write(_decal_bytes(painting))
+        if self.decal not in self._no_mipmaps:
+            self._lazy_mipmaps(self.decal)  # its mipmaps are made again when a view next minifies it
 
     # ------------------------------------------------------------------ resources
     @property

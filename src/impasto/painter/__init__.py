@@ -2,7 +2,8 @@
 (Hertzmann 2002), so that any photo becomes a painting with a heightfield.
 
 ``paint(photo, style=..., seed=...)`` returns a :class:`Painting`; :func:`impasto.folder.write_painting_folder`
-writes what ``impasto paint`` writes.
+writes what ``impasto paint`` writes. :func:`impasto.painter.replay.repaint` lays a painted folder's recorded
+strokes down again, at any scale.
 """
 
 from .layers import Painting, paint

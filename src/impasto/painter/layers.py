@@ -34,21 +34,17 @@ from ..io import height_16bit, read_painting, scaled_down
 from ..validate import as_height, as_painting
 from .brush import brush_textures
 from .params import DEFAULT_STYLE, MAX_PAINT_PIXELS, PaintParams, style_params
-from .ribbons import ribbon_chunks
-from .strokes import DirectionField, StrokeLayer, blurred, jitter_colors, luminance_gradient, path_colors, place_strokes, trace_strokes
+from .record import FILL_ROUNDS, Batch, dried, lay_down, rounded
+from .strokes import DirectionField, blurred, jitter_colors, luminance_gradient, path_colors, place_strokes, trace_strokes
 
-__all__ = ["paint", "Painting", "LayerStats", "MIN_PAINT_SIDE", "layer_threshold"]
+__all__ = ["paint", "Painting", "LayerStats", "MIN_PAINT_SIDE", "layer_threshold", "finished"]
 
 #: The smallest photo side the painter takes, in pixels.
 MIN_PAINT_SIDE = 4
-#: Rounds of gap-closing strokes after the first layer (each round halves the grid step).
-_FILL_ROUNDS = 8
-#: How much a stroke's paint load varies (its relief is multiplied by 1 +- this, uniformly per stroke).
 #: Photos of at most this many pixels have their next layer prepared while a layer paints.
 _LOOKAHEAD_PIXELS = 1_000_000
+#: How much a stroke's paint load varies (its relief is multiplied by 1 +- this, uniformly per stroke).
 _LOAD_SPREAD = 0.25
-#: The amplitude of the pressure wave along a stroke (relief x (1 +- this)).
-_PRESSURE = 0.2
 #: The most a stroke turns from its first step, degrees (see :func:`~impasto.painter.strokes.trace_strokes`).
 _MAX_TURN = 40.0
 #: The bare canvas (primed white) seen through translucent strokes.
@@ -63,7 +59,7 @@ class LayerStats:
     radius: float
     strokes: int
     seconds: float
-    error: float
+    error: float | None  # None: not measured (a replay has no photo)
     lowered: float = 0.0  # of the pixels this layer covered, the share whose paint ended up lower than before it
 
 
@@ -128,26 +124,23 @@ class Painting:
         object units (the painting is 1 unit tall)
     height_scale : float
     coverage : (H, W) float32, how much paint covers each pixel (1 = opaque; the bare canvas is 0)
-    layers : one :class:`StrokeLayer` per batch, in paint order (``layer_index`` says which layer)
-    layer_index : list of int, the layer each batch belongs to
+    batches : the strokes as sent to the canvas, in paint order (:class:`~impasto.painter.record.Batch`:
+        each stroke with its brush; what strokes.json records)
     params : the :class:`PaintParams` used
     stats : one :class:`LayerStats` per layer
-    variants : one (S,) int32 array per batch, the brush texture variant of each stroke
     """
 
     painting: np.ndarray
     height: np.ndarray
     height_scale: float
     coverage: np.ndarray
-    layers: list[StrokeLayer]
-    layer_index: list[int]
+    batches: list[Batch]
     params: PaintParams
     stats: list[LayerStats] = field(default_factory=list)
-    variants: list[np.ndarray] = field(default_factory=list)
 
     @property
     def stroke_count(self) -> int:
-        return sum(len(b) for b in self.layers)
+        return sum(len(b) for b in self.batches)
 
 
 def _load_photo(photo, max_side: int | None = None) -> np.ndarray:
@@ -225,8 +218,8 @@ class _Painter:
             self.pool.shutdown(wait=False, cancel_futures=True)
             raise
         self.layers = len(self.radii)
-        self.batches_max = self.layers + _FILL_ROUNDS
-        self.result = Painting(np.empty(0), np.empty(0), 0.0, np.empty(0), [], [], params)
+        self.batches_max = self.layers + FILL_ROUNDS
+        self.result = Painting(np.empty(0), np.empty(0), 0.0, np.empty(0), [], params)
 
     def __enter__(self):
         return self
@@ -276,10 +269,10 @@ class _Painter:
                 canvas_rgb = rgba[..., :3] * 255.0
                 starts = place_strokes(_distance(ref, canvas_rgb), step, threshold, rng)
                 # the layer below has dried: new paint lies on it, bridging its valleys narrower than the brush
-                canvas.set_below(np.maximum(height, blurred(height, 0.5 * radius)))
+                canvas.set_below(dried(height, radius))
             trace = _LayerTrace(ref, canvas_rgb, directions, threshold)
             count = self._batch(li, starts, radius, trace, 0)
-            for round_ in range(1, _FILL_ROUNDS + 1 if li == 0 else 1):
+            for round_ in range(1, FILL_ROUNDS + 1 if li == 0 else 1):
                 # close the first layer's gaps: cells holding a pixel no stroke reached, on a finer grid each round
                 need = canvas.read_color()[..., 3] < 0.5 * params.alpha
                 if not need.any():
@@ -294,14 +287,7 @@ class _Painter:
             self._report("layer", li, count, seconds=result.stats[-1].seconds)
             jobs[li] = None  # this layer's reference is done with
         assert rgba is not None  # there is at least one radius (PaintParams checks)
-        result.coverage = np.ascontiguousarray(rgba[..., 3])
-        result.painting = np.clip(np.rint(rgba[..., :3] * 255.0), 0, 255).astype(np.uint8)
-        units = np.maximum(height, 0.0) / float(h)
-        scale = float(units.max())
-        # the heights height.png holds (16-bit): what is rendered from memory (the preview, the demo) is what
-        # a render of the folder shows
-        result.height = as_height(height_16bit(units / scale)) if scale > 0 else np.zeros((h, w), np.float32)
-        result.height_scale = scale
+        result.painting, result.height, result.height_scale, result.coverage = finished(rgba, height)
         return result
 
     def _batch(self, layer: int, starts, radius, trace: "_LayerTrace", before: int, fill: bool = False) -> int:
@@ -323,24 +309,31 @@ class _Painter:
                                       red=params.jitter_red, green=params.jitter_green, blue=params.jitter_blue)
         strokes = strokes.take(rng.permutation(len(strokes)))
         s = len(strokes)
-        # within a layer, base heights rise with paint order to buildup x the stroke's relief, so a stroke
-        # laid over a neighbour of its layer shows its edge as a step; gap-closing strokes come last
-        thickness = params.relief * radius
-        fraction = np.ones(s) if fill else np.arange(s) / s
-        base = params.buildup * thickness * fraction
-        # each stroke its own brush: bristle layout, side, paint load and a slow pressure wave along it
-        variant = rng.integers(0, self.canvas.variants, s).astype(np.float32)
+        # each stroke its own brush: bristle layout, side, paint load and a slow pressure wave along it,
+        # rounded as strokes.json keeps them (what is painted is what is recorded)
+        variant = rng.integers(0, self.canvas.variants, s).astype(np.int32)
         mirror = rng.choice(np.array([-1.0, 1.0], np.float32), s)
         load = rng.uniform(1.0 - _LOAD_SPREAD, 1.0 + _LOAD_SPREAD, s)
         phase = rng.uniform(0.0, 2.0 * np.pi, s)
-        frequency = 1.0 / (radius * rng.uniform(3.0, 8.0, s))
+        period = radius * rng.uniform(3.0, 8.0, s)
+        batch = rounded(Batch(strokes, layer, fill, variant, mirror, load, phase, period, np.full(s, params.alpha)))
         # batch k draws in the depth slice [1 - (k + 1) / N, 1 - k / N): every batch nearer than the last
-        k = len(self.result.layers)
-        depth = (1.0 - (k + 1) / self.batches_max, 1.0 - k / self.batches_max)
-        self.canvas.draw(strokes, ribbon_chunks, alpha=params.alpha, depth=depth, base=base, thickness=thickness * load,
-                         variant=variant, mirror=mirror, phase=phase, frequency=frequency, pressure=_PRESSURE,
-                         progress=lambda done: self._report("strokes", layer, before + done))
-        self.result.layers.append(strokes)
-        self.result.layer_index.append(layer)
-        self.result.variants.append(variant.astype(np.int32))
+        lay_down(self.canvas, batch, len(self.result.batches), self.batches_max, relief=params.relief, buildup=params.buildup,
+                 progress=lambda done: self._report("strokes", layer, before + done))
+        self.result.batches.append(batch)
         return s
+
+
+def finished(rgba: np.ndarray, height: np.ndarray, scale: float | None = None) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """A painting from its canvas: ``(painting, height, height_scale, coverage)`` (see :class:`Painting`) from
+    the canvas' colour and coverage ``rgba`` (H, W, 4, 0..1) and heights ``height`` (H, W, pixels), its
+    heights divided by their highest (or by ``scale``, object units, clipped to 1: a painting not yet dry
+    shown at the scale it will have)."""
+    h, w = height.shape
+    painting = np.clip(np.rint(rgba[..., :3] * 255.0), 0, 255).astype(np.uint8)
+    units = np.maximum(height, 0.0) / float(h)
+    scale = float(units.max()) if scale is None else float(scale)
+    # the heights height.png holds (16-bit): what is rendered from memory (the preview, the demo) is what
+    # a render of the folder shows
+    normal = as_height(height_16bit(np.minimum(units / scale, 1.0))) if scale > 0 else np.zeros((h, w), np.float32)
+    return painting, normal, scale, np.ascontiguousarray(rgba[..., 3])
