@@ -17,10 +17,11 @@ from impasto.io import read_height, read_painting
 from impasto.painter.replay import Replay, read_record, replay
 
 
-def photo_of_coffee():
-    """A held-out photo from a package (scikit-image's coffee), small."""
-    skimage_data = pytest.importorskip("skimage.data")
-    return np.asarray(Image.fromarray(skimage_data.coffee()).resize((96, 64), Image.LANCZOS))
+def bundled_photo():
+    """The photo impasto ships (a camera's, not drawn for the test), small."""
+    from impasto.samples import demo_photo_path
+
+    return np.asarray(Image.open(demo_photo_path()).convert("RGB").resize((96, 64), Image.LANCZOS))
 
 
 @pytest.fixture(scope="module")
@@ -32,9 +33,9 @@ def painted(tmp_path_factory, gl_context):
 
 
 @pytest.mark.parametrize("style", sorted(impasto.STYLES))
-@pytest.mark.parametrize("photo", ["shapes", "coffee"])
+@pytest.mark.parametrize("photo", ["shapes", "bundled"])
 def test_a_replay_of_the_record_gives_the_folder_bit_for_bit(gl, tmp_path, style, photo):
-    img = shapes(96, 64) if photo == "shapes" else photo_of_coffee()
+    img = shapes(96, 64) if photo == "shapes" else bundled_photo()
     write_painting_folder(impasto.paint(img, style=style, seed=1), tmp_path)
     # the replay reads strokes.json and params.json alone
     (tmp_path / "painting.png").rename(tmp_path / "kept_painting.png")
@@ -92,7 +93,7 @@ def test_each_frame_of_a_paint_film_is_its_strokes_rendered_and_the_last_is_impa
         p = replay(painted, strokes=schedule[k])
         with Replay(record) as r:
             r.advance(schedule[k])
-            shown_painting, shown_height = r.surface(record.height_scale)
+            shown_painting, shown_height = r.surface()
         assert np.array_equal(shown_painting, p.painting)
         expected = impasto.render(shown_painting, shown_height, height_scale=record.height_scale, **options)
         assert np.array_equal(frames[k], expected), k
@@ -149,8 +150,7 @@ def _drop(index, field):
 
 
 def _million(data):
-    one = data["strokes"][0]
-    data["strokes"] = [dict(one, order=i) for i in range(1_000_000)]
+    data["strokes"] = [{"order": i} for i in range(1_000_000)]  # refused by their count, before any is read
 
 
 def _old(data):

@@ -164,16 +164,16 @@ def paint_schedule(batches, frames: int, pause: int = 0) -> list[int]:
     return out
 
 
-def paint_film(renderer, replay, settings: RenderSettings, schedule: list[int], height_scale: float) -> Iterator[np.ndarray]:
+def paint_film(renderer, replay, settings: RenderSettings, schedule: list[int]) -> Iterator[np.ndarray]:
     """The frames of a painting laid down again: for each count of ``schedule`` the strokes of ``replay``
     (a :class:`~impasto.painter.replay.Replay`) up to it, rendered by ``renderer`` with ``settings`` at the
-    finished painting's ``height_scale`` (the paint is as high as it will be when dry). The strokes are
+    finished painting's height scale (the paint is as high as it will be when dry). The strokes are
     laid once, onto one canvas, as the film goes; a count that repeats repeats its frame."""
     last, frame = -1, np.zeros((0, 0, 3), np.uint8)
     for n in schedule:
         if n != last:
             replay.advance(n)
-            renderer.set_surface(*replay.surface(height_scale))
+            renderer.set_surface(*replay.surface())
             frame, last = renderer.render(settings), n
         yield frame
 
@@ -253,7 +253,7 @@ def _film(renderer, base: RenderSettings, motion: str, count: int, record, sched
     from .painter.replay import Replay
 
     with Replay(record) as replay:
-        yield from paint_film(renderer, replay, base, schedule, record.height_scale)
+        yield from paint_film(renderer, replay, base, schedule)
 
 
 def output_kind(out) -> str:

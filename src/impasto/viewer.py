@@ -30,7 +30,7 @@ from .navigation import DRAG_DOWNSCALE, DRAG_GRID, KEY_BINDINGS, Navigator, help
 from .scene import CAMERA_PRESETS, MODES, SHADING, WIREFRAME, Material, RenderSettings
 
 if TYPE_CHECKING:
-    from .painter.replay import Replay
+    from .painter.replay import Record, Replay
 
 __all__ = ["Viewer", "ViewerUnavailableError"]
 
@@ -84,13 +84,13 @@ class Viewer:
     ``frames``: close after that many frames (scripted runs, tests, benchmarks); ``screenshot``: write
     the last frame there as PNG when closing; ``save_settings``: write the settings seen last there;
     ``drag_grid``: the grid drawn (at half resolution) while a mouse button is held (None: always the full
-    settings); ``record``: the painting's strokes (:func:`impasto.painter.replay.read_record`), for a
-    slider that shows the painting after any number of them (:meth:`show_strokes`).
+    settings); ``strokes``: the ``impasto paint`` folder of the painting, for a slider that shows it after
+    any number of its strokes (:meth:`show_strokes`; its strokes.json is read when the slider first moves).
     """
 
     def __init__(self, painting, height, settings: RenderSettings, *, size=(1280, 720), title="impasto",
                  frames: int | None = None, screenshot=None, save_settings=None, outputs=None, panel: bool = True,
-                 drag_grid: int | None = DRAG_GRID, record=None):
+                 drag_grid: int | None = DRAG_GRID, strokes=None):
         Window, imgui, ImguiRenderer = _import_window()
         self.imgui = imgui
         try:
@@ -124,9 +124,13 @@ class Viewer:
         self.message = ""
         self.mesh_file = ""
         self.record_motion = 0  # the film the record button writes: light sweep, turntable, height
-        self.stroke_record = record
-        self.strokes = record.stroke_count if record is not None else 0  # strokes shown (the slider)
-        self._replay: Replay | None = None  # the strokes laid down again, once the slider moves
+        from .painter.replay import stroke_count
+
+        self.strokes_folder = strokes
+        self.stroke_total = stroke_count(strokes) if strokes is not None else None  # None: no slider
+        self.strokes = self.stroke_total or 0  # strokes shown (the slider)
+        self._record: Record | None = None  # read when the slider first moves
+        self._replay: Replay | None = None  # the strokes laid down again
         self._last_click = (0.0, 0, 0, None)
         self._drag_button = None
         imgui.create_context()
@@ -301,10 +305,10 @@ class Viewer:
             imgui.text_wrapped(self.message)
         changes = self._surface_section(s)
         imgui.separator()
-        if self.stroke_record is not None:
-            changed, n = imgui.slider_int("strokes", self.strokes, 0, self.stroke_record.stroke_count)
+        if self.stroke_total is not None:
+            changed, n = imgui.slider_int("strokes", self.strokes, 0, self.stroke_total)
             if changed:
-                self.show_strokes(n)
+                self.message = self._strokes_message(n)
             imgui.separator()
         changes["material"] = self._material_section(s.material)
         imgui.separator()
@@ -319,16 +323,27 @@ class Viewer:
     def show_strokes(self, count: int) -> None:
         """Show the painting as its first ``count`` strokes leave it: laid down onward from those shown, or
         again from the first when going back (onto one canvas, kept while the viewer is open)."""
-        from .painter.replay import Replay
+        from .painter.replay import Replay, read_record
 
-        count = max(0, min(int(count), self.stroke_record.stroke_count))
+        if self._record is None:
+            self._record = read_record(self.strokes_folder)
+            self.stroke_total = self._record.stroke_count  # (what strokes.json holds)
+        count = max(0, min(int(count), self._record.stroke_count))
         if self._replay is None or count < self._replay.done:
             if self._replay is not None:
                 self._replay.release()
-            self._replay = Replay(self.stroke_record, ctx=self.ctx)
+            self._replay = Replay(self._record, ctx=self.ctx)
         self._replay.advance(count)
-        self.renderer.set_surface(*self._replay.surface(self.stroke_record.height_scale))
+        self.renderer.set_surface(*self._replay.surface())
         self.strokes = count
+
+    def _strokes_message(self, count: int) -> str:
+        try:
+            self.show_strokes(count)
+            return ""
+        except ImpastoError as exc:
+            self.stroke_total = None  # a record that cannot be laid down again: no slider
+            return str(exc)
 
     def _combo(self, label, value, options):
         changed, index = self.imgui.combo(label, options.index(value), list(options))

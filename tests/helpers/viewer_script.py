@@ -23,13 +23,14 @@ if sys.argv[2:] == ["strokes"]:
     from impasto.painter.replay import Replay, read_record
 
     record = read_record(sys.argv[1])
-    v = Viewer(inputs.painting, inputs.height, start, size=(320, 200), panel=False, record=record)
+    v = Viewer(inputs.painting, inputs.height, start, size=(320, 200), panel=False, strokes=sys.argv[1])
+    out["slider_before_reading"] = v.stroke_total == record.stroke_count and v._record is None
     for n in (record.stroke_count // 3, record.stroke_count // 2, 10):
         v.show_strokes(n)
         v.frame()
         with Replay(record) as r:
             r.advance(n)
-            painting, height = r.surface(record.height_scale)
+            painting, height = r.surface()
         ref = render(painting, height, settings=v.drawn)
         out[f"strokes_{n}"] = bool(np.array_equal(v.read_screen(), ref))
     out["count"] = record.stroke_count

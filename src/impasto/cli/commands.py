@@ -108,16 +108,10 @@ def cmd_view(args) -> int:
                 if getattr(args, name) is None:
                     setattr(args, name, value)  # a viewer starts in 3D, and without llvmpipe's costly multisampling
         settings = _settings(args, inputs)
-        record = None
-        if args.height is None and Path(args.painting).is_dir():
-            from ..painter.replay import recorded
-
-            record, why = recorded(args.painting)  # the stroke slider, where the folder was painted
-            if record is None and (Path(args.painting) / "strokes.json").exists():
-                _say(f"impasto view: no stroke slider: {why}")
+        painted = args.height is None and Path(args.painting).is_dir()  # a folder: its strokes get a slider
         viewer = Viewer(inputs.painting, inputs.height, settings, size=args.window, frames=args.frames,
                         screenshot=args.screenshot, save_settings=args.save_settings, outputs=out, panel=not args.no_panel,
-                        drag_grid=args.drag_grid or None, record=record,
+                        drag_grid=args.drag_grid or None, strokes=args.painting if painted else None,
                         title=f"impasto - {Path(args.painting).name}")
         frames = viewer.run()
     _say(f"impasto view: {frames} frames, {viewer.clock.frame_ms:.1f} ms a frame ({viewer.clock.fps:.1f} fps)")
@@ -259,7 +253,7 @@ def cmd_animate(args) -> int:
     if film_size(size, kind) != size:
         _say(f"impasto animate: the size {size[0]}x{size[1]} is rounded to {film_size(size, kind)[0]}x"
              f"{film_size(size, kind)[1]} (the video codec needs even sizes)")
-    bar = _FilmProgress(count + hold)
+    bar = _FilmProgress()
     files = write_film(inputs, settings, args.motion, count, fps, args.output, progress=bar, record=record, hold=hold)
     bar.done()
     note = _scale_note(settings, inputs, args.height_scale is not None or bool(args.settings))
@@ -274,9 +268,8 @@ class _FilmProgress:
     """``[####    ] frame k/N, T s left`` on stderr (on a terminal; else a line every tenth); ``unit`` names
     what is counted."""
 
-    def __init__(self, total: int, width: int = 24, unit: str = "frame"):
-        self.total, self.width, self.tty, self.t0, self.last = total, width, sys.stderr.isatty(), time.perf_counter(), -1
-        self.unit = unit
+    def __init__(self, width: int = 24, unit: str = "frame"):
+        self.width, self.tty, self.t0, self.last, self.unit = width, sys.stderr.isatty(), time.perf_counter(), -1, unit
 
     def __call__(self, done: int, total: int) -> None:
         spent = time.perf_counter() - self.t0
@@ -373,11 +366,21 @@ def _paint_params(args) -> PaintParams:
     return style_params(args.style, **given)
 
 
+def _write_painting(result, folder, out, source: str, no_preview: bool) -> list[Path]:
+    """Write the painting folder ``folder`` (registered in ``out``) of ``result``, with its preview.png unless
+    ``no_preview``, saying so: what ``impasto paint`` and ``impasto repaint`` write."""
+    from ..folder import write_painting_folder
+    from ..render import preview_image
+
+    _say(f"writing {folder}{'' if no_preview else ' (rendering preview.png)'} ...")
+    preview = None if no_preview else lambda: preview_image(result.painting, result.height, result.height_scale)
+    return write_painting_folder(result, folder, source=source, preview=preview, outputs=out)
+
+
 def cmd_paint(args) -> int:
-    from ..folder import FOLDER_FILES, write_painting_folder
+    from ..folder import FOLDER_FILES
     from ..outputs import Outputs
     from ..painter import paint
-    from ..render import preview_image
 
     params = _paint_params(args)
     t = time.perf_counter()
@@ -386,9 +389,7 @@ def cmd_paint(args) -> int:
         with PaintProgress() as bar:
             result = paint(args.photo, params=params, progress=bar)
         painted = time.perf_counter() - t
-        _say(f"writing {folder}{'' if args.no_preview else ' (rendering preview.png)'} ...")
-        preview = None if args.no_preview else lambda: preview_image(result.painting, result.height, result.height_scale)
-        files = write_painting_folder(result, folder, source=str(args.photo), preview=preview, outputs=out)
+        files = _write_painting(result, folder, out, str(args.photo), args.no_preview)
     h, w = result.painting.shape[:2]
     _say(f"painted {w}x{h} with {result.stroke_count} strokes ({params.style}, seed {params.seed}) in {painted:.2f} s; "
          f"wrote {len(files)} files in {time.perf_counter() - t:.2f} s")
@@ -398,25 +399,18 @@ def cmd_paint(args) -> int:
 
 
 def cmd_repaint(args) -> int:
-    from ..folder import FOLDER_FILES, write_painting_folder
+    from ..folder import FOLDER_FILES
     from ..outputs import Outputs
-    from ..painter.replay import Replay, read_record
-    from ..render import preview_image
+    from ..painter.replay import repaint
 
     t = time.perf_counter()
-    record = read_record(args.folder)
     with Outputs(inputs={"painting folder": [Path(args.folder) / name for name in FOLDER_FILES]}) as out:
         folder = out.folder(args.output, owned=FOLDER_FILES)  # checked before the painting, not after
-        with Replay(record, args.scale) as replay:
-            bar = _FilmProgress(replay.total, unit="stroke")
-            replay.advance(replay.total, lambda done: bar(done, replay.total))
-            bar.done()
-            result = replay.painting()
+        bar = _FilmProgress(unit="stroke")
+        result = repaint(args.folder, args.scale, progress=bar)
+        bar.done()
         painted = time.perf_counter() - t
-        _say(f"writing {folder}{'' if args.no_preview else ' (rendering preview.png)'} ...")
-        preview = None if args.no_preview else lambda: preview_image(result.painting, result.height, result.height_scale)
-        files = write_painting_folder(result, folder, source=f"{args.folder} repainted at scale {args.scale:g}",
-                                      preview=preview, outputs=out)
+        files = _write_painting(result, folder, out, f"{args.folder} repainted at scale {args.scale:g}", args.no_preview)
     h, w = result.painting.shape[:2]
     _say(f"repainted {w}x{h} with {result.stroke_count} strokes in {painted:.2f} s (brush textures: the same 256x64 texels "
          f"a stroke, magnified); wrote {len(files)} files in {time.perf_counter() - t:.2f} s")

@@ -74,6 +74,7 @@ class ReliefPasses:
         self._occlusions = Recent(self._spare.append)  # height scale -> R32F texture
         self._horizons: dict[float, list] = {}  # sign of the height scale -> eight RGBA16F textures
         self._occlusion_rises: dict[float, list] = {}  # sign of the height scale -> two RGBA32F textures
+        self._occlusion_offsets: list | None = None  # occlusion_horizons.frag's u_offsets, made once
         self._passes: dict[tuple, FullscreenPass] = {}  # (fragment, defines) -> its program, built once
         self._sweep: ComputePass | None = None  # horizons.comp, built once
         self._marched_steps = 0  # the steps of the directional lights marched so far (horizons_pay)
@@ -212,11 +213,12 @@ class ReliefPasses:
         within its radius (occlusion_horizons.frag): two RGBA32F textures, made once per sign and kept."""
         sign = 1.0 if height_scale >= 0 else -1.0
         if sign not in self._occlusion_rises:
-            hh, hw = self.height.shape
-            table = occlusion_offset_table(hh, hw, self.aspect)
+            if self._occlusion_offsets is None:  # (the heightfield's shape alone decides them: a growing painting keeps them)
+                hh, hw = self.height.shape
+                self._occlusion_offsets = [tuple(o) for o in occlusion_offset_table(hh, hw, self.aspect)]
             self._occlusion_rises[sign] = self._texel_pass(
                 "occlusion_horizons.frag", (), {"u_height": self.height_texture}, components=4, targets=2,
-                u_sign=sign, u_offsets=[tuple(o) for o in table])
+                u_sign=sign, u_offsets=self._occlusion_offsets)
         return self._occlusion_rises[sign]
 
     def horizons(self, sign: float = 1.0) -> list:

@@ -191,8 +191,12 @@ _FIELDS = ("order", "layer", "batch", "radius", "color", "opacity", "brush_varia
            "pressure_phase", "pressure_period", "points")
 
 
+#: The types a number of strokes.json parses to (a JSON true or false is not one).
+_NUMBERS = (int, float)
+
+
 def _number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    return type(value) in _NUMBERS
 
 
 def read_strokes(path, size: tuple[int, int], layers: int, variants: int) -> list[Batch]:
@@ -235,7 +239,7 @@ def read_strokes(path, size: tuple[int, int], layers: int, variants: int) -> lis
 
     for i, s in enumerate(strokes):
         what = f"{name}: stroke {i}"
-        _check_stroke(s, i, what, w, h, layers, variants)
+        _check_stroke(s, i, what, layers, variants, w, h)
         if rows and s["batch"] != rows[0]["batch"]:
             if s["batch"] != rows[0]["batch"] + 1:
                 raise InputError(f"{what} is in batch {s['batch']}, after batch {rows[0]['batch']}; batches go 0, 1, 2, ... in order")
@@ -249,10 +253,28 @@ def read_strokes(path, size: tuple[int, int], layers: int, variants: int) -> lis
             raise InputError(f"{what} is in batch {s['batch']}; expected batch {len(batches)} (batches go 0, 1, 2, ... in order)")
         rows.append(s)
     close()
+    _check_points(batches, name, w, h)
     return batches
 
 
-def _check_stroke(s, i: int, what: str, w: int, h: int, layers: int, variants: int) -> None:
+def _check_points(batches: list[Batch], name: str, w: int, h: int) -> None:
+    """Every control point finite and not far outside the ``w x h`` painting, all of a batch at once; an
+    error names the first stroke that has one."""
+    first = 0
+    for b in batches:
+        pts = b.strokes.points.astype(np.float64)  # (rows past a stroke's count repeat its last point)
+        bad = ~np.isfinite(pts).all(axis=2) | (pts[..., 0] < -w) | (pts[..., 0] > 2 * w) | (pts[..., 1] < -h) | (pts[..., 1] > 2 * h)
+        if bad.any():
+            k, j = np.argwhere(bad)[0]
+            p = [float(v) for v in pts[k, j]]
+            if not np.isfinite(p).all():
+                raise InputError(f"{name}: stroke {first + k}: each point must be [x, y], two finite numbers of pixels; got {p!r}")
+            raise InputError(f"{name}: stroke {first + k}: point {p!r} lies far outside the {w}x{h} painting")
+        first += len(b)
+
+
+def _check_stroke(s, i: int, what: str, layers: int, variants: int, w: int, h: int) -> None:
+    """The fields of stroke ``i`` and their types and ranges (its points' values: :func:`_check_points`)."""
     if not isinstance(s, dict):
         raise InputError(f"{what} must be an object; got {type(s).__name__}")
     missing = [f for f in _FIELDS if f not in s]
@@ -287,10 +309,8 @@ def _check_stroke(s, i: int, what: str, w: int, h: int, layers: int, variants: i
     if not isinstance(points, list) or not 1 <= len(points) <= MAX_POINTS:
         bad("points", f"a list of 1 to {MAX_POINTS} points [x, y]")
     for p in points:
-        if not (isinstance(p, list) and len(p) == 2 and all(_number(v) and math.isfinite(v) for v in p)):
+        if type(p) is not list or len(p) != 2 or type(p[0]) not in _NUMBERS or type(p[1]) not in _NUMBERS:
             raise InputError(f"{what}: each point must be [x, y], two finite numbers of pixels; got {p!r}")
-        if not (-w <= p[0] <= 2 * w and -h <= p[1] <= 2 * h):
-            raise InputError(f"{what}: point {p!r} lies far outside the {w}x{h} painting")
 
 
 def _batch(rows: list[dict], fill: bool) -> Batch:

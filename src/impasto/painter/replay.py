@@ -26,7 +26,7 @@ from .layers import CANVAS_COLOR, LayerStats, Painting, finished
 from .params import MAX_PAINT_PIXELS, PaintParams
 from .record import FILL_ROUNDS, Batch, dried, lay_down, read_strokes, scaled
 
-__all__ = ["Record", "read_record", "recorded", "Replay", "replay", "repaint", "MAX_SCALE"]
+__all__ = ["Record", "read_record", "stroke_count", "Replay", "replay", "repaint", "MAX_SCALE"]
 
 #: The largest scale :func:`repaint` takes.
 MAX_SCALE = 16.0
@@ -35,13 +35,13 @@ MAX_SCALE = 16.0
 @dataclass
 class Record:
     """What a painting folder records of how it was painted: its parameters, size (width, height), number of
-    layers, the strokes (:class:`~impasto.painter.record.Batch` es, in paint order) and where it is."""
+    layers, the strokes (:class:`~impasto.painter.record.Batch` es, in paint order) and the finished
+    painting's height scale."""
 
     params: PaintParams
     size: tuple[int, int]
     layers: int
     batches: list[Batch]
-    folder: Path
     height_scale: float  # the finished painting's (params.json's)
 
     @property
@@ -76,19 +76,23 @@ def read_record(folder) -> Record:
         raise InputError(f"{params_path}: height_scale must be a number of object units, 0 or more; got {scale!r}")
     layers = len(data["layers"])
     batches = read_strokes(folder / "strokes.json", (w, h), layers, BRUSH_VARIANTS)
-    return Record(params, (w, h), layers, batches, folder, float(scale))
+    return Record(params, (w, h), layers, batches, float(scale))
 
 
-def recorded(folder) -> tuple[Record | None, str]:
-    """The :class:`Record` of ``folder`` if it is a painting folder with strokes that can be laid down again,
-    else None and why not (for a viewer, which shows the painting either way)."""
+def stroke_count(folder) -> int | None:
+    """How many strokes the painting folder ``folder`` says it records (its params.json's count, read without
+    reading strokes.json: for a viewer's slider, which reads the record only once it is moved); None where
+    it records none."""
+    from ..folder import read_params
+
     folder = Path(folder)
     if not (folder / "strokes.json").is_file():
-        return None, f"{str(folder)!r} records no strokes"
+        return None
     try:
-        return read_record(folder), ""
-    except InputError as exc:
-        return None, str(exc)
+        count = (read_params(folder) or {}).get("strokes")
+    except InputError:
+        return None
+    return count if type(count) is int and count > 0 else None
 
 
 class Replay:
@@ -128,15 +132,6 @@ class Replay:
     def release(self) -> None:
         self._canvas.release()
 
-    def layer_ends(self) -> list[int]:
-        """The stroke count at the end of each layer that has strokes (a layer's last stroke laid: that layer is done)."""
-        ends: dict[int, int] = {}
-        total = 0
-        for b in self.batches:
-            total += len(b)
-            ends[b.layer] = total
-        return [ends[k] for k in sorted(ends)]
-
     def advance(self, count: int, progress=None) -> None:
         """Lay down strokes until ``count`` (at most :attr:`total`) are down; ``progress(done)`` as they go."""
         count = min(int(count), self.total)
@@ -161,11 +156,12 @@ class Replay:
         """What is on the canvas now: colour and coverage (H, W, 4) 0..1, and heights (H, W) in pixels."""
         return self._canvas.read_color(), self._canvas.read_height()
 
-    def surface(self, height_scale: float) -> tuple[np.ndarray, np.ndarray]:
+    def surface(self) -> tuple[np.ndarray, np.ndarray]:
         """What is on the canvas now as a painting (H, W, 3) uint8 and heights in [0, 1] at the finished
-        painting's ``height_scale`` (16-bit steps, as height.png holds them): what a film frame renders."""
+        painting's height scale (the record's; 16-bit steps, as height.png holds them): what a film frame
+        renders."""
         rgba, height = self.canvas()
-        painting, normal, _, _ = finished(rgba, height, height_scale)
+        painting, normal, _, _ = finished(rgba, height, self.record.height_scale)
         return painting, normal
 
     def painting(self) -> Painting:
