@@ -434,8 +434,7 @@ class Viewer:
         imgui.same_line()
         if imgui.button("record 4 s"):  # the same film impasto animate writes, from this view
             self.message = self._record_message(VIEW_MOTIONS[self.record_motion])
-        imgui.same_line()
-        if imgui.button("web page"):  # impasto web of this view
+        if imgui.button("web page"):  # impasto web of this view (on its own line: the row above fills the panel)
             self.message = self._web_message()
 
     # ------------------------------------------------------------------ outputs
