@@ -98,12 +98,15 @@ def test_the_gpu_visibility_is_the_numpy_reference(renderer, light, size):
     assert close.mean() > 0.995, close.mean()  # float32 on the GPU, float64 here: a texel may tip over an edge
 
 
-def test_the_gpu_occlusion_is_the_numpy_reference(renderer):
+@pytest.mark.parametrize("shape, scale", [((36, 50), 0.05), ((203, 317), 0.05), ((203, 317), -0.05)])
+def test_the_gpu_occlusion_is_the_numpy_reference(renderer, shape, scale):
+    """Small (offsets of a texel or two) and large enough for the whole radius (offsets up to 10 texels,
+    their edges clamped), and a negative height scale (the horizons of -h)."""
     rng = np.random.default_rng(5)
-    h = rng.random((36, 50)).astype(np.float32)
-    r = renderer(np.full((36, 50, 3), 128, np.uint8), h)
-    gpu = _read_r32f(r.relief.occlusion(RenderSettings(height_scale=0.05)))
-    ref = ambient_occlusion(h, 0.05)
+    h = rng.random(shape).astype(np.float32)
+    r = renderer(np.full((*shape, 3), 128, np.uint8), h)
+    gpu = _read_r32f(r.relief.occlusion(RenderSettings(height_scale=scale)))
+    ref = ambient_occlusion(h, scale)
     assert ref.min() < 0.9 and np.abs(gpu - ref).max() < 1e-4
 
 

@@ -266,8 +266,9 @@ def occlusion_offsets(rows: int, cols: int, aspect: float | None = None, directi
 
 
 def occlusion_offset_table(rows: int, cols: int, aspect: float | None = None) -> np.ndarray:
-    """:func:`occlusion_offsets` as the renderer's occlusion_horizons.frag reads it (``u_offsets[64]``):
-    (64, 3), the 8 directions' steps each padded with zero rows (distance 0: skipped) to 8."""
+    """:func:`occlusion_offsets` as the renderer's occlusion_horizons.frag is compiled with it (its
+    ``OCCLUSION_OFFSETS``, :func:`impasto.gl.relief.occlusion_offsets_define`): (64, 3), the 8
+    directions' steps each padded with zero rows (distance 0: skipped) to 8."""
     table = occlusion_offsets(rows, cols, aspect)
     padded = np.zeros((8, 8, 3))
     padded[:, : table.shape[1]] = table

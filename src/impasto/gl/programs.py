@@ -1,7 +1,9 @@
 """Shader programs from the package's ``.glsl`` files.
 
 A source file may contain lines ``#include "name.glsl"`` (resolved in ``shaders/include``, one level,
-each file at most once); ``#define`` lines for the requested permutation go right after ``#version``.
+each file at most once); ``#define`` lines for the requested permutation go right after ``#version``: a
+define ``NAME`` is ``#define NAME 1``, a define ``NAME text`` is ``#define NAME text`` (a constant the
+program is compiled with, such as a table of offsets: a shader compiler unrolls what it reads of it).
 a map from composed lines back to files keeps compiler messages pointing at the real file and line, and
 a failed compile raises :class:`~impasto.errors.ShaderError` naming the file, the line and its source.
 """
@@ -27,7 +29,7 @@ GLSL_ES_HEADER = ("#version 300 es", "precision highp float;", "precision highp 
 
 _UNIFORM = re.compile(r"^\s*uniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+(\w+)", re.MULTILINE)
 _INCLUDE = re.compile(r'^\s*#include\s+"([A-Za-z0-9_./-]+)"\s*$')
-_DEFINE_NAME = re.compile(r"^[A-Z][A-Z0-9_]*$")
+_DEFINE = re.compile(r"^[A-Z][A-Z0-9_]*(?: [-+*/().,\[\]\w ]+)?$")
 
 
 def glsl_library() -> str:
@@ -47,19 +49,20 @@ def shader_source(name: str) -> str:
 
 
 def compose(name: str, defines: tuple[str, ...] = ()) -> tuple[str, list[tuple[str, int]]]:
-    """Resolve includes and inject defines.
+    """Resolve includes and inject defines (``NAME``, or ``NAME text`` for a define with a value).
 
     Returns the source and, for each of its lines, the ``(file, line)`` it came from (injected
     ``#define`` lines map to line 1 of ``name``). Drivers differ in how they honour ``#line`` source
     numbers (Mesa reports string 0 whatever it is told), so the map is kept here instead.
     """
     for d in defines:
-        if not _DEFINE_NAME.match(d):
-            raise ShaderError(f"shader define {d!r} is not an upper-case identifier")
+        if not _DEFINE.match(d):
+            raise ShaderError(f"shader define {d[:80]!r} is not an upper-case identifier (with, after a space, "
+                              "a value of numbers, names and brackets)")
     lines = shader_source(name).splitlines()
     if not lines or not lines[0].startswith("#version"):
         raise ShaderError(f"shader file {name!r} must start with #version")
-    out = [lines[0]] + [f"#define {d} 1" for d in defines]
+    out = [lines[0]] + [f"#define {d}" if " " in d else f"#define {d} 1" for d in defines]
     origin = [(name, 1)] * len(out)
     included: list[str] = []
     for number, line in enumerate(lines[1:], start=2):

@@ -35,7 +35,7 @@ from .context import bind_default_framebuffer
 from .programs import ComputePass, FullscreenPass
 from .recent import Recent
 
-__all__ = ["ReliefPasses", "HORIZON_COST", "HORIZON_MAX_TEXELS"]
+__all__ = ["ReliefPasses", "HORIZON_COST", "HORIZON_MAX_TEXELS", "occlusion_offsets_define"]
 
 #: Heightfields of more texels than this are always marched: the horizon map takes 64 bytes a texel
 #: (512 MB here, a 2896x2896 heightfield).
@@ -47,6 +47,14 @@ HORIZON_MAX_TEXELS = 8 * 1024 * 1024
 HORIZON_COST = {"sweep": 600, "rays": 3000}
 #: ``horizons.comp``'s workgroup: its ``local_size_x``.
 _SWEEP_GROUP = 64
+
+
+def occlusion_offsets_define(rows: int, cols: int, aspect: float) -> str:
+    """The define ``OCCLUSION_OFFSETS`` occlusion_horizons.frag is compiled with for a ``rows`` x ``cols``
+    heightfield: :func:`~impasto.heightfield.occlusion_offset_table` as a GLSL ``vec3[64]``, its rows turned
+    to run up as texture rows do (the web page compiles the same)."""
+    table = occlusion_offset_table(rows, cols, aspect) * (1.0, -1.0, 1.0)
+    return "OCCLUSION_OFFSETS vec3[64](" + ", ".join(f"vec3({x!r}, {y!r}, {d!r})" for x, y, d in table.astype(np.float32).tolist()) + ")"
 
 
 class ReliefPasses:
@@ -74,7 +82,7 @@ class ReliefPasses:
         self._occlusions = Recent(self._spare.append)  # height scale -> R32F texture
         self._horizons: dict[float, list] = {}  # sign of the height scale -> eight RGBA16F textures
         self._occlusion_rises: dict[float, list] = {}  # sign of the height scale -> two RGBA32F textures
-        self._occlusion_offsets: list | None = None  # occlusion_horizons.frag's u_offsets, made once
+        self._occlusion_offsets = ""  # occlusion_horizons.frag's OCCLUSION_OFFSETS define, made once
         self._passes: dict[tuple, FullscreenPass] = {}  # (fragment, defines) -> its program, built once
         self._sweep: ComputePass | None = None  # horizons.comp, built once
         self._marched_steps = 0  # the steps of the directional lights marched so far (horizons_pay)
@@ -213,12 +221,16 @@ class ReliefPasses:
         within its radius (occlusion_horizons.frag): two RGBA32F textures, made once per sign and kept."""
         sign = 1.0 if height_scale >= 0 else -1.0
         if sign not in self._occlusion_rises:
-            if self._occlusion_offsets is None:  # (the heightfield's shape alone decides them: a growing painting keeps them)
-                hh, hw = self.height.shape
-                self._occlusion_offsets = [tuple(o) for o in occlusion_offset_table(hh, hw, self.aspect)]
-            self._occlusion_rises[sign] = self._texel_pass(
-                "occlusion_horizons.frag", (), {"u_height": self.height_texture}, components=4, targets=2,
-                u_sign=sign, u_offsets=self._occlusion_offsets)
+            if not self._occlusion_offsets:  # (the heightfield's shape alone decides them: a growing painting keeps them)
+                self._occlusion_offsets = occlusion_offsets_define(*self.height.shape, self.aspect)
+            nearest = self.ctx.sampler(texture=self.height_texture, filter=(self._mgl.NEAREST, self._mgl.NEAREST),
+                                       repeat_x=False, repeat_y=False)
+            try:
+                self._occlusion_rises[sign] = self._texel_pass(
+                    "occlusion_horizons.frag", (self._occlusion_offsets,), {"u_height": nearest}, components=4, targets=2, u_sign=sign)
+            finally:
+                nearest.clear(0)  # (unit 0 reads through its texture's own filter again)
+                nearest.release()
         return self._occlusion_rises[sign]
 
     def horizons(self, sign: float = 1.0) -> list:

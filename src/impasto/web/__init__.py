@@ -80,12 +80,13 @@ def height_bytes(height: np.ndarray) -> tuple[bytes, tuple[float, float]]:
 
 def page_data(inputs, settings, images: dict, height_range: tuple[float, float]) -> dict:
     """What the page's script reads: the settings it opens on, the facts of the renderer it needs (camera
-    presets, default grid, shadow steps, the occlusion's offsets, the plane's tangent gradients), the
+    presets, default grid, shadow steps, the occlusion's offsets (a define), the plane's tangent gradients), the
     shaders, the images (data URLs or file names)."""
     from ..camera import PERSPECTIVE_FILL
     from ..gl.programs import glsl_es
     from ..gl.recent import KEEP_RECENT
-    from ..heightfield import SHADOW_MAX_STEPS, occlusion_offset_table
+    from ..gl.relief import occlusion_offsets_define
+    from ..heightfield import SHADOW_MAX_STEPS
     from ..mesh import plane
     from ..navigation import DRAG_DOWNSCALE, DRAG_GRID
     from ..scene import CAMERA_PRESETS, Camera, RenderSettings, default_grid
@@ -110,7 +111,7 @@ def page_data(inputs, settings, images: dict, height_range: tuple[float, float])
             "keep_recent": KEEP_RECENT,
             "drag_downscale": DRAG_DOWNSCALE,
             "drag_grid": DRAG_GRID,
-            "occlusion_offsets": [float(x) for x in occlusion_offset_table(hh, hw, aspect).reshape(-1)],
+            "occlusion_offsets_define": occlusion_offsets_define(hh, hw, aspect),
             "grad_u": [float(x) for x in unit.grad_u[0]],
             "grad_v": [float(x) for x in unit.grad_v[0]],
         },

@@ -179,7 +179,8 @@
     const source = (name) => {
       const text = DATA.shaders[name];
       const cut = text.indexOf("\n") + 1;
-      return text.slice(0, cut) + defines.map((d) => `#define ${d} 1\n`).join("") + text.slice(cut);
+      // a define is NAME (#define NAME 1) or "NAME value", as impasto.gl.programs.compose has them
+      return text.slice(0, cut) + defines.map((d) => (d.includes(" ") ? `#define ${d}\n` : `#define ${d} 1\n`)).join("") + text.slice(cut);
     };
     const shader = (type, name) => {
       const s = gl.createShader(type);
@@ -209,7 +210,6 @@
       if (v.sampler !== undefined) gl.uniform1i(loc, v.sampler);
       else if (v.int !== undefined) gl.uniform1i(loc, v.int);
       else if (v.matrix) gl.uniformMatrix4fv(loc, false, columnMajor(v.matrix));
-      else if (v.vec3s) gl.uniform3fv(loc, new Float32Array(v.vec3s));
       else if (typeof v === "number") gl.uniform1f(loc, v);
       else if (v.length === 2) gl.uniform2fv(loc, v);
       else if (v.length === 3) gl.uniform3fv(loc, v);
@@ -230,9 +230,17 @@
   const FLOAT_FILTER = floatLinear ? gl.LINEAR : gl.NEAREST;
   const FORMATS = { 1: [gl.R32F, gl.RED], 2: [gl.RG32F, gl.RG], 4: [gl.RGBA32F, gl.RGBA] };
 
+  // read a float texture texel by texel (at texel centres, edges clamped) whatever its own filter
+  const nearest = gl.createSampler();
+  gl.samplerParameteri(nearest, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+  gl.samplerParameteri(nearest, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+  gl.samplerParameteri(nearest, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+  gl.samplerParameteri(nearest, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+
   const emptyVao = gl.createVertexArray();
   // a fullscreen pass over the heightfield into `targets` float textures of `components` channels (or
-  // "unorm": one 8-bit channel, for values in [0, 1] where float textures cannot be rendered to)
+  // "unorm": one 8-bit channel, for values in [0, 1] where float textures cannot be rendered to); a texture
+  // given as [texture, sampler] is read through that sampler
   function texelPass(fragment, defines, textures, values, components = 1, targets = 1) {
     const [w, h] = [relief.width, relief.height];
     const made = [];
@@ -247,9 +255,12 @@
     const p = program("fullscreen.vert", fragment, defines);
     gl.useProgram(p);
     const samplerValues = {};
-    Object.entries(textures).forEach(([name, t], unitIndex) => {
+    const units = Object.entries(textures);
+    units.forEach(([name, t], unitIndex) => {
+      const [tex, sampler] = Array.isArray(t) ? t : [t, null];
       gl.activeTexture(gl.TEXTURE0 + unitIndex);
-      gl.bindTexture(gl.TEXTURE_2D, t);
+      gl.bindTexture(gl.TEXTURE_2D, tex);
+      gl.bindSampler(unitIndex, sampler);
       samplerValues[name] = { sampler: unitIndex };
     });
     uniforms(p, { ...samplerValues, ...values });
@@ -257,6 +268,7 @@
     gl.disable(gl.DEPTH_TEST); gl.disable(gl.BLEND);
     gl.bindVertexArray(emptyVao);
     gl.drawArrays(gl.TRIANGLES, 0, 3);
+    units.forEach((_, unitIndex) => gl.bindSampler(unitIndex, null));
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
     gl.deleteFramebuffer(fbo);
     return targets === 1 ? made[0] : made;
@@ -395,8 +407,8 @@
     occlusionOf(s) {
       const sign = s.height_scale >= 0 ? 1 : -1;
       if (!this.rises.has(sign)) {
-        this.rises.set(sign, texelPass("occlusion_horizons.frag", [], { u_height: this.texture },
-                                       { u_sign: sign, u_offsets: { vec3s: FACTS.occlusion_offsets } }, 4, 2));
+        this.rises.set(sign, texelPass("occlusion_horizons.frag", [FACTS.occlusion_offsets_define], { u_height: [this.texture, nearest] },
+                                       { u_sign: sign }, 4, 2));
       }
       const [r0, r1] = this.rises.get(sign);
       return recent(this.occlusions, s.height_scale, () =>
