@@ -109,13 +109,25 @@ def test_the_command_line_and_its_errors(tmp_path, capsys, monkeypatch):
     manifest = tmp_path / "list.jsonl"
     manifest.write_text("".join(json.dumps({"path": str(p), "style": "pointillist"}) + "\n" for p in photos))
     assert main(["batch", str(manifest), "-o", str(tmp_path / "out"), "--workers", "1", "--then", "render:top", "--then", "web:oblique",
-                 "--seed", "1"]) == 0
+                 "--then", "animate:paint", "--seed", "1"]) == 0
     assert (tmp_path / "out" / "p0" / "render_top.png").is_file()
+    with Image.open(tmp_path / "out" / "p0" / "paint.gif") as film:  # 2 s of painting at 12 fps, the finished painting held 2 s
+        first = np.asarray(film.convert("RGB"), float)
+        durations = []
+        for k in range(film.n_frames):
+            film.seek(k)
+            durations.append(film.info["duration"])
+        last = np.asarray(film.convert("RGB"), float)
+        assert film.size == (360, 240)
+    # 24 frames of painting, the last of them held 2 s more (the GIF keeps a held frame as one frame)
+    assert len(durations) == 24 and sum(durations) == 4000 and durations[-1] >= 2000, durations
+    assert np.abs(first - last).mean() > 5  # it grows: the first frame is not the finished painting
     assert '"camera":{"preset":"oblique"}' in (tmp_path / "out" / "p1" / "page.html").read_text()
     assert json.loads((tmp_path / "out" / "p1" / "params.json").read_text())["params"]["style"] == "pointillist"
     capsys.readouterr()
-    assert main(["batch", str(photos[0]), "-o", str(tmp_path / "x"), "--then", "sing:loud"]) == 1
-    assert "--then must be one of" in capsys.readouterr().err
+    for step in ("sing:loud", "animate:walk"):
+        assert main(["batch", str(photos[0]), "-o", str(tmp_path / "x"), "--then", step]) == 1
+        assert "--then must be one of" in capsys.readouterr().err
     assert main(["batch", str(photos[0]), "-o", str(tmp_path / "y"), "--scheduler", "tcp://127.0.0.1:9"]) == 1
     assert "no Dask scheduler at tcp://127.0.0.1:9" in capsys.readouterr().err
     assert not (tmp_path / "y").exists()  # a batch that could not start leaves no OUT

@@ -17,7 +17,8 @@ batch. Workers are processes with one thread each, so each holds its own EGL con
 ============== ================================================================
 ``render:CAM`` ``impasto render`` of the folder with ``--camera CAM`` -> ``render_CAM.png``
 ``export:glb`` ``impasto export`` -> ``painting.glb`` (or ``gltf``: ``painting.gltf`` and its files)
-``animate:M``  ``impasto animate --motion M`` at 360 px wide, 2 s at 12 fps -> ``M.gif``
+``animate:M``  ``impasto animate --motion M`` at 360 px wide, 2 s at 12 fps -> ``M.gif`` (``paint``:
+               the painting laid down again from its strokes, then held 2 s: a ``paint`` job's folder)
 ``web[:CAM]``  ``impasto web`` of the folder (with ``--camera CAM``) -> ``page.html``
 ============== ================================================================
 
@@ -36,6 +37,7 @@ import socket
 import time
 from pathlib import Path
 
+from ..animate import MOTIONS
 from ..errors import ImpastoError, InputError
 from ..folder import HEIGHT_FILE, PAINTING_FILE, PARAMS_FILE, is_painting_folder
 from ..io import IMAGE_SUFFIXES
@@ -47,7 +49,7 @@ JOBS = ("paint", "render", "export", "animate")
 MANIFEST = "manifest.jsonl"
 _MARK = "batch.json"
 _INSTALL = "impasto batch needs dask and distributed: pip install 'impasto[batch]'"
-_STEPS = {"render": "render:CAMERA", "export": "export:glb|gltf", "animate": "animate:light|orbit|height", "web": "web[:CAMERA]"}
+_STEPS = {"render": "render:CAMERA", "export": "export:glb|gltf", "animate": "animate:" + "|".join(MOTIONS), "web": "web[:CAMERA]"}
 
 
 def _dask():
@@ -79,7 +81,7 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
         raise InputError(f"--job must be one of {', '.join(JOBS)}; got {job!r}")
     for step in then:
         kind, _, arg = str(step).partition(":")
-        if kind not in _STEPS or not (arg or kind == "web"):
+        if kind not in _STEPS or not (arg or kind == "web") or (kind == "animate" and arg not in MOTIONS):
             raise InputError(f"--then must be one of {', '.join(_STEPS.values())}; got {step!r}")
     found: list[tuple[Path, dict]] = []
     ignored: list[dict] = []

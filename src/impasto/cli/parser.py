@@ -183,8 +183,8 @@ def _batch_command(command) -> None:
     p.add_argument("--job", choices=("paint", "render", "export", "animate"), default="paint",
                    help="the command run per input (default paint)")
     p.add_argument("--then", action="append", default=[], metavar="STEP",
-                   help="after the job, on its folder: render:CAMERA (render_CAMERA.png), export:glb|gltf, animate:light|orbit|height "
-                        "(a 2 s GIF), web[:CAMERA] (page.html); repeat for more")
+                   help="after the job, on its folder: render:CAMERA (render_CAMERA.png), export:glb|gltf, animate:" + "|".join(MOTIONS) +
+                        " (a 2 s GIF; paint: the strokes laid down again), web[:CAMERA] (page.html); repeat for more")
     p.add_argument("--workers", type=_int("--workers", minimum=1, maximum=1024), metavar="N",
                    help="local worker processes (default: the cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler (tcp://host:8786) instead of local workers; "
