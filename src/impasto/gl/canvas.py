@@ -164,17 +164,17 @@ class StrokeCanvas:
             ctx.disable(mgl.BLEND | mgl.DEPTH_TEST)
             table.release()
 
-    def _read(self, attachment: int) -> np.ndarray:
-        raw = self.fbo.read(components=4, attachment=attachment, dtype="f4")
-        return np.frombuffer(raw, np.float32).reshape(self.height, self.width, 4)[::-1]
+    def _read(self, attachment: int, components: int) -> np.ndarray:
+        raw = self.fbo.read(components=components, attachment=attachment, dtype="f4")
+        return np.frombuffer(raw, np.float32).reshape(self.height, self.width, components)[::-1]
 
     def read_color(self) -> np.ndarray:
         """(H, W, 4) float32, top row first: sRGB colour 0..1 over the background, and coverage."""
-        return self._read(0)
+        return self._read(0, 4)
 
     def read_height(self) -> np.ndarray:
-        """(H, W) float32, top row first: the composited height in pixels."""
-        return np.ascontiguousarray(self._read(1)[..., 0])
+        """(H, W) float32, top row first: the composited height in pixels (the relief target's first channel)."""
+        return np.ascontiguousarray(self._read(1, 1)[..., 0])
 
     def release(self):
         for obj in (self.fbo, self.color, self.relief, self.depth, self.brush, self.below, self.program):

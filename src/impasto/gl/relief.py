@@ -75,11 +75,12 @@ class ReliefPasses:
         self.height_texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
         self.height_texture.repeat_x = self.height_texture.repeat_y = False
         self._gradients: dict = {}
-        # an R32F texture that falls out is kept for the next pass: a moving light makes one a frame, and
-        # fresh memory costs llvmpipe more than the pass that fills it
-        self._spare: list = []
-        self._visibility = Recent(self._spare.append)  # light, scale, midlevel, size -> R32F texture
-        self._occlusions = Recent(self._spare.append)  # height scale -> R32F texture
+        # a texture that falls out (a light's visibility, the passes of a heightfield replaced) is kept for
+        # the next pass of its format: a moving light makes one a frame, a growing painting all of them,
+        # and fresh memory costs llvmpipe more than the pass that fills it
+        self._spare: dict[tuple[int, str], list] = {}  # (components, dtype) -> textures the heightfield's size
+        self._visibility = Recent(self._keep)  # light, scale, midlevel, size -> R32F texture
+        self._occlusions = Recent(self._keep)  # height scale -> R32F texture
         self._horizons: dict[float, list] = {}  # sign of the height scale -> eight RGBA16F textures
         self._occlusion_rises: dict[float, list] = {}  # sign of the height scale -> two RGBA32F textures
         self._occlusion_offsets = ""  # occlusion_horizons.frag's OCCLUSION_OFFSETS define, made once
@@ -298,10 +299,8 @@ class ReliefPasses:
         ``fragment``, sampled linearly and clamped at the edges; with ``targets``, a list of that many
         written at once (the fragment's outputs 0, 1, ...)."""
         hh, hw = self.height.shape
-        if not targets and components == 1 and dtype == "f4" and self._spare:
-            made = [self._spare.pop()]
-        else:
-            made = [self.ctx.texture((hw, hh), components, dtype=dtype) for _ in range(max(targets, 1))]
+        spare = self._spare.get((components, dtype), [])
+        made = [spare.pop() if spare else self.ctx.texture((hw, hh), components, dtype=dtype) for _ in range(max(targets, 1))]
         for tex in made:
             tex.repeat_x = tex.repeat_y = False
         fbo = self.ctx.framebuffer(made)
@@ -332,13 +331,18 @@ class ReliefPasses:
         self._height_mipmaps, self._marched_steps = False, 0
         return self._drop_made()
 
+    def _keep(self, tex) -> None:
+        """Keep a texture no longer needed for the next pass that makes one of its format."""
+        self._spare.setdefault((tex.components, tex.dtype), []).append(tex)
+
     def _drop_made(self) -> list:
-        """Release what was made from the heightfield (keeping the programs); returns the gradient textures."""
+        """Drop what was made from the heightfield (keeping the programs, and the textures for the next
+        passes: :meth:`_keep`); returns the gradient textures, released (they are mipmapped)."""
         self._visibility.clear()
         self._occlusions.clear()
         for made in (*self._horizons.values(), *self._occlusion_rises.values()):
             for tex in made:
-                tex.release()
+                self._keep(tex)
         self._horizons, self._occlusion_rises = {}, {}
         gradients = list(set(self._gradients.values()))  # (use_slopes shares one texture among the filters)
         for tex in gradients:
@@ -349,8 +353,9 @@ class ReliefPasses:
     def release(self) -> None:
         """Free the textures."""
         self._drop_made()
-        for tex in self._spare:
-            tex.release()
+        for spare in self._spare.values():
+            for tex in spare:
+                tex.release()
         self._spare.clear()
         for one in self._passes.values():
             one.release()

@@ -330,7 +330,12 @@ def finished(rgba: np.ndarray, height: np.ndarray, scale: float | None = None) -
     heights divided by their highest (or by ``scale``, object units, clipped to 1: a painting not yet dry
     shown at the scale it will have)."""
     h, w = height.shape
-    painting = np.clip(np.rint(rgba[..., :3] * 255.0), 0, 255).astype(np.uint8)
+    # (on all four channels: contiguous arithmetic, several times faster than on a view of three, and a
+    # film of a painting as it grows makes a painting a frame)
+    levels = np.asarray(rgba) * np.float32(255.0)
+    np.rint(levels, out=levels)
+    np.clip(levels, 0, 255, out=levels)
+    painting = levels[..., :3].astype(np.uint8)
     units = np.maximum(height, 0.0) / float(h)
     scale = float(units.max()) if scale is None else float(scale)
     # the heights height.png holds (16-bit): what is rendered from memory (the preview, the demo) is what
