@@ -7,7 +7,6 @@
 
 from __future__ import annotations
 
-from .batch import cmd_batch
 from .commands import COMMANDS
 from .parser import build_parser
 from .run import run
@@ -17,4 +16,11 @@ __all__ = ["main", "build_parser"]
 
 def main(argv=None) -> int:
     """``impasto ARGV...``: every command, ``batch`` included; returns the exit status."""
-    return run(argv, {**COMMANDS, "batch": cmd_batch})
+    return run(argv, {**COMMANDS, "batch": _batch})
+
+
+def _batch(args) -> int:
+    """``impasto batch``, imported when it runs (it alone needs Dask's company: sockets, hashes, CSV)."""
+    from .batch import cmd_batch
+
+    return cmd_batch(args)
