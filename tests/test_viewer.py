@@ -119,5 +119,6 @@ def test_the_stroke_slider_shows_the_painting_after_its_first_strokes(display, t
     assert p.returncode == 0, p.stderr
     seen = json.loads(p.stdout.strip().splitlines()[-1])
     n = seen.pop("count")
-    assert len(seen) == 4 and all(seen.values()), seen  # the slider before strokes.json is read, and three counts
+    # the slider before strokes.json is read, three counts, and the record button's paint film
+    assert len(seen) == 7 and all(seen.values()), seen
     assert n > 30

@@ -252,7 +252,7 @@ def _film(renderer, base: RenderSettings, motion: str, count: int, record, sched
         return
     from .painter.replay import Replay
 
-    with Replay(record) as replay:
+    with Replay(record, ctx=renderer.ctx) as replay:  # (the renderer's context: a viewer's window has its own)
         yield from paint_film(renderer, replay, base, schedule)
 
 

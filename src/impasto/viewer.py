@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .animate import DEFAULT_FPS, DEFAULT_SECONDS, VIEW_MOTIONS
-from .errors import ImpastoError
+from .errors import ImpastoError, InputError
 from .gl.screen import Presenter, raw_bytes, read_rgb
 from .heightfield import NORMAL_FILTERS
 from .mesh import BUILTIN_MESHES
@@ -40,7 +40,7 @@ _PANEL_WIDTH = 330
 _LABEL_WIDTH = 118  # pixels kept right of each widget for its label: "light elevation" fits
 
 #: How the record button's menu names each of the films :func:`impasto.animate.animate` makes.
-_MOTION_LABELS = {"light": "light sweep", "orbit": "turntable", "height": "height"}
+_MOTION_LABELS = {"light": "light sweep", "orbit": "turntable", "height": "height", "paint": "painting it"}
 
 
 class ViewerUnavailableError(ImpastoError):
@@ -123,7 +123,7 @@ class Viewer:
         self.clock = FrameClock()
         self.message = ""
         self.mesh_file = ""
-        self.record_motion = 0  # the film the record button writes: light sweep, turntable, height
+        self.record_motion = 0  # the film the record button writes, of film_motions()
         from .painter.replay import stroke_count
 
         self.strokes_folder = strokes
@@ -430,10 +430,11 @@ class Viewer:
         if imgui.button("screenshot"):
             self.message = self._screenshot_message()
         imgui.same_line()
-        _, self.record_motion = imgui.combo("##motion", self.record_motion, [_MOTION_LABELS[m] for m in VIEW_MOTIONS])
+        motions = self.film_motions()
+        _, self.record_motion = imgui.combo("##motion", min(self.record_motion, len(motions) - 1), [_MOTION_LABELS[m] for m in motions])
         imgui.same_line()
         if imgui.button("record 4 s"):  # the same film impasto animate writes, from this view
-            self.message = self._record_message(VIEW_MOTIONS[self.record_motion])
+            self.message = self._record_message(motions[self.record_motion])
         if imgui.button("web page"):  # impasto web of this view (on its own line: the row above fills the panel)
             self.message = self._web_message()
 
@@ -454,10 +455,17 @@ class Viewer:
         self.wnd.fbo.use()
         return write_png(path, img)
 
+    def film_motions(self) -> tuple[str, ...]:
+        """The films the record button can write: the view's motions, and ``paint`` where the painting's
+        folder records its strokes (the stroke slider is there)."""
+        return VIEW_MOTIONS + (("paint",) if self.stroke_total is not None else ())
+
     def record(self, motion: str = "light", path=None, seconds: float = DEFAULT_SECONDS, fps: float = DEFAULT_FPS) -> Path:
         """Write a film of ``motion`` from the view on screen (``impasto animate``'s frames, through this
-        window's renderer): .mp4 when imageio-ffmpeg is installed, else .gif; returns the file."""
-        from .animate import film_length, write_film
+        window's renderer): .mp4 when imageio-ffmpeg is installed, else .gif; returns the file. ``paint``:
+        ``seconds`` of the painting laid down again from its strokes, then the finished painting held
+        (``impasto animate --motion paint``); the view shows what it showed before once it is written."""
+        from .animate import film_plan, write_film
 
         if path is None:
             try:
@@ -467,10 +475,15 @@ class Viewer:
             except ImportError:
                 suffix = ".gif"
             path = Path(f"impasto-{motion}-{time.strftime('%Y%m%d-%H%M%S')}{suffix}")
-        frames, fps = film_length(seconds=seconds, fps=fps)
+        if motion == "paint" and self.stroke_total is None:
+            raise InputError("a paint film needs the painting's folder with its strokes: impasto view FOLDER")
+        frames, fps, record, hold = film_plan(motion, self.strokes_folder, None, None, fps, seconds, None)
+        shown = self.renderer.painting, self.renderer.height  # (a paint film lays the strokes down in the renderer)
         try:
-            return write_film(None, self.drawn, motion, frames, fps, path, renderer=self.renderer)[0]
+            return write_film(None, self.drawn, motion, frames, fps, path, renderer=self.renderer, record=record, hold=hold)[0]
         finally:
+            if motion == "paint":
+                self.renderer.set_surface(*shown)
             self.wnd.fbo.use()
 
     def web_page(self, path=None) -> Path:

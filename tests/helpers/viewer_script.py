@@ -7,8 +7,10 @@ must not share a process with the tests' EGL context). Prints one JSON object of
 import json
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
 from impasto.folder import resolve_inputs
 from impasto.render import render
@@ -33,6 +35,19 @@ if sys.argv[2:] == ["strokes"]:
             painting, height = r.surface()
         ref = render(painting, height, settings=v.drawn)
         out[f"strokes_{n}"] = bool(np.array_equal(v.read_screen(), ref))
+    # the record button's paint film: the strokes laid down again (0.5 s at 8 fps, the finished painting
+    # held 2 s), and the view as it was once it is written (the slider's 10 strokes)
+    shown = v.read_screen()
+    out["paint_motion_offered"] = v.film_motions()[-1] == "paint"
+    film = v.record("paint", path=Path(sys.argv[1]) / "paint.gif", seconds=0.5, fps=8)
+    with Image.open(film) as im:
+        durations = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            durations.append(im.info["duration"])
+    out["paint_film"] = len(durations) == 4 and sum(durations) == 2500
+    v.frame()
+    out["view_restored"] = bool(np.array_equal(v.read_screen(), shown))
     out["count"] = record.stroke_count
     v.pool.shutdown()
     v._replay.release()
