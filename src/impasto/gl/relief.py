@@ -223,7 +223,8 @@ class ReliefPasses:
         sign = 1.0 if height_scale >= 0 else -1.0
         if sign not in self._occlusion_rises:
             if not self._occlusion_offsets:  # (the heightfield's shape alone decides them: a growing painting keeps them)
-                self._occlusion_offsets = occlusion_offsets_define(*self.height.shape, self.aspect)
+                hh, hw = self.height.shape
+                self._occlusion_offsets = occlusion_offsets_define(hh, hw, self.aspect)
             nearest = self.ctx.sampler(texture=self.height_texture, filter=(self._mgl.NEAREST, self._mgl.NEAREST),
                                        repeat_x=False, repeat_y=False)
             try:
