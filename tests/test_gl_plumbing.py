@@ -40,7 +40,7 @@ def test_compose_injects_defines_after_version_and_resolves_includes():
     # a define with a value is compiled in as it is given; one that would end its line is refused
     src, _ = programs.compose("surface.frag", ("TABLE vec3[2](vec3(1.0, -2.5e-05, 0.0), vec3(0.0))", "ORTHOGRAPHIC"))
     assert src.splitlines()[1:3] == ["#define TABLE vec3[2](vec3(1.0, -2.5e-05, 0.0), vec3(0.0))", "#define ORTHOGRAPHIC 1"]
-    for bad in ("TABLE 1\n#error", "TABLE 1; //", "TABLE"[:0]):
+    for bad in ("TABLE 1\n#error", "TABLE 1; //", ""):
         with pytest.raises(ShaderError, match="upper-case identifier"):
             programs.compose("surface.frag", (bad,))
 

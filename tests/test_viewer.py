@@ -119,6 +119,7 @@ def test_the_stroke_slider_shows_the_painting_after_its_first_strokes(display, t
     assert p.returncode == 0, p.stderr
     seen = json.loads(p.stdout.strip().splitlines()[-1])
     n = seen.pop("count")
-    # the slider before strokes.json is read, three counts, and the record button's paint film
-    assert len(seen) == 7 and all(seen.values()), seen
+    # the slider before strokes.json is read, three counts, the record button's paint film (strokes.json
+    # read once for both)
+    assert len(seen) == 8 and all(seen.values()), seen
     assert n > 30

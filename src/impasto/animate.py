@@ -208,11 +208,12 @@ def animate(painting, height=None, *, motion: str = "light", frames: int | None 
     return write_film(inputs, base, motion, count, fps, out, progress=progress, record=record, hold=hold_frames)
 
 
-def film_plan(motion: str, painting, height, frames: int | None, fps: float, seconds: float | None, hold: float | None):
+def film_plan(motion: str, painting, height, frames: int | None, fps: float, seconds: float | None, hold: float | None,
+              *, record=None):
     """What a film of ``motion`` is: ``(frames, fps, record, hold frames)``. For ``paint``: the painting folder's
-    stroke record (:func:`impasto.painter.replay.read_record`), ``frames`` or ``seconds`` (default
-    :data:`PAINT_SECONDS`) of painting, and ``hold`` seconds (default :data:`PAINT_HOLD`) after; for the
-    other motions no record and no hold (giving one is an error)."""
+    stroke record (:func:`impasto.painter.replay.read_record`, or ``record`` where it is read already),
+    ``frames`` or ``seconds`` (default :data:`PAINT_SECONDS`) of painting, and ``hold`` seconds (default
+    :data:`PAINT_HOLD`) after; for the other motions no record and no hold (giving one is an error)."""
     check_choice("motion", motion, MOTIONS)
     if motion != "paint":
         if hold is not None:
@@ -224,7 +225,7 @@ def film_plan(motion: str, painting, height, frames: int | None, fps: float, sec
         raise InputError("the paint motion takes a painting folder alone (its strokes.json), not a painting and a height")
     count, fps = film_length(frames, fps, PAINT_SECONDS if frames is None and seconds is None else seconds)
     hold = PAINT_HOLD if hold is None else check_number("hold", hold, minimum=0, maximum=FILM_RANGES["seconds"]["maximum"])
-    return count, fps, read_record(painting), int(round(hold * fps))
+    return count, fps, read_record(painting) if record is None else record, int(round(hold * fps))
 
 
 def _frames(inputs, base, motion, count, fps, record, hold_frames):

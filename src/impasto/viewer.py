@@ -129,7 +129,7 @@ class Viewer:
         self.strokes_folder = strokes
         self.stroke_total = stroke_count(strokes) if strokes is not None else None  # None: no slider
         self.strokes = self.stroke_total or 0  # strokes shown (the slider)
-        self._record: Record | None = None  # read when the slider first moves
+        self._record: Record | None = None  # read when first needed (stroke_record)
         self._replay: Replay | None = None  # the strokes laid down again
         self._last_click = (0.0, 0, 0, None)
         self._drag_button = None
@@ -323,19 +323,27 @@ class Viewer:
     def show_strokes(self, count: int) -> None:
         """Show the painting as its first ``count`` strokes leave it: laid down onward from those shown, or
         again from the first when going back (onto one canvas, kept while the viewer is open)."""
-        from .painter.replay import Replay, read_record
+        from .painter.replay import Replay
+
+        record = self.stroke_record()
+        count = max(0, min(int(count), record.stroke_count))
+        if self._replay is None or count < self._replay.done:
+            if self._replay is not None:
+                self._replay.release()
+            self._replay = Replay(record, ctx=self.ctx)
+        self._replay.advance(count)
+        self.renderer.set_surface(*self._replay.surface())
+        self.strokes = count
+
+    def stroke_record(self) -> Record:
+        """The painting folder's record of its strokes, read (and every stroke checked) once, when first
+        needed: by the slider or the record button's paint film."""
+        from .painter.replay import read_record
 
         if self._record is None:
             self._record = read_record(self.strokes_folder)
             self.stroke_total = self._record.stroke_count  # (what strokes.json holds)
-        count = max(0, min(int(count), self._record.stroke_count))
-        if self._replay is None or count < self._replay.done:
-            if self._replay is not None:
-                self._replay.release()
-            self._replay = Replay(self._record, ctx=self.ctx)
-        self._replay.advance(count)
-        self.renderer.set_surface(*self._replay.surface())
-        self.strokes = count
+        return self._record
 
     def _strokes_message(self, count: int) -> str:
         try:
@@ -477,7 +485,8 @@ class Viewer:
             path = Path(f"impasto-{motion}-{time.strftime('%Y%m%d-%H%M%S')}{suffix}")
         if motion == "paint" and self.stroke_total is None:
             raise InputError("a paint film needs the painting's folder with its strokes: impasto view FOLDER")
-        frames, fps, record, hold = film_plan(motion, self.strokes_folder, None, None, fps, seconds, None)
+        record = self.stroke_record() if motion == "paint" else None
+        frames, fps, record, hold = film_plan(motion, self.strokes_folder, None, None, fps, seconds, None, record=record)
         shown = self.renderer.painting, self.renderer.height  # (a paint film lays the strokes down in the renderer)
         try:
             return write_film(None, self.drawn, motion, frames, fps, path, renderer=self.renderer, record=record, hold=hold)[0]

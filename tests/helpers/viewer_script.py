@@ -22,9 +22,12 @@ start = RenderSettings(camera=Camera("oblique"), height_scale=0.02, samples=1, g
 out = {}
 if sys.argv[2:] == ["strokes"]:
     # the stroke slider: the painting after its first n strokes, forward and back, is the replay's
+    import impasto.painter.replay as replay_module
     from impasto.painter.replay import Replay, read_record
 
     record = read_record(sys.argv[1])
+    reads = []  # the viewer's reads of strokes.json: one, shared by the slider and the record button
+    replay_module.read_record = lambda folder: reads.append(folder) or read_record(folder)
     v = Viewer(inputs.painting, inputs.height, start, size=(320, 200), panel=False, strokes=sys.argv[1])
     out["slider_before_reading"] = v.stroke_total == record.stroke_count and v._record is None
     for n in (record.stroke_count // 3, record.stroke_count // 2, 10):
@@ -46,6 +49,7 @@ if sys.argv[2:] == ["strokes"]:
             im.seek(k)
             durations.append(im.info["duration"])
     out["paint_film"] = len(durations) == 4 and sum(durations) == 2500
+    out["strokes_read_once"] = len(reads) == 1
     v.frame()
     out["view_restored"] = bool(np.array_equal(v.read_screen(), shown))
     out["count"] = record.stroke_count
