@@ -7,6 +7,7 @@ import pytest
 
 from impasto import GLUnavailableError, ShaderError
 from impasto.gl import programs
+from impasto.heightfield import HORIZON_NEAR
 
 
 def test_import_impasto_does_not_need_opengl():
@@ -65,7 +66,8 @@ def test_compile_error_names_the_file_line_and_source(gl, monkeypatch):
 def test_a_compute_shader_s_errors_name_the_file_line_and_uniform(gl, monkeypatch):
     if gl.version_code < 430:
         pytest.skip("no compute shaders in this context")
-    sweep = programs.ComputePass(gl, "horizons.comp")
+    near = (f"NEAR {HORIZON_NEAR}",)  # (the define the renderer builds it with)
+    sweep = programs.ComputePass(gl, "horizons.comp", near)
     try:
         with pytest.raises(ShaderError, match="horizons.comp declares no uniform 'u_heights'"):
             sweep.run((1, 1), u_heights=1.0)
@@ -75,7 +77,7 @@ def test_a_compute_shader_s_errors_name_the_file_line_and_uniform(gl, monkeypatc
     monkeypatch.setattr(programs, "shader_source",
                         lambda name: real(name).replace("--n;", "--n + undefined_thing;") if name == "horizons.comp" else real(name))
     with pytest.raises(ShaderError) as info:
-        programs.ComputePass(gl, "horizons.comp")
+        programs.ComputePass(gl, "horizons.comp", near)
     line = 1 + real("horizons.comp").splitlines().index(next(t for t in real("horizons.comp").splitlines() if "--n;" in t))
     assert f"horizons.comp:{line}" in str(info.value) and "undefined_thing" in str(info.value)
 

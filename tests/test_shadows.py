@@ -209,6 +209,65 @@ def test_hard_shadows_from_the_horizon_map_match_the_march_at_any_azimuth(render
     assert min(scores.values()) >= 0.9, scores
 
 
+def _bilinear(h, col, row):
+    """``h`` read bilinearly at texel coordinates ``col, row`` (texel centres at whole numbers), edges clamped."""
+    rows, cols = h.shape
+    c0, r0 = np.floor(col).astype(int), np.floor(row).astype(int)
+    fc, fr = col - c0, row - r0
+    at = lambda r, c: h[np.clip(r, 0, rows - 1), np.clip(c, 0, cols - 1)]  # noqa: E731
+    return ((1 - fr) * ((1 - fc) * at(r0, c0) + fc * at(r0, c0 + 1)) + fr * ((1 - fc) * at(r0 + 1, c0) + fc * at(r0 + 1, c0 + 1)))
+
+
+@pytest.mark.parametrize("shape, aspect", [((40, 56), None), ((37, 50), 2.0)], ids=["square-texels", "wide-texels"])
+def test_the_horizon_map_s_near_part_reads_each_ray_bilinearly(gl, shape, aspect):
+    """horizons_near.frag as compiled for the heightfield (horizon_near_define): for every texel and each
+    of the 32 azimuths, the steepest rise over the first HORIZON_NEAR texels of distance along its ray,
+    each position read bilinearly with the edges clamped and skipped off the heightfield, never below 0, per
+    object unit; against the same in NumPy, for h and -h, square texels and texels twice as wide as tall."""
+    import moderngl
+
+    from impasto.gl.context import bind_default_framebuffer
+    from impasto.gl.programs import FullscreenPass
+    from impasto.gl.relief import horizon_near_define
+    from impasto.heightfield import HORIZON_NEAR, HORIZON_SLICES
+
+    rows, cols = shape
+    aspect = cols / rows if aspect is None else aspect
+    per_row = cols / (aspect * rows)  # columns per row of the same distance
+    h = np.random.default_rng(3).random(shape).astype(np.float32)
+    heights = gl.texture((cols, rows), 1, np.ascontiguousarray(h[::-1]).tobytes(), dtype="f4")
+    heights.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    heights.repeat_x = heights.repeat_y = False
+    targets = [gl.texture((cols, rows), 4, dtype="f4") for _ in range(HORIZON_SLICES // 4)]
+    fbo = gl.framebuffer(targets)
+    near = FullscreenPass(gl, "horizons_near.frag", (horizon_near_define(per_row),))
+    r, c = np.mgrid[0:rows, 0:cols].astype(np.float64)
+    try:
+        for sign in (1.0, -1.0):
+            fbo.use()
+            near.draw({"u_height": heights}, u_sign=sign)
+            gpu = np.concatenate([np.frombuffer(t.read(), np.float32).reshape(rows, cols, 4)[::-1] for t in targets], axis=-1)
+            z = sign * h.astype(np.float64)
+            ref = np.zeros((rows, cols, HORIZON_SLICES))
+            for k in range(HORIZON_SLICES):
+                a = 2 * math.pi * k / HORIZON_SLICES
+                dx, dy = math.cos(a) * per_row, math.sin(a)  # texels a texel of distance, rows up
+                for t in range(1, HORIZON_NEAR + 1):
+                    x, y = c + 0.5 + t * dx, rows - r - 0.5 + t * dy  # from the edges, the columns' and the rows' up
+                    inside = (x >= 0) & (x <= cols) & (y >= 0) & (y <= rows)
+                    rise = (_bilinear(z, c + t * dx, r - t * dy) - z) / t
+                    ref[..., k] = np.where(inside, np.maximum(ref[..., k], rise), ref[..., k])
+            ref *= rows
+            assert np.abs(gpu - ref).max() < 1e-4 * rows, (sign, np.abs(gpu - ref).max())
+            assert (ref > 0).mean() > 0.5  # (rises seen)
+    finally:
+        bind_default_framebuffer(gl)  # (never leave a released framebuffer bound)
+        near.release()
+        fbo.release()
+        for t in targets + [heights]:
+            t.release()
+
+
 @pytest.mark.parametrize("size", [0.0, 6.0])
 def test_the_gpu_lookup_of_the_horizon_map_is_the_numpy_one(renderer, size):
     """horizon_visibility.frag (impasto.glsl's impasto_horizon_visibility) against

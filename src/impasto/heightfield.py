@@ -313,6 +313,10 @@ HORIZON_SLICES = 32
 #: The horizon map's rays where it is sampled along them (``horizons.frag``): a sample at every texel up to
 #: this many, then distances this much farther each time (:func:`horizon_reach`).
 HORIZON_DENSE, HORIZON_GROWTH = 8, 1.2
+#: Where the horizon map is swept along lines (``horizons.comp``), the texels of distance along each ray
+#: read as the march reads them, bilinear, at every texel (``horizons_near.frag``); the sweep's hull gives
+#: the rest. Fewer miss a stroke's edge seen from its foot.
+HORIZON_NEAR = 6
 
 
 def horizon_reach(rows: int, cols: int) -> float:

@@ -3,7 +3,8 @@
 A source file may contain lines ``#include "name.glsl"`` (resolved in ``shaders/include``, one level,
 each file at most once); ``#define`` lines for the requested permutation go right after ``#version``: a
 define ``NAME`` is ``#define NAME 1``, a define ``NAME text`` is ``#define NAME text`` (a constant the
-program is compiled with, such as a table of offsets: a shader compiler unrolls what it reads of it).
+program is compiled with, such as a table of offsets: a shader compiler unrolls what it reads of it; or
+statements made for it, such as a pass's reads at constant offsets).
 a map from composed lines back to files keeps compiler messages pointing at the real file and line, and
 a failed compile raises :class:`~impasto.errors.ShaderError` naming the file, the line and its source.
 """
@@ -29,7 +30,7 @@ GLSL_ES_HEADER = ("#version 300 es", "precision highp float;", "precision highp 
 
 _UNIFORM = re.compile(r"^\s*uniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+(\w+)", re.MULTILINE)
 _INCLUDE = re.compile(r'^\s*#include\s+"([A-Za-z0-9_./-]+)"\s*$')
-_DEFINE = re.compile(r"^[A-Z][A-Z0-9_]*(?: [-+*/().,\[\]\w ]+)?$")
+_DEFINE = re.compile(r"^(?!.*(?://|/\*))[A-Z][A-Z0-9_]*(?: [-+*/().,;=\[\]\w ]+)?$")  # (no comment: it would end the line)
 
 
 def glsl_library() -> str:
@@ -58,7 +59,7 @@ def compose(name: str, defines: tuple[str, ...] = ()) -> tuple[str, list[tuple[s
     for d in defines:
         if not _DEFINE.match(d):
             raise ShaderError(f"shader define {d[:80]!r} is not an upper-case identifier (with, after a space, "
-                              "a value of numbers, names and brackets)")
+                              "a value of numbers, names, brackets, = and ;, and no comment)")
     lines = shader_source(name).splitlines()
     if not lines or not lines[0].startswith("#version"):
         raise ShaderError(f"shader file {name!r} must start with #version")

@@ -8,9 +8,10 @@ heightfield's size, one fragment per texel, made once for the settings it depend
 - ``occlusion``: ambient occlusion (R32F), per height scale (:func:`impasto.heightfield.ambient_occlusion`),
   from the occlusion horizons (``occlusion_horizons``: 8 directions, within its radius), once per relief;
 - ``horizons``: the horizon map (eight RGBA16F textures, 32 azimuths), once per heightfield (and sign of
-  the height scale), swept along lines by a compute shader (horizons.comp) or, without one, sampled along
-  each texel's rays (horizons.frag): the visibility of any directional light at any height scale from it
-  in a pass of one or two reads a texel (horizon_visibility.frag) instead of a march.
+  the height scale), swept along lines by a compute shader (horizons.comp, with the first texels of each
+  ray read in horizons_near.frag) or, without one, sampled along each texel's rays (horizons.frag): the
+  visibility of any directional light at any height scale from it in a pass of one or two reads a texel
+  (horizon_visibility.frag) instead of a march.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from ..errors import InputError
 from ..heightfield import (
     HORIZON_DENSE,
     HORIZON_GROWTH,
+    HORIZON_NEAR,
     HORIZON_SLICES,
     NORMAL_FILTERS,
     SHADOW_MAX_STEPS,
@@ -35,7 +37,7 @@ from .context import bind_default_framebuffer
 from .programs import ComputePass, FullscreenPass
 from .recent import Recent
 
-__all__ = ["ReliefPasses", "HORIZON_COST", "HORIZON_MAX_TEXELS", "occlusion_offsets_define"]
+__all__ = ["ReliefPasses", "HORIZON_COST", "HORIZON_MAX_TEXELS", "occlusion_offsets_define", "horizon_near_define"]
 
 #: Heightfields of more texels than this are always marched: the horizon map takes 64 bytes a texel
 #: (512 MB here, a 2896x2896 heightfield).
@@ -55,6 +57,38 @@ def occlusion_offsets_define(rows: int, cols: int, aspect: float) -> str:
     to run up as texture rows do (the web page compiles the same)."""
     table = occlusion_offset_table(rows, cols, aspect) * (1.0, -1.0, 1.0)
     return "OCCLUSION_OFFSETS vec3[64](" + ", ".join(f"vec3({x!r}, {y!r}, {d!r})" for x, y, d in table.astype(np.float32).tolist()) + ")"
+
+
+def horizon_near_define(cols_per_row: float) -> str:
+    """The define ``HORIZON_NEAR_READS`` horizons_near.frag is compiled with, for a heightfield of
+    ``cols_per_row`` columns per row of the same object distance: statements that read each texel within
+    :data:`~impasto.heightfield.HORIZON_NEAR` of the texel along the 32 azimuths' rays once
+    (``float tN = height_at(offset)``, offsets in texels, rows up as texture rows run) and set
+    ``rises[k]`` to the steepest rise along azimuth ``k``'s ray at distances 1 .. HORIZON_NEAR texels
+    that lie on the heightfield (``reach``), each position the bilinear blend of its four texels."""
+    texels: dict[tuple[int, int], int] = {}
+    rises = []
+    for k in range(HORIZON_SLICES):
+        a = 2.0 * np.pi * k / HORIZON_SLICES
+        step = (float(np.cos(a)) * cols_per_row, float(np.sin(a)))  # texels per texel of distance along the ray
+        samples = []
+        for t in range(1, HORIZON_NEAR + 1):
+            x, y = t * step[0], t * step[1]
+            ix, iy = int(np.floor(x)), int(np.floor(y))
+            fx, fy = x - ix, y - iy
+            blend = [f"{w!r} * t{texels.setdefault((ox, oy), len(texels))}"
+                     for ox, oy, w in ((ix, iy, (1 - fx) * (1 - fy)), (ix + 1, iy, fx * (1 - fy)),
+                                       (ix, iy + 1, (1 - fx) * fy), (ix + 1, iy + 1, fx * fy)) if w > 1e-9]
+            samples.append(f"({' + '.join(blend)} - z) * {1.0 / t!r}")
+        # how far the ray stays on the heightfield: the room before the edge it heads for, over its step
+        room = [f"{'room_up' if v > 0 else 'room_down'}.{axis} * {1.0 / abs(v)!r}" for axis, v in zip("xy", step) if abs(v) > 1e-9]
+        reach = room[0] if len(room) == 1 else f"min({room[0]}, {room[1]})"
+        rise = "0.0"
+        for t, sample in enumerate(samples, start=1):
+            rise = f"max({rise}, {sample} * step({t}.0, reach))"
+        rises.append(f"reach = {reach}; rises[{k}] = {rise};")
+    reads = [f"float t{i} = height_at(vec2({float(ox)!r}, {float(oy)!r}));" for (ox, oy), i in texels.items()]
+    return "HORIZON_NEAR_READS " + " ".join(reads + ["float reach;"] + rises)
 
 
 class ReliefPasses:
@@ -84,6 +118,7 @@ class ReliefPasses:
         self._horizons: dict[float, list] = {}  # sign of the height scale -> eight RGBA16F textures
         self._occlusion_rises: dict[float, list] = {}  # sign of the height scale -> two RGBA32F textures
         self._occlusion_offsets = ""  # occlusion_horizons.frag's OCCLUSION_OFFSETS define, made once
+        self._near_reads = ""  # horizons_near.frag's HORIZON_NEAR_READS define, made once
         self._passes: dict[tuple, FullscreenPass] = {}  # (fragment, defines) -> its program, built once
         self._sweep: ComputePass | None = None  # horizons.comp, built once
         self._marched_steps = 0  # the steps of the directional lights marched so far (horizons_pay)
@@ -203,10 +238,12 @@ class ReliefPasses:
         weights[0][k0 % 4] = w0
         weights[two][k1 % 4] += w1  # one texture read when it holds both
         textures = {"u_horizon_a": maps[k0 // 4], **({"u_horizon_b": maps[k1 // 4]} if two else {})}
+        elevation, radius = float(np.arctan2(d[2], lxy)), float(np.radians(settings.light_size) / 2.0)
         uniforms: dict[str, Any] = {"u_horizon_weight_a": tuple(weights[0]), **({"u_horizon_weight_b": tuple(weights[1])} if two else {}),
-                    "u_height_scale": float(settings.height_scale), "u_light_elevation": float(np.arctan2(d[2], lxy)),
-                    "u_light_radius": float(np.radians(settings.light_size) / 2.0)}
-        return self._texel_pass("horizon_visibility.frag", ("TWO_TEXTURES",) if two else (), textures, **uniforms)
+                                    "u_height_scale": float(settings.height_scale), "u_light_elevation": elevation,
+                                    "u_light_radius": radius, "u_tan_elevation": float(np.tan(elevation))}
+        defines = ("TWO_TEXTURES",) * two + ("POINT_DISK",) * (radius <= 0.0)
+        return self._texel_pass("horizon_visibility.frag", defines, textures, **uniforms)
 
     def occlusion(self, settings: RenderSettings):
         """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy
@@ -246,21 +283,39 @@ class ReliefPasses:
         return self._horizons[sign]
 
     def _swept(self, sign: float) -> list:
-        """The horizon map by sweeping lines (``horizons.comp``), four azimuths a dispatch into a scratch
-        array, packed into each of the map's textures (``horizons_pack.frag``)."""
+        """The horizon map by sweeping lines: the near part of every azimuth in one pass
+        (``horizons_near.frag``), the far part four azimuths a dispatch into a scratch array (``horizons.comp``),
+        each four packed into one of the map's textures with the near part's (``horizons_pack.frag``)."""
         hh, hw = self.height.shape
+        cols_per_row = hw / (self.aspect * hh)
         if self._sweep is None:
-            self._sweep = ComputePass(self.ctx, "horizons.comp")
+            self._sweep = ComputePass(self.ctx, "horizons.comp", (f"NEAR {HORIZON_NEAR}",))
+        if not self._near_reads:  # (the heightfield's shape alone decides them)
+            self._near_reads = horizon_near_define(cols_per_row)
+        nearest = self.ctx.sampler(texture=self.height_texture, filter=(self._mgl.NEAREST, self._mgl.NEAREST),
+                                   repeat_x=False, repeat_y=False)
+        try:
+            near = self._texel_pass("horizons_near.frag", (self._near_reads,), {"u_height": nearest}, components=4,
+                                    targets=HORIZON_SLICES // 4, dtype="f2", u_sign=sign)
+        finally:
+            nearest.clear(0)  # (unit 0 reads through its texture's own filter again)
+            nearest.release()
         layers = self.ctx.texture_array((hw, hh, 4), 1, dtype="f2")
         lines = hh + hw + 1  # (at most, over the azimuths)
         made: list = []
         try:
-            for first in range(0, HORIZON_SLICES, 4):
+            for group, first in enumerate(range(0, HORIZON_SLICES, 4)):
                 self._sweep.run((-(-lines // _SWEEP_GROUP), 4), {"u_height": self.height_texture}, {0: (layers, False, True)},
-                          u_first=first, u_sign=sign, u_cols_per_row=hw / (self.aspect * hh))
-                made.append(self._texel_pass("horizons_pack.frag", (), {"u_slices": layers}, components=4, dtype="f2"))
+                                u_first=first, u_sign=sign, u_cols_per_row=cols_per_row)
+                made.append(self._texel_pass("horizons_pack.frag", (), {"u_slices": layers, "u_near": near[group]},
+                                             components=4, dtype="f2"))
+                if group + 1 < len(near):
+                    self._keep(near[group])  # (the next group's texture)
+                else:
+                    near[group].release()
+                near[group] = None
         except BaseException:
-            for tex in made:
+            for tex in made + [tex for tex in near if tex is not None]:
                 tex.release()
             raise
         finally:

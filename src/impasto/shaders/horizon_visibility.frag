@@ -1,8 +1,10 @@
 #version 330
 // A directional light's visibility past the relief (R32F, the heightfield's size; 1 lit, 0 in shadow)
 // looked up in the horizon map (horizons.comp or horizons.frag) instead of marched, texel by texel:
-// impasto_horizon_visibility. visibility.frag is the march it stands for. TWO_TEXTURES: the two azimuths lie in two of the map's
-// textures (else both in u_horizon_a). A light overhead is never looked up (the renderer gives 1).
+// impasto_horizon_visibility. visibility.frag is the march it stands for. TWO_TEXTURES: the two azimuths
+// lie in two of the map's textures (else both in u_horizon_a). POINT_DISK: a light of no size, seen or not,
+// where the rise is below u_tan_elevation (no atan: on llvmpipe a quarter of the pass). A light overhead is
+// never looked up (the renderer gives 1).
 #include "impasto.glsl"
 uniform sampler2D u_horizon_a;   // the map's texture with the azimuth below the light's
 uniform vec4 u_horizon_weight_a; // each azimuth's weight in its texture's channel
@@ -13,6 +15,7 @@ uniform vec4 u_horizon_weight_b;
 uniform float u_height_scale;
 uniform float u_light_elevation; // radians
 uniform float u_light_radius;    // half the light's angular diameter, radians (0: a point)
+uniform float u_tan_elevation;   // POINT_DISK: tan(u_light_elevation)
 out float f_visibility;
 
 void main()
@@ -23,6 +26,10 @@ void main()
     b = texelFetch(u_horizon_b, p, 0);
     weight_b = u_horizon_weight_b;
 #endif
-    f_visibility = impasto_horizon_visibility(texelFetch(u_horizon_a, p, 0), u_horizon_weight_a, b, weight_b, u_height_scale,
-                                              u_light_elevation, u_light_radius);
+    vec4 a = texelFetch(u_horizon_a, p, 0);
+#ifdef POINT_DISK
+    f_visibility = impasto_horizon_rise(a, u_horizon_weight_a, b, weight_b, u_height_scale) < u_tan_elevation ? 1.0 : 0.0;
+#else
+    f_visibility = impasto_horizon_visibility(a, u_horizon_weight_a, b, weight_b, u_height_scale, u_light_elevation, u_light_radius);
+#endif
 }

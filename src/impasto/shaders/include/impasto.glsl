@@ -108,16 +108,23 @@ float impasto_visible_fraction(float elevation, float horizon, float radius)
     return (3.14159265 - acos(x) + x * sqrt(1.0 - x * x)) / 3.14159265;
 }
 
-// How much of a directional light a texel sees, from the horizon map (the renderer's horizons.comp or
-// horizons.frag: per azimuth, the steepest rise of the unscaled heights): the rise towards the light is
-// rises_a . weight_a + rises_b . weight_b (the two azimuths either side of the light's), at height scale
-// |s| (the map of -h for s < 0), and the light's disk of angular `radius` centred `elevation` high over it.
+// The horizon towards a directional light from the horizon map (the renderer's horizons.comp or
+// horizons.frag: per azimuth, the steepest rise of the unscaled heights), as the tangent of its
+// elevation: rises_a . weight_a + rises_b . weight_b (the two azimuths either side of the light's) at
+// height scale |s| (the map of -h for s < 0).
+float impasto_horizon_rise(vec4 rises_a, vec4 weight_a, vec4 rises_b, vec4 weight_b, float s)
+{
+    return abs(s) * (dot(rises_a, weight_a) + dot(rises_b, weight_b));
+}
+
+// How much of a directional light a texel sees, from the horizon map: the light's disk of angular
+// `radius` centred `elevation` high over the horizon of impasto_horizon_rise. (A light of no size is seen
+// where the rise is below tan(elevation), which needs no atan.)
 // impasto.heightfield.horizon_visibility computes the same in NumPy.
 float impasto_horizon_visibility(vec4 rises_a, vec4 weight_a, vec4 rises_b, vec4 weight_b, float s, float elevation,
                                  float radius)
 {
-    float rise = abs(s) * (dot(rises_a, weight_a) + dot(rises_b, weight_b));
-    return impasto_visible_fraction(elevation, atan(rise), radius);
+    return impasto_visible_fraction(elevation, atan(impasto_horizon_rise(rises_a, weight_a, rises_b, weight_b, s)), radius);
 }
 
 // How much of the light a point of the displaced plane sees past the relief (1 lit, 0 in shadow).
