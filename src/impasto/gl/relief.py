@@ -262,8 +262,7 @@ class ReliefPasses:
             if not self._occlusion_offsets:  # (the heightfield's shape alone decides them: a growing painting keeps them)
                 hh, hw = self.height.shape
                 self._occlusion_offsets = occlusion_offsets_define(hh, hw, self.aspect)
-            nearest = self.ctx.sampler(texture=self.height_texture, filter=(self._mgl.NEAREST, self._mgl.NEAREST),
-                                       repeat_x=False, repeat_y=False)
+            nearest = self._nearest(self.height_texture)
             try:
                 self._occlusion_rises[sign] = self._texel_pass(
                     "occlusion_horizons.frag", (self._occlusion_offsets,), {"u_height": nearest}, components=4, targets=2, u_sign=sign)
@@ -292,8 +291,7 @@ class ReliefPasses:
             self._sweep = ComputePass(self.ctx, "horizons.comp", (f"NEAR {HORIZON_NEAR}",))
         if not self._near_reads:  # (the heightfield's shape alone decides them)
             self._near_reads = horizon_near_define(cols_per_row)
-        nearest = self.ctx.sampler(texture=self.height_texture, filter=(self._mgl.NEAREST, self._mgl.NEAREST),
-                                   repeat_x=False, repeat_y=False)
+        nearest = self._nearest(self.height_texture)
         try:
             near = self._texel_pass("horizons_near.frag", (self._near_reads,), {"u_height": nearest}, components=4,
                                     targets=HORIZON_SLICES // 4, dtype="f2", u_sign=sign)
@@ -301,14 +299,20 @@ class ReliefPasses:
             nearest.clear(0)  # (unit 0 reads through its texture's own filter again)
             nearest.release()
         layers = self.ctx.texture_array((hw, hh, 4), 1, dtype="f2")
+        layers.filter = (self._mgl.NEAREST, self._mgl.NEAREST)  # (read at texel centres)
         lines = hh + hw + 1  # (at most, over the azimuths)
         made: list = []
         try:
             for group, first in enumerate(range(0, HORIZON_SLICES, 4)):
                 self._sweep.run((-(-lines // _SWEEP_GROUP), 4), {"u_height": self.height_texture}, {0: (layers, False, True)},
                                 u_first=first, u_sign=sign, u_cols_per_row=cols_per_row)
-                made.append(self._texel_pass("horizons_pack.frag", (), {"u_slices": layers, "u_near": near[group]},
-                                             components=4, dtype="f2"))
+                near_texels = self._nearest(near[group])
+                try:
+                    made.append(self._texel_pass("horizons_pack.frag", (), {"u_slices": layers, "u_near": near_texels},
+                                                 components=4, dtype="f2"))
+                finally:
+                    near_texels.clear(1)
+                    near_texels.release()
                 if group + 1 < len(near):
                     self._keep(near[group])  # (the next group's texture)
                 else:
@@ -321,6 +325,11 @@ class ReliefPasses:
         finally:
             layers.release()
         return made
+
+    def _nearest(self, texture):
+        """A sampler that reads ``texture`` nearest-texel with its edges clamped (a plain ``texture()`` read
+        at texel centres: on llvmpipe cheaper than ``texelFetch``); the caller clears and releases it."""
+        return self.ctx.sampler(texture=texture, filter=(self._mgl.NEAREST, self._mgl.NEAREST), repeat_x=False, repeat_y=False)
 
     def _sampled(self, sign: float) -> list:
         """The horizon map by sampling each ray (``horizons.frag``), every texel near and farther apart far,
