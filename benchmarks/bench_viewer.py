@@ -95,22 +95,36 @@ def main(argv=None) -> int:
             v._drag_button = v.wnd.mouse.left  # a button held: frames draw the drag grid
             rows.append((triangles, f"both, while dragging (grid {v.drag_grid})", timed(viewer_frame)))
             v._drag_button = None
-        # the light dragged (a button held: the drag grid; a new light each frame): shadows off, then on;
-        # with them on the first lights are marched and the horizon map is made once they would have paid
-        # for it (the warm-up frames here), every later light looked up
+        # the light dragged (a button held: the drag grid; a new light each frame), and the height scale
+        # changed every frame (the slider), with shadows and occlusion off and on, alternated in rounds.
+        # With them on the first lights are marched and the horizon map is made once they would have paid
+        # for it (the warm-up frames here), every later light and height scale looked up
         v._drag_button = v.wnd.mouse.left
-        for shadows in (False, True):
-            v.nav.settings = settings.replace(mode="both", shadows=shadows, occlusion=shadows)
+        scales = iter(0.05 + 1e-4 * k for k in range(1, 10 ** 6))
 
-            def dragged_light():
-                v.nav.move_light(6.0, 0.0)
-                viewer_frame()
+        def dragged_light():
+            v.nav.move_light(6.0, 0.0)
+            viewer_frame()
 
-            for _ in range(60 if shadows else 3):
-                dragged_light()
-            looked_up = " (from the horizon map)" if v.renderer.relief.has_horizons(settings.height_scale) else ""
-            rows.append((triangles, f"both, the light dragged, shadows and occlusion {'on' if shadows else 'off'}{looked_up}",
-                         timed(dragged_light)))
+        def new_height_scale():
+            v.nav.settings = v.nav.settings.replace(height_scale=next(scales))
+            viewer_frame()
+
+        v.nav.settings = settings.replace(mode="both", shadows=True, occlusion=True)
+        for _ in range(60):
+            dragged_light()
+        looked_up = " (from the horizon map)" if v.renderer.relief.has_horizons(settings.height_scale) else ""
+        drags = {("the light dragged", False): dragged_light, ("the light dragged", True): dragged_light,
+                 ("the height scale changed each frame", False): new_height_scale,
+                 ("the height scale changed each frame", True): new_height_scale}
+        times: dict = {key: [] for key in drags}
+        for _ in range(3):
+            for (what, shadows), fn in drags.items():
+                v.nav.settings = v.nav.settings.replace(shadows=shadows, occlusion=shadows)
+                times[(what, shadows)] += gpu_times(ctx, fn, max(3, args.frames // 3), warmup=1)
+        for what, shadows in drags:
+            label = f"both, {what}, shadows and occlusion on{looked_up}" if shadows else f"both, {what}, shadows and occlusion off"
+            rows.append((triangles, label, statistics.median(times[(what, shadows)])))
         v._drag_button = None
     v.pool.shutdown()
     v.renderer.release()
