@@ -40,7 +40,7 @@ from .recent import Recent
 __all__ = ["ReliefPasses", "HORIZON_COST", "HORIZON_MAX_TEXELS", "occlusion_offsets_define", "horizon_near_define"]
 
 #: Heightfields of more texels than this are always marched: the horizon map takes 64 bytes a texel
-#: (512 MB here, a 2896x2896 heightfield).
+#: (512 MB here, a 2896x2896 heightfield), and 80 while it is made (its near part and the swept layers).
 HORIZON_MAX_TEXELS = 8 * 1024 * 1024
 #: What making the horizon map costs, in steps of the march from every texel, by
 #: :attr:`ReliefPasses.horizon_method` (measured on llvmpipe at 1024x1024 against a march of 122 steps,
