@@ -242,7 +242,7 @@ class ReliefPasses:
         uniforms: dict[str, Any] = {"u_horizon_weight_a": tuple(weights[0]), **({"u_horizon_weight_b": tuple(weights[1])} if two else {}),
                                     "u_height_scale": float(settings.height_scale), "u_light_elevation": elevation,
                                     "u_light_radius": radius, "u_tan_elevation": float(np.tan(elevation))}
-        defines = ("TWO_TEXTURES",) * two + ("POINT_DISK",) * (radius <= 0.0)
+        defines = ("TWO_TEXTURES",) * two + ("HARD_SHADOWS",) * (radius <= 0.0)
         return self._texel_pass("horizon_visibility.frag", defines, textures, **uniforms)
 
     def occlusion(self, settings: RenderSettings):

@@ -2,7 +2,7 @@
 // A directional light's visibility past the relief (R32F, the heightfield's size; 1 lit, 0 in shadow)
 // looked up in the horizon map (horizons.comp or horizons.frag) instead of marched, texel by texel:
 // impasto_horizon_visibility. visibility.frag is the march it stands for. TWO_TEXTURES: the two azimuths
-// lie in two of the map's textures (else both in u_horizon_a). POINT_DISK: a light of no size, seen or not,
+// lie in two of the map's textures (else both in u_horizon_a). HARD_SHADOWS: a light of no size, seen or not,
 // where the rise is below u_tan_elevation (no atan: on llvmpipe a quarter of the pass). A light overhead is
 // never looked up (the renderer gives 1).
 #include "impasto.glsl"
@@ -15,7 +15,7 @@ uniform vec4 u_horizon_weight_b;
 uniform float u_height_scale;
 uniform float u_light_elevation; // radians
 uniform float u_light_radius;    // half the light's angular diameter, radians (0: a point)
-uniform float u_tan_elevation;   // POINT_DISK: tan(u_light_elevation)
+uniform float u_tan_elevation;   // HARD_SHADOWS: tan(u_light_elevation)
 out float f_visibility;
 
 void main()
@@ -27,7 +27,7 @@ void main()
     weight_b = u_horizon_weight_b;
 #endif
     vec4 a = texelFetch(u_horizon_a, p, 0);
-#ifdef POINT_DISK
+#ifdef HARD_SHADOWS
     f_visibility = impasto_horizon_rise(a, u_horizon_weight_a, b, weight_b, u_height_scale) < u_tan_elevation ? 1.0 : 0.0;
 #else
     f_visibility = impasto_horizon_visibility(a, u_horizon_weight_a, b, weight_b, u_height_scale, u_light_elevation, u_light_radius);
