@@ -150,6 +150,7 @@ class Renderer:
         self._programs: dict = {}
         self._meshes = Recent(lambda gm: gm.release())  # a viewer's grid slider visits many grids
         self._targets = Recent(self._release_target)  # (size, samples) -> (fbo, resolve): a resized window asks for many
+        self._views = Recent(lambda view: None)  # (camera, size, mesh, depth margin) -> View
 
     def set_surface(self, painting, height) -> None:
         """Draw another painting and heightfield of the same sizes from now on (a painting as it grows, a
@@ -279,11 +280,13 @@ class Renderer:
         return settings.size if settings.size is not None else (self.painting.shape[1], self.painting.shape[0])
 
     def view(self, settings: RenderSettings, size: tuple[int, int]) -> View:
+        """The camera framed on the settings' mesh at this output size, kept for the last few cameras
+        (framing a perspective one is a search: 1.5 ms a frame, which a moving light need not pay)."""
         gm = self.mesh(settings)
-        lo, hi = gm.mesh.bounds
         lo_h, hi_h = self.relief.height_range
         margin = abs(settings.height_scale) * max(abs(lo_h - settings.midlevel), abs(hi_h - settings.midlevel))
-        return frame_camera(settings.camera, lo, hi, size, depth_margin=margin)
+        key = (settings.camera, tuple(size), self._mesh_key(settings), margin)
+        return self._views.get(key, lambda: frame_camera(settings.camera, *gm.mesh.bounds, size, depth_margin=margin))
 
     def _surface_defines(self, settings: RenderSettings, view: View) -> tuple[str, ...]:
         d = []
