@@ -330,10 +330,25 @@ def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:
             progress(k, count)
 
     if kind == "folder":
-        files = []
-        for k, frame in enumerate(films):
-            files.append(outputs.write(Path(out) / _FRAME.format(k), png_bytes(frame, compress_level=3)))
-            tick(k + 1)
+        # each frame is encoded on a worker while the next one renders (Pillow's encoder lets go of the
+        # interpreter), one frame ahead at most, and written here in order
+        import concurrent.futures
+        from collections import deque
+
+        files: list[Path] = []
+        pending: deque = deque()
+
+        def write_done(keep: int) -> None:
+            while len(pending) > keep:
+                k, encoded = pending.popleft()
+                files.append(outputs.write(Path(out) / _FRAME.format(k), encoded.result()))
+                tick(k + 1)
+
+        with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+            for k, frame in enumerate(films):
+                pending.append((k, pool.submit(png_bytes, frame, compress_level=3)))
+                write_done(1)
+            write_done(0)
         return files
     if kind == ".gif":
         return [outputs.write(out, gif_bytes(films, fps, tick))]
