@@ -82,6 +82,28 @@ def _read_r32f(tex):
     return np.frombuffer(tex.read(), np.float32).reshape(h, w)[::-1]
 
 
+def test_shading_with_shadows_and_occlusion_reads_both_from_one_texture(renderer):
+    """With shadows and occlusion on the plane, the surface reads one RG texture: the light's visibility
+    and the occlusion side by side, the same numbers as the two passes' (marched and looked up); and the
+    picture is the one of the two read apart (shadows alone times what occlusion alone adds)."""
+    h = _strokes_and_bumps(48, 72)
+    r = renderer(np.full(h.shape + (3,), 128, np.uint8), h, horizons=True)
+    for horizons, size in ((False, 0.0), (True, 4.0)):
+        s = RenderSettings(mode="both", height_scale=0.1, light=Light.raking(30.0, 15.0), light_size=size)
+        tex = r.relief.shading(s, horizons=horizons)
+        w, hh = tex.size
+        got = np.frombuffer(tex.read(), np.float32).reshape(hh, w, 2)[::-1]
+        assert np.array_equal(got[..., 0], _read_r32f(r.relief.visibility(s, horizons=horizons)))
+        assert np.array_equal(got[..., 1], _read_r32f(r.relief.occlusion(s)))
+        assert (got[..., 0] < 0.5).mean() > 0.02 and (got[..., 1] < 0.9).mean() > 0.02  # shadows and occlusion in it
+    # the surface reads it: shadows and occlusion darken the picture as each does alone
+    s = RenderSettings(mode="both", height_scale=0.1, light=Light.raking(30.0, 15.0), size=(144, 96), material=Material(ambient=0.4))
+    both, shadows, occlusion, none = (r.render(s.replace(shadows=a, occlusion=b)).astype(float)
+                                      for a, b in ((True, True), (True, False), (False, True), (False, False)))
+    assert np.all(both <= shadows + 1) and np.all(both <= occlusion + 1)
+    assert (shadows - both).mean() > 0.5 and (occlusion - both).mean() > 0.5
+
+
 @pytest.mark.parametrize("light", [Light.raking(30.0, 12.0), Light.raking(200.0, 20.0), Light.point((0.3, -0.2, 0.15))],
                          ids=["raking", "other-side", "point"])
 @pytest.mark.parametrize("size", [0.0, 6.0])

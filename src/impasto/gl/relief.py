@@ -7,6 +7,8 @@ heightfield's size, one fragment per texel, made once for the settings it depend
   midlevel; the exact march of :func:`impasto.heightfield.light_visibility`;
 - ``occlusion``: ambient occlusion (R32F), per height scale (:func:`impasto.heightfield.ambient_occlusion`),
   from the occlusion horizons (``occlusion_horizons``: 8 directions, within its radius), once per relief;
+- ``shading``: the visibility and the occlusion side by side (RG32F), for a surface shaded with both
+  (one read a fragment instead of two), per light as the visibility is;
 - ``horizons``: the horizon map (eight RGBA16F textures, 32 azimuths), once per heightfield (and sign of
   the height scale), swept along lines by a compute shader (horizons.comp, with the first texels of each
   ray read in horizons_near.frag) or, without one, sampled along each texel's rays (horizons.frag): the
@@ -115,6 +117,7 @@ class ReliefPasses:
         self._spare: dict[tuple[int, str], list] = {}  # (components, dtype) -> textures the heightfield's size
         self._visibility = Recent(self._keep)  # light, scale, midlevel, size -> R32F texture
         self._occlusions = Recent(self._keep)  # height scale -> R32F texture
+        self._shadings = Recent(self._keep)  # the visibility's key -> RG32F texture (visibility, occlusion)
         self._horizons: dict[float, list] = {}  # sign of the height scale -> eight RGBA16F textures
         self._occlusion_rises: dict[float, list] = {}  # sign of the height scale -> two RGBA32F textures
         self._occlusion_offsets = ""  # occlusion_horizons.frag's OCCLUSION_OFFSETS define, made once
@@ -244,6 +247,25 @@ class ReliefPasses:
                                     "u_light_radius": radius, "u_tan_elevation": float(np.tan(elevation))}
         defines = ("TWO_TEXTURES",) * two + ("HARD_SHADOWS",) * (radius <= 0.0)
         return self._texel_pass("horizon_visibility.frag", defines, textures, **uniforms)
+
+    def shading(self, settings: RenderSettings, horizons: bool = False):
+        """The light's visibility (:meth:`visibility`) and the ambient occlusion (:meth:`occlusion`) in one
+        RG32F texture, for a surface shaded with both: one read a fragment instead of two (shading.frag),
+        made once per light, light size, height scale and midlevel from the two (the last few are kept)."""
+        visibility, occlusion = self.visibility(settings, horizons), self.occlusion(settings)
+        key = self._visibility_key(settings)
+
+        def made():
+            samplers = [self._nearest(visibility), self._nearest(occlusion)]
+            try:
+                return self._texel_pass("shading.frag", (), {"u_visibility": samplers[0], "u_occlusion": samplers[1]},
+                                        components=2)
+            finally:
+                for unit, sampler in enumerate(samplers):
+                    sampler.clear(unit)
+                    sampler.release()
+
+        return self._shadings.get(key, made)
 
     def occlusion(self, settings: RenderSettings):
         """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy
@@ -405,6 +427,7 @@ class ReliefPasses:
         passes: :meth:`_keep`); returns the gradient textures, released (they are mipmapped)."""
         self._visibility.clear()
         self._occlusions.clear()
+        self._shadings.clear()
         for made in (*self._horizons.values(), *self._occlusion_rises.values()):
             for tex in made:
                 self._keep(tex)

@@ -302,10 +302,13 @@ class Renderer:
             d.append("ORTHOGRAPHIC")
         if settings.shading == "normals":
             d.append("SHADING_NORMALS")
-        if self._shadowed(settings):
-            d.append("SHADOWS" if settings.mesh == "plane" else "SHADOWS_TANGENT")
-        if self._occluded(settings):
-            d.append("OCCLUSION")
+        if self._shadowed(settings) and self._occluded(settings) and settings.mesh == "plane":
+            d.append("SHADOWS_AND_OCCLUSION")  # (one texture holds both)
+        else:
+            if self._shadowed(settings):
+                d.append("SHADOWS" if settings.mesh == "plane" else "SHADOWS_TANGENT")
+            if self._occluded(settings):
+                d.append("OCCLUSION")
         return tuple(d)
 
     # ------------------------------------------------------------------ shadows and occlusion
@@ -345,8 +348,14 @@ class Renderer:
         slope = self.relief.gradient(settings.normal_filter) if settings.pixel_normals else None
         # the passes over the heightfield bind their own textures: made before the surface's are bound
         lit_plane = self._shadowed(settings) and settings.mesh == "plane" and settings.wireframe != "only"
-        visibility = self.relief.visibility(settings, horizons=self._horizon_shadows(settings)) if lit_plane else None
-        occlusion = self.relief.occlusion(settings) if self._occluded(settings) and settings.wireframe != "only" else None
+        occluded = self._occluded(settings) and settings.wireframe != "only"
+        visibility = occlusion = shading = None
+        if lit_plane and occluded:  # both in one texture (SHADOWS_AND_OCCLUSION)
+            shading = self.relief.shading(settings, horizons=self._horizon_shadows(settings))
+        elif lit_plane:
+            visibility = self.relief.visibility(settings, horizons=self._horizon_shadows(settings))
+        elif occluded:
+            occlusion = self.relief.occlusion(settings)
         if self._no_mipmaps and not self._magnified(settings, size):
             self._use_mipmaps()  # before the first draw that minifies: every such view samples them as always
         ctx.enable_direct(GL_FRAMEBUFFER_SRGB)
@@ -367,7 +376,10 @@ class Renderer:
             if slope is not None:  # pixel normals
                 slope.use(2)
                 set_uniform(surface, "u_gradient", 2)
-            if visibility is not None:
+            if shading is not None:
+                shading.use(3)
+                set_uniform(surface, "u_shading", 3)
+            elif visibility is not None:
                 visibility.use(3)
                 set_uniform(surface, "u_visibility", 3)
             elif self._shadowed(settings):  # SHADOWS_TANGENT: the ray marched per fragment

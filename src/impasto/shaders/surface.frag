@@ -3,8 +3,9 @@
 // framebuffer encodes the output. Defines: PIXEL_NORMALS (normal from the heightfield's slope texture),
 // FILTER_PAPER (the paper's normal formula instead), POINT_LIGHT, ORTHOGRAPHIC, SHADING_NORMALS,
 // SHADOWS (the light's visibility past the relief, from visibility.frag), OCCLUSION (the ambient
-// occlusion, from occlusion.frag): textures over the heightfield, sampled at v_uv; SHADOWS_TANGENT
-// (curved meshes: the shadow ray marched per fragment in the tangent frame, approximately).
+// occlusion, from occlusion.frag): textures over the heightfield, sampled at v_uv; SHADOWS_AND_OCCLUSION
+// (both from one texture, shading.frag's: one read instead of two); SHADOWS_TANGENT (curved meshes: the
+// shadow ray marched per fragment in the tangent frame, approximately).
 #include "impasto.glsl"
 #include "blinn_phong.glsl"
 
@@ -37,6 +38,9 @@ uniform int u_max_steps;
 #endif
 #ifdef OCCLUSION
 uniform sampler2D u_occlusion;
+#endif
+#ifdef SHADOWS_AND_OCCLUSION
+uniform sampler2D u_shading;   // (visibility, occlusion)
 #endif
 
 out vec4 f_color;
@@ -83,6 +87,11 @@ void main()
 #endif
 #ifdef OCCLUSION
     occlusion = texture(u_occlusion, v_uv).r;
+#endif
+#ifdef SHADOWS_AND_OCCLUSION
+    vec2 shading = texture(u_shading, v_uv).rg;
+    visibility = shading.r;
+    occlusion = shading.g;
 #endif
     f_color = vec4(blinn_phong_shadowed(n, l, v, decal, visibility, occlusion), 1.0);
 #endif
