@@ -90,7 +90,7 @@ def test_shading_with_shadows_and_occlusion_reads_both_from_one_texture(renderer
     r = renderer(np.full(h.shape + (3,), 128, np.uint8), h, horizons=True)
     for horizons, size in ((False, 0.0), (True, 4.0)):
         s = RenderSettings(mode="both", height_scale=0.1, light=Light.raking(30.0, 15.0), light_size=size)
-        tex = r.relief.shading(s, horizons=horizons)
+        tex = r.relief.visibility(s, horizons=horizons, occlusion=True)
         w, hh = tex.size
         got = np.frombuffer(tex.read(), np.float32).reshape(hh, w, 2)[::-1]
         assert np.array_equal(got[..., 0], _read_r32f(r.relief.visibility(s, horizons=horizons)))
@@ -340,7 +340,7 @@ def test_a_renderer_for_a_moving_light_draws_the_march_s_shadows_from_one_horizo
     for r in (looked_up, auto):
         made = r.relief.visibility
         monkeypatch.setattr(r.relief, "visibility",
-                            lambda s, horizons=False, r=r, made=made: calls[r].append(horizons) or made(s, horizons))
+                            lambda s, horizons=False, r=r, made=made, **kw: calls[r].append(horizons) or made(s, horizons, **kw))
     for scale, az, el, size, camera, bound in ((0.06, 30.0, 15.0, 0.0, "top", 32.0), (0.08, 200.0, 20.0, 4.0, "top", 35.0),
                                                (0.06, 100.0, 20.0, 2.0, "oblique", 35.0)):
         s = RenderSettings(mode="both", shadows=True, occlusion=False, height_scale=scale, light=Light.raking(az, el),
@@ -412,7 +412,7 @@ def test_a_film_takes_one_shadow_method_throughout(gl):
     try:
         asked = []
         made = r.relief.visibility
-        r.relief.visibility = lambda s, horizons=False: asked.append(horizons) or made(s, horizons)
+        r.relief.visibility = lambda s, horizons=False, **kw: asked.append(horizons) or made(s, horizons, **kw)
         tall = frame_settings(RenderSettings(shadows=True, height_scale=0.3, light=Light.raking(0.0, 10.0), size=(72, 48)), "light", 40)
         low = frame_settings(RenderSettings(shadows=True, height_scale=0.02, size=(72, 48)), "light", 6)
         assert r.relief.horizons_pay_for(tall) and not r.relief.horizons_pay_for(low)

@@ -7,8 +7,8 @@ heightfield's size, one fragment per texel, made once for the settings it depend
   midlevel; the exact march of :func:`impasto.heightfield.light_visibility`;
 - ``occlusion``: ambient occlusion (R32F), per height scale (:func:`impasto.heightfield.ambient_occlusion`),
   from the occlusion horizons (``occlusion_horizons``: 8 directions, within its radius), once per relief;
-- ``shading``: the visibility and the occlusion side by side (RG32F), for a surface shaded with both
-  (one read a fragment instead of two), per light as the visibility is;
+- the visibility and the occlusion side by side (RG32F), for a surface shaded with both (one read a
+  fragment instead of two), made as the visibility is by the same passes;
 - ``horizons``: the horizon map (eight RGBA16F textures, 32 azimuths), once per heightfield (and sign of
   the height scale), swept along lines by a compute shader (horizons.comp, with the first texels of each
   ray read in horizons_near.frag) or, without one, sampled along each texel's rays (horizons.frag): the
@@ -117,7 +117,7 @@ class ReliefPasses:
         self._spare: dict[tuple[int, str], list] = {}  # (components, dtype) -> textures the heightfield's size
         self._visibility = Recent(self._keep)  # light, scale, midlevel, size -> R32F texture
         self._occlusions = Recent(self._keep)  # height scale -> R32F texture
-        self._shadings = Recent(self._keep)  # the visibility's key -> RG32F texture (visibility, occlusion)
+        self._shadings = Recent(self._keep)  # as _visibility, RG32F: (visibility, occlusion)
         self._horizons: dict[float, list] = {}  # sign of the height scale -> eight RGBA16F textures
         self._occlusion_rises: dict[float, list] = {}  # sign of the height scale -> two RGBA32F textures
         self._occlusion_offsets = ""  # occlusion_horizons.frag's OCCLUSION_OFFSETS define, made once
@@ -186,7 +186,8 @@ class ReliefPasses:
         and it fits (:meth:`horizons_fit`):
         a few lights, or lights high above a low relief, are marched; a light that keeps moving is not.
         A light marched already is kept either way."""
-        if self._visibility_key(settings) in self._visibility or not self.horizons_fit():
+        key = self._visibility_key(settings)
+        if key in self._visibility or key in self._shadings or not self.horizons_fit():
             return False
         cost = HORIZON_COST[self.horizon_method]
         return self.has_horizons(settings.height_scale) or self._marched_steps + self.march_steps(settings) > cost
@@ -206,26 +207,29 @@ class ReliefPasses:
         """Whether the horizon map for this height scale's sign is made."""
         return (1.0 if height_scale >= 0 else -1.0) in self._horizons
 
-    def visibility(self, settings: RenderSettings, horizons: bool = False):
+    def visibility(self, settings: RenderSettings, horizons: bool = False, occlusion: bool = False):
         """The light's visibility past the relief per heightfield texel (R32F), made once per light, light
         size, height scale and midlevel (the last few are kept: a dragged light): marched
         (visibility.frag), or with ``horizons`` for a directional light looked up in the horizon map
-        (horizon_visibility.frag; :meth:`horizons`, made once per relief), a pass of one or two reads a texel."""
+        (horizon_visibility.frag; :meth:`horizons`, made once per relief), a pass of one or two reads a texel.
+        With ``occlusion``, RG32F: the visibility and the ambient occlusion (:meth:`occlusion`) side by
+        side, the same numbers, for a surface shaded with both (one read a fragment instead of two)."""
         light = settings.light
         key = self._visibility_key(settings)
+        made = self._shadings if occlusion else self._visibility
         if horizons and isinstance(light, DirectionalLight):
-            return self._visibility.get(key, lambda: self._looked_up(settings, light))
+            return made.get(key, lambda: self._looked_up(settings, light, occlusion))
         point = isinstance(light, PointLight)
         vector = tuple(light.position) if isinstance(light, PointLight) else tuple(light.direction)
-        if key not in self._visibility and not point:
+        if key not in made and not point:
             self._marched_steps += self.march_steps(settings)
-        return self._visibility.get(key, lambda: self._texel_pass(
-            "visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
+        return made.get(key, lambda: self._visibility_pass(
+            settings, occlusion, "visibility.frag", ("POINT_LIGHT",) if point else (), {"u_height": self.height_texture},
             u_light=vector, u_height_scale=float(settings.height_scale), u_midlevel=float(settings.midlevel),
             u_aspect=self.aspect, u_z_max=self.z_max(settings),
             u_light_radius=float(np.radians(settings.light_size) / 2.0), u_max_steps=int(SHADOW_MAX_STEPS)))
 
-    def _looked_up(self, settings: RenderSettings, light: DirectionalLight):
+    def _looked_up(self, settings: RenderSettings, light: DirectionalLight, occlusion: bool):
         """The visibility of a directional light from the horizon map, texel by texel (horizon_visibility.frag,
         impasto.glsl's ``impasto_horizon_visibility``): the two azimuths either side of the light's
         (:func:`~impasto.heightfield.horizon_weights`), one texture read, or two where they lie in two of
@@ -233,7 +237,7 @@ class ReliefPasses:
         d = np.asarray(light.direction, np.float64)
         lxy = float(np.hypot(d[0], d[1]))
         if lxy < 1e-6:  # overhead: never shadowed
-            return self._texel_pass("constant.frag", (), {}, u_value=1.0)
+            return self._visibility_pass(settings, occlusion, "constant.frag", (), {}, u_value=1.0)
         maps = self.horizons(settings.height_scale)
         (k0, w0), (k1, w1) = horizon_weights(d)
         two = k0 // 4 != k1 // 4
@@ -246,26 +250,21 @@ class ReliefPasses:
                                     "u_height_scale": float(settings.height_scale), "u_light_elevation": elevation,
                                     "u_light_radius": radius, "u_tan_elevation": float(np.tan(elevation))}
         defines = ("TWO_TEXTURES",) * two + ("HARD_SHADOWS",) * (radius <= 0.0)
-        return self._texel_pass("horizon_visibility.frag", defines, textures, **uniforms)
+        return self._visibility_pass(settings, occlusion, "horizon_visibility.frag", defines, textures, **uniforms)
 
-    def shading(self, settings: RenderSettings, horizons: bool = False):
-        """The light's visibility (:meth:`visibility`) and the ambient occlusion (:meth:`occlusion`) in one
-        RG32F texture, for a surface shaded with both: one read a fragment instead of two (shading.frag),
-        made once per light, light size, height scale and midlevel from the two (the last few are kept)."""
-        visibility, occlusion = self.visibility(settings, horizons), self.occlusion(settings)
-        key = self._visibility_key(settings)
-
-        def made():
-            samplers = [self._nearest(visibility), self._nearest(occlusion)]
-            try:
-                return self._texel_pass("shading.frag", (), {"u_visibility": samplers[0], "u_occlusion": samplers[1]},
-                                        components=2)
-            finally:
-                for unit, sampler in enumerate(samplers):
-                    sampler.clear(unit)
-                    sampler.release()
-
-        return self._shadings.get(key, made)
+    def _visibility_pass(self, settings: RenderSettings, occlusion: bool, fragment: str, defines: tuple[str, ...],
+                         textures: dict, **uniforms):
+        """One of the passes that make the visibility (visibility_out.glsl); with ``occlusion``, the
+        occlusion beside it (WITH_OCCLUSION: RG32F), read through a nearest-texel sampler."""
+        if not occlusion:
+            return self._texel_pass(fragment, defines, textures, **uniforms)
+        occlusion_texels = self._nearest(self.occlusion(settings))
+        try:
+            return self._texel_pass(fragment, defines + ("WITH_OCCLUSION",), {**textures, "u_occlusion": occlusion_texels},
+                                    components=2, **uniforms)
+        finally:
+            occlusion_texels.clear(len(textures))
+            occlusion_texels.release()
 
     def occlusion(self, settings: RenderSettings):
         """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy

@@ -351,7 +351,7 @@ class Renderer:
         occluded = self._occluded(settings) and settings.wireframe != "only"
         visibility = occlusion = shading = None
         if lit_plane and occluded:  # both in one texture (SHADOWS_AND_OCCLUSION)
-            shading = self.relief.shading(settings, horizons=self._horizon_shadows(settings))
+            shading = self.relief.visibility(settings, horizons=self._horizon_shadows(settings), occlusion=True)
         elif lit_plane:
             visibility = self.relief.visibility(settings, horizons=self._horizon_shadows(settings))
         elif occluded:

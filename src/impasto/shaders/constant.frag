@@ -1,9 +1,10 @@
 #version 330
-// One value in every texel (R32F): a directional light overhead is seen everywhere.
+// The same visibility in every texel: a directional light overhead is seen everywhere (with
+// WITH_OCCLUSION, beside the occlusion: visibility_out.glsl).
+#include "visibility_out.glsl"
 uniform float u_value;
-out float f_value;
 
 void main()
 {
-    f_value = u_value;
+    write_visibility(u_value);
 }

@@ -4,8 +4,9 @@
 // impasto_horizon_visibility. visibility.frag is the march it stands for. TWO_TEXTURES: the two azimuths
 // lie in two of the map's textures (else both in u_horizon_a). HARD_SHADOWS: a light of no size, seen or not,
 // where the rise is below u_tan_elevation (no atan: on llvmpipe a quarter of the pass). A light overhead is
-// never looked up (the renderer gives 1).
+// never looked up (the renderer gives 1). WITH_OCCLUSION: the occlusion beside it (visibility_out.glsl).
 #include "impasto.glsl"
+#include "visibility_out.glsl"
 uniform sampler2D u_horizon_a;   // the map's texture with the azimuth below the light's
 uniform vec4 u_horizon_weight_a; // each azimuth's weight in its texture's channel
 #ifdef TWO_TEXTURES
@@ -16,7 +17,6 @@ uniform float u_height_scale;
 uniform float u_light_elevation; // radians
 uniform float u_light_radius;    // half the light's angular diameter, radians (0: a point)
 uniform float u_tan_elevation;   // HARD_SHADOWS: tan(u_light_elevation)
-out float f_visibility;
 
 void main()
 {
@@ -28,8 +28,8 @@ void main()
 #endif
     vec4 a = texelFetch(u_horizon_a, p, 0);
 #ifdef HARD_SHADOWS
-    f_visibility = impasto_horizon_rise(a, u_horizon_weight_a, b, weight_b, u_height_scale) < u_tan_elevation ? 1.0 : 0.0;
+    write_visibility(impasto_horizon_rise(a, u_horizon_weight_a, b, weight_b, u_height_scale) < u_tan_elevation ? 1.0 : 0.0);
 #else
-    f_visibility = impasto_horizon_visibility(a, u_horizon_weight_a, b, weight_b, u_height_scale, u_light_elevation, u_light_radius);
+    write_visibility(impasto_horizon_visibility(a, u_horizon_weight_a, b, weight_b, u_height_scale, u_light_elevation, u_light_radius));
 #endif
 }

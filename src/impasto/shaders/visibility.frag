@@ -3,8 +3,10 @@
 // heightfield's size; 1 lit, 0 in shadow): impasto_light_visibility per texel. Made once per light,
 // heightfield and height scale, then sampled by surface.frag at the texture coordinate.
 // POINT_LIGHT: u_light is the light's position (the direction differs per texel); else the unit
-// direction towards it. impasto.heightfield.light_visibility computes the same in NumPy.
+// direction towards it. impasto.heightfield.light_visibility computes the same in NumPy. WITH_OCCLUSION:
+// the occlusion beside it (visibility_out.glsl).
 #include "impasto.glsl"
+#include "visibility_out.glsl"
 uniform sampler2D u_height;
 uniform vec3 u_light;
 uniform float u_height_scale;
@@ -13,7 +15,6 @@ uniform float u_aspect;        // the plane's width; its height is 1
 uniform float u_z_max;         // the highest paint, object units: s (max h - midlevel)
 uniform float u_light_radius;  // half the light's angular diameter, radians
 uniform int u_max_steps;
-out float f_visibility;
 
 void main()
 {
@@ -28,6 +29,6 @@ void main()
     vec3 l = u_light;
     float reach = 1e30;
 #endif
-    f_visibility = impasto_light_visibility(u_height, uv, l, u_height_scale, u_midlevel, u_aspect, u_z_max, reach,
-                                            u_light_radius, u_max_steps);
+    write_visibility(impasto_light_visibility(u_height, uv, l, u_height_scale, u_midlevel, u_aspect, u_z_max, reach,
+                                              u_light_radius, u_max_steps));
 }
