@@ -4,8 +4,8 @@
 // FILTER_PAPER (the paper's normal formula instead), POINT_LIGHT, ORTHOGRAPHIC, SHADING_NORMALS,
 // SHADOWS (the light's visibility past the relief, from visibility.frag), OCCLUSION (the ambient
 // occlusion, from occlusion.frag): textures over the heightfield, sampled at v_uv; SHADOWS_AND_OCCLUSION
-// (both from one texture, made by the visibility pass: one read instead of two); SHADOWS_TANGENT (curved meshes: the
-// shadow ray marched per fragment in the tangent frame, approximately).
+// (both from one texture, made by the visibility pass: one read instead of two); SHADOWS_TANGENT
+// (curved meshes: the shadow ray marched per fragment in the tangent frame, approximately).
 #include "impasto.glsl"
 #include "blinn_phong.glsl"
 
