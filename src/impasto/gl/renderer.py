@@ -302,8 +302,8 @@ class Renderer:
             d.append("ORTHOGRAPHIC")
         if settings.shading == "normals":
             d.append("SHADING_NORMALS")
-        if self._shadowed(settings) and self._occluded(settings) and settings.mesh == "plane":
-            d.append("SHADOWS_AND_OCCLUSION")  # (one texture holds both)
+        if self._shaded_together(settings):
+            d.append("SHADOWS_AND_OCCLUSION")
         else:
             if self._shadowed(settings):
                 d.append("SHADOWS" if settings.mesh == "plane" else "SHADOWS_TANGENT")
@@ -329,6 +329,11 @@ class Renderer:
     def _occluded(settings: RenderSettings) -> bool:
         return settings.occlusion and settings.mode != "texture"
 
+    def _shaded_together(self, settings: RenderSettings) -> bool:
+        """Shadows and occlusion on the plane: both from one texture (the visibility's pass writes the
+        occlusion beside it), one read a fragment instead of two."""
+        return self._shadowed(settings) and self._occluded(settings) and settings.mesh == "plane"
+
     def _common_uniforms(self, prog, settings: RenderSettings, view: View, gm: _GpuMesh):
         set_uniform(prog, "u_view_proj", view.view_proj)
         set_uniform(prog, "u_height", 0)
@@ -347,14 +352,13 @@ class Renderer:
         gm = self.mesh(settings)
         slope = self.relief.gradient(settings.normal_filter) if settings.pixel_normals else None
         # the passes over the heightfield bind their own textures: made before the surface's are bound
-        lit_plane = self._shadowed(settings) and settings.mesh == "plane" and settings.wireframe != "only"
-        occluded = self._occluded(settings) and settings.wireframe != "only"
+        shaded = settings.wireframe != "only"  # (the surface is drawn)
         visibility = occlusion = shading = None
-        if lit_plane and occluded:  # both in one texture (SHADOWS_AND_OCCLUSION)
+        if shaded and self._shaded_together(settings):
             shading = self.relief.visibility(settings, horizons=self._horizon_shadows(settings), occlusion=True)
-        elif lit_plane:
+        elif shaded and self._shadowed(settings) and settings.mesh == "plane":
             visibility = self.relief.visibility(settings, horizons=self._horizon_shadows(settings))
-        elif occluded:
+        elif shaded and self._occluded(settings):
             occlusion = self.relief.occlusion(settings)
         if self._no_mipmaps and not self._magnified(settings, size):
             self._use_mipmaps()  # before the first draw that minifies: every such view samples them as always
