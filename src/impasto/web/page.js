@@ -397,12 +397,16 @@
       return this.gradients.get(filter);
     }
     lightOf(s) { return s.light.kind === "point" ? s.light.position : s.light.direction; }
-    visibilityOf(s) {
+    // the light's visibility; with `occlusion`, the occlusion beside it (two channels: the surface's
+    // SHADOWS_AND_OCCLUSION reads both at once, as the renderer's ReliefPasses.visibility does)
+    visibilityOf(s, occlusion = false) {
       const aspect = DATA.painting.width / DATA.painting.height;
-      return recent(this.visibility, JSON.stringify([s.light, s.height_scale, s.midlevel, s.light_size]), () =>
-        texelPass("visibility.frag", s.light.kind === "point" ? ["POINT_LIGHT"] : [], { u_height: this.texture }, {
+      const defines = (s.light.kind === "point" ? ["POINT_LIGHT"] : []).concat(occlusion ? ["WITH_OCCLUSION"] : []);
+      const textures = occlusion ? { u_height: this.texture, u_occlusion: [this.occlusionOf(s), nearest] } : { u_height: this.texture };
+      return recent(this.visibility, JSON.stringify([s.light, s.height_scale, s.midlevel, s.light_size, occlusion]), () =>
+        texelPass("visibility.frag", defines, textures, {
           u_light: this.lightOf(s), u_height_scale: s.height_scale, u_midlevel: s.midlevel, u_aspect: aspect, u_z_max: this.zMax(s),
-          u_light_radius: rad(s.light_size) / 2, u_max_steps: { int: FACTS.shadow_max_steps } }, floatTargets ? 1 : "unorm"));
+          u_light_radius: rad(s.light_size) / 2, u_max_steps: { int: FACTS.shadow_max_steps } }, occlusion ? 2 : floatTargets ? 1 : "unorm"));
     }
     occlusionOf(s) {
       const sign = s.height_scale >= 0 ? 1 : -1;
@@ -486,8 +490,9 @@
     const view = viewOf(s, size);
     const m = meshFor(s.grid ?? FACTS.default_grid);
     const slope = normals ? relief.gradient(s.normal_filter) : null;
-    const visibility = shadows ? relief.visibilityOf(s) : null;
-    const occlusion = occluded ? relief.occlusionOf(s) : null;
+    const together = shadows && occluded; // both from one texture (SHADOWS_AND_OCCLUSION)
+    const visibility = shadows ? relief.visibilityOf(s, together) : null;
+    const occlusion = occluded && !together ? relief.occlusionOf(s) : null;
     if (!magnified(s, size) && !decalMipmaps) { // mipmaps when a view first minifies (the renderer's rule)
       gl.bindTexture(gl.TEXTURE_2D, decal);
       gl.generateMipmap(gl.TEXTURE_2D);
@@ -515,8 +520,9 @@
     if (s.light.kind === "point") defines.push("POINT_LIGHT");
     if (view.orthographic) defines.push("ORTHOGRAPHIC");
     if (s.shading === "normals") defines.push("SHADING_NORMALS");
-    if (shadows) defines.push("SHADOWS");
-    if (occluded) defines.push("OCCLUSION");
+    if (together) defines.push("SHADOWS_AND_OCCLUSION");
+    else if (shadows) defines.push("SHADOWS");
+    else if (occluded) defines.push("OCCLUSION");
     const p = program("surface.vert", "surface.frag", defines);
     gl.useProgram(p);
     const bind = (unitIndex, tex) => { gl.activeTexture(gl.TEXTURE0 + unitIndex); gl.bindTexture(gl.TEXTURE_2D, tex); };
@@ -528,7 +534,7 @@
     uniforms(p, {
       u_view_proj: { matrix: matmul(view.proj, view.view) }, u_height: { sampler: 0 }, u_height_scale: s.height_scale,
       u_midlevel: s.midlevel, u_vertex_step: m.step, u_decal: { sampler: 1 }, u_gradient: { sampler: 2 }, u_visibility: { sampler: 3 },
-      u_occlusion: { sampler: 4 }, u_ambient: mat.ambient, u_diffuse: mat.diffuse, u_specular: mat.specular, u_shininess: mat.shininess,
+      u_shading: { sampler: 3 }, u_occlusion: { sampler: 4 }, u_ambient: mat.ambient, u_diffuse: mat.diffuse, u_specular: mat.specular, u_shininess: mat.shininess,
       u_blend: mat.blend, u_unpainted: mat.unpainted, u_light: relief.lightOf(s),
       u_eye: view.orthographic ? mul(view.forward, -1) : view.eye,
     });
