@@ -46,7 +46,7 @@ __all__ = ["ReliefPasses", "HORIZON_COST", "HORIZON_MAX_TEXELS", "occlusion_offs
 HORIZON_MAX_TEXELS = 8 * 1024 * 1024
 #: What making the horizon map costs, in steps of the march from every texel, by
 #: :attr:`ReliefPasses.horizon_method` (measured on llvmpipe at 1024x1024 against a march of 122 steps,
-#: 0.18 s): "sweep" walks each texel once per azimuth and reads the texels within 6 of it along the rays
+#: 0.14-0.18 s): "sweep" walks each texel once per azimuth and reads the texels within 6 of it along the rays
 #: (0.53-0.60 s); "rays" reads 32 azimuths of about 35 samples each (3.9 s).
 HORIZON_COST = {"sweep": 400, "rays": 3000}
 #: ``horizons.comp``'s workgroup: its ``local_size_x``.

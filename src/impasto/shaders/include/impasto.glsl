@@ -148,17 +148,21 @@ float impasto_light_visibility(sampler2D heights, vec2 uv, vec3 l, float s, floa
     float low = max(elevation - radius, 1e-3);
     float far = min(reach, (z_max - z0) / tan(low));
     int steps = int(min(ceil(far / step_len), float(max_steps)));
-    float best = -1e30;
+    vec2 ray = vec2(d.x / aspect, d.y) * step_len;  // one step, in texture coordinates
+    // the steepest rise so far, num / (den step_len), kept as a fraction: no division a step (a seventh
+    // of the march on llvmpipe)
+    float num = -1e30, den = 1.0;
     for (int k = 1; k <= steps; ++k) {
-        float t = float(k) * step_len;
-        vec2 q = uv + vec2(d.x / aspect, d.y) * t;
+        vec2 q = uv + ray * float(k);
         if (q.x < 0.0 || q.x > 1.0 || q.y < 0.0 || q.y > 1.0) {
             break;
         }
-        float zq = s * (textureLod(heights, q, 0.0).r - midlevel);
-        best = max(best, (zq - z0) / t);
+        float rise = s * (textureLod(heights, q, 0.0).r - midlevel) - z0;
+        bool steeper = rise * den > num * float(k);
+        num = steeper ? rise : num;
+        den = steeper ? float(k) : den;
     }
-    return impasto_visible_fraction(elevation, atan(best), radius);
+    return impasto_visible_fraction(elevation, atan(num / (den * step_len)), radius);
 }
 
 // sRGB transfer functions (IEC 61966-2-1).
