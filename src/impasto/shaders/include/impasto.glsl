@@ -197,14 +197,17 @@ float impasto_light_visibility_frame(sampler2D heights, vec2 uv, vec3 l, vec3 no
     float z0 = s * (textureLod(heights, uv, 0.0).r - midlevel);
     float low = max(elevation - radius, 1e-3);
     int steps = int(min(ceil((z_max - z0) / tan(low) / step_len), float(max_steps)));
-    float best = -1e30;
+    vec2 ray = duv * step_len;  // one step, in texture coordinates
+    float num = -1e30, den = 1.0;  // the steepest rise so far, num / (den step_len), as in impasto_light_visibility
     for (int k = 1; k <= steps; ++k) {
-        float t = float(k) * step_len;
-        vec2 q = uv + duv * t;
+        vec2 q = uv + ray * float(k);
         if (q.x < 0.0 || q.x > 1.0 || q.y < 0.0 || q.y > 1.0) {
             break;
         }
-        best = max(best, (s * (textureLod(heights, q, 0.0).r - midlevel) - z0) / t);
+        float rise = s * (textureLod(heights, q, 0.0).r - midlevel) - z0;
+        bool steeper = rise * den > num * float(k);
+        num = steeper ? rise : num;
+        den = steeper ? float(k) : den;
     }
-    return impasto_visible_fraction(elevation, atan(best), radius);
+    return impasto_visible_fraction(elevation, atan(num / (den * step_len)), radius);
 }
