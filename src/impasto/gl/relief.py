@@ -18,6 +18,7 @@ heightfield's size, one fragment per texel, made once for the settings it depend
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from typing import Any, Callable
 
 import numpy as np
@@ -258,13 +259,9 @@ class ReliefPasses:
         occlusion beside it (WITH_OCCLUSION: RG32F), read through a nearest-texel sampler."""
         if not occlusion:
             return self._texel_pass(fragment, defines, textures, **uniforms)
-        occlusion_texels = self._nearest(self.occlusion(settings))
-        try:
+        with self._sampler(self.occlusion(settings)) as occlusion_texels:
             return self._texel_pass(fragment, defines + ("WITH_OCCLUSION",), {**textures, "u_occlusion": occlusion_texels},
                                     components=2, **uniforms)
-        finally:
-            occlusion_texels.clear(len(textures))
-            occlusion_texels.release()
 
     def occlusion(self, settings: RenderSettings):
         """The ambient occlusion per heightfield texel (R32F, occlusion.frag, the NumPy
@@ -283,13 +280,9 @@ class ReliefPasses:
             if not self._occlusion_offsets:  # (the heightfield's shape alone decides them: a growing painting keeps them)
                 hh, hw = self.height.shape
                 self._occlusion_offsets = occlusion_offsets_define(hh, hw, self.aspect)
-            nearest = self._nearest(self.height_texture)
-            try:
+            with self._sampler(self.height_texture) as nearest:
                 self._occlusion_rises[sign] = self._texel_pass(
                     "occlusion_horizons.frag", (self._occlusion_offsets,), {"u_height": nearest}, components=4, targets=2, u_sign=sign)
-            finally:
-                nearest.clear(0)  # (unit 0 reads through its texture's own filter again)
-                nearest.release()
         return self._occlusion_rises[sign]
 
     def horizons(self, sign: float = 1.0) -> list:
@@ -312,13 +305,9 @@ class ReliefPasses:
             self._sweep = ComputePass(self.ctx, "horizons.comp", (f"NEAR {HORIZON_NEAR}",))
         if not self._near_reads:  # (the heightfield's shape alone decides them)
             self._near_reads = horizon_near_define(cols_per_row)
-        nearest = self._nearest(self.height_texture)
-        try:
+        with self._sampler(self.height_texture) as nearest:
             near = self._texel_pass("horizons_near.frag", (self._near_reads,), {"u_height": nearest}, components=4,
                                     targets=HORIZON_SLICES // 4, dtype="f2", u_sign=sign)
-        finally:
-            nearest.clear(0)  # (unit 0 reads through its texture's own filter again)
-            nearest.release()
         layers = self.ctx.texture_array((hw, hh, 4), 1, dtype="f2")
         layers.filter = (self._mgl.NEAREST, self._mgl.NEAREST)  # (read at texel centres)
         lines = hh + hw + 1  # (at most, over the azimuths)
@@ -327,13 +316,9 @@ class ReliefPasses:
             for group, first in enumerate(range(0, HORIZON_SLICES, 4)):
                 self._sweep.run((-(-lines // _SWEEP_GROUP), 4), {"u_height": self.height_texture}, {0: (layers, False, True)},
                                 u_first=first, u_sign=sign, u_cols_per_row=cols_per_row)
-                near_texels = self._nearest(near[group])
-                try:
+                with self._sampler(near[group]) as near_texels:
                     made.append(self._texel_pass("horizons_pack.frag", (), {"u_slices": layers, "u_near": near_texels},
                                                  components=4, dtype="f2"))
-                finally:
-                    near_texels.clear(1)
-                    near_texels.release()
                 if group + 1 < len(near):
                     self._keep(near[group])  # (the next group's texture)
                 else:
@@ -347,10 +332,18 @@ class ReliefPasses:
             layers.release()
         return made
 
-    def _nearest(self, texture):
-        """A sampler that reads ``texture`` nearest-texel with its edges clamped (a plain ``texture()`` read
-        at texel centres: on llvmpipe cheaper than ``texelFetch``); the caller clears and releases it."""
-        return self.ctx.sampler(texture=texture, filter=(self._mgl.NEAREST, self._mgl.NEAREST), repeat_x=False, repeat_y=False)
+    @contextmanager
+    def _sampler(self, texture, filter: tuple | None = None):
+        """A sampler that reads ``texture`` with its edges clamped, for the passes drawn while it is held,
+        through ``filter`` (default nearest-texel: a plain ``texture()`` read at texel centres, on llvmpipe
+        cheaper than ``texelFetch``); the texture's own filter stays as other passes read it. Released
+        after (OpenGL unbinds a deleted sampler from every unit it was bound to)."""
+        nearest = (self._mgl.NEAREST, self._mgl.NEAREST)
+        sampler = self.ctx.sampler(texture=texture, filter=filter or nearest, repeat_x=False, repeat_y=False)
+        try:
+            yield sampler
+        finally:
+            sampler.release()
 
     def _sampled(self, sign: float) -> list:
         """The horizon map by sampling each ray (``horizons.frag``), every texel near and farther apart far,
@@ -359,18 +352,12 @@ class ReliefPasses:
         if not self._height_mipmaps:  # the far samples read means: mipmaps of the height texture itself
             self.height_texture.build_mipmaps()
             self._height_mipmaps = True
-        # read through a sampler with a mipmap filter (whole levels: one bilinear read), on unit 0, the
-        # pass's first texture; the height texture's own filter stays as the other passes read it
-        means = self.ctx.sampler(texture=self.height_texture, filter=(self._mgl.LINEAR_MIPMAP_NEAREST, self._mgl.LINEAR),
-                                 repeat_x=False, repeat_y=False)
-        try:
+        # read through a mipmap filter (whole levels: one bilinear read)
+        with self._sampler(self.height_texture, (self._mgl.LINEAR_MIPMAP_NEAREST, self._mgl.LINEAR)) as means:
             return self._texel_pass(
                 "horizons.frag", (), {"u_height": means}, components=4, targets=HORIZON_SLICES // 4, dtype="f2",
                 u_aspect=self.aspect, u_sign=sign, u_h_max=float((sign * self.height).max()),
                 u_dense=float(HORIZON_DENSE), u_growth=float(HORIZON_GROWTH), u_far=horizon_reach(hh, hw))
-        finally:
-            means.clear(0)
-            means.release()
 
     def read_horizons(self, sign: float = 1.0) -> np.ndarray:
         """The horizon map (:meth:`horizons`) as an (H, W, :data:`~impasto.heightfield.HORIZON_SLICES`) float32
