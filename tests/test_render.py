@@ -93,6 +93,19 @@ def test_grazing_silhouette_grows_with_height_scale_only_when_displaced(renderer
         assert 0 < c[0] < c[1] < c[2], (mode, c)
 
 
+def test_a_renderer_frames_each_height_scale_as_a_fresh_one_does(renderer):
+    """The views a renderer keeps follow the height scale (its depth range grows with the relief): a
+    tall relief drawn after a low one at the same camera is the picture a fresh renderer draws of it."""
+    h = np.random.default_rng(6).random((64, 96)).astype(np.float32)
+    painting = np.full((64, 96, 3), 200, np.uint8)
+    kept, fresh = renderer(painting, h), renderer(painting, h)
+    base = RenderSettings(size=(240, 160), samples=1, background=BLACK, camera=Camera("grazing", distance=1.2),
+                          mode="displacement", shadows=False, occlusion=False)
+    kept.render(base.replace(height_scale=0.01))
+    tall = base.replace(height_scale=0.6)
+    assert np.array_equal(kept.render(tall), fresh.render(tall))
+
+
 def test_16bit_heights_shade_smoother_than_8bit(renderer):
     rows, cols = 128, 128
     y, x = np.mgrid[0:rows, 0:cols]
