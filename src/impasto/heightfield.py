@@ -253,7 +253,8 @@ def occlusion_offsets(rows: int, cols: int, aspect: float | None = None, directi
     samples`` fetches a texel at any size). The renderer's occlusion pass reads the same table."""
     a = cols / rows if aspect is None else aspect
     reach = max(1.0, radius * rows)  # texels (square texels: a / cols = 1 / rows)
-    distances = np.unique(np.round(np.geomspace(1.0, reach, num=max(1, min(samples, int(math.ceil(reach)))))))
+    # (sorted and deduplicated in Python: np.unique imports numpy.ma, 11 ms of every render's start)
+    distances = sorted(set(np.round(np.geomspace(1.0, reach, num=max(1, min(samples, int(math.ceil(reach)))))).tolist()))
     out = np.zeros((directions, len(distances), 3), np.float64)
     for k in range(directions):
         ang = 2 * math.pi * k / directions
