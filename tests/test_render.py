@@ -247,6 +247,33 @@ def test_renderer_keeps_only_recent_meshes_and_targets(gl):
         r.release()
 
 
+def test_a_view_the_painting_fills_straight_down_is_drawn_single_sampled(gl):
+    """Multisampling smooths edges, and a straight-down view that the flat plane fills edge to edge has
+    none but the diagonal its two triangles share: it is drawn with one sample (the same picture as
+    --samples 1), while every view that shows an edge keeps its samples."""
+    from impasto.gl import Renderer
+    from impasto.scene import Camera, RenderSettings
+
+    h, _, _ = sine_height(60, 90)
+    painting = np.random.default_rng(2).integers(0, 256, (60, 90, 3), dtype=np.uint8)
+    r = Renderer(painting, h)
+    try:
+        s = RenderSettings(height_scale=0.05)
+        for size, camera in (((90, 60), Camera("top")), ((45, 30), Camera("top")), ((90, 90), Camera("top", zoom=1.5))):
+            view = s.replace(camera=camera, size=size)
+            assert r.edgeless(view, size), (size, camera)
+            assert np.array_equal(r.render(view), r.render(view.replace(samples=1)))
+        # the background shows (another shape, zoomed out by a third of a pixel, turned), or the view is
+        # not straight down: its edges are smoothed, and the picture differs from one sample's
+        for size, camera in (((91, 60), Camera("top")), ((90, 60), Camera("top", zoom=0.995)),
+                             ((90, 60), Camera("top", azimuth=-80.0, zoom=1.2)), ((90, 60), Camera("oblique"))):
+            view = s.replace(camera=camera, size=size)
+            assert not r.edgeless(view, size), (size, camera)
+            assert not np.array_equal(r.render(view), r.render(view.replace(samples=1))), (size, camera)
+    finally:
+        r.release()
+
+
 def test_a_straight_down_view_draws_the_same_without_the_grid(gl):
     """The top view under a directional light needs neither the displaced grid nor mipmaps: the fast path
     (two triangles, level 0) gives the grid's picture but for float rounding, and other views keep both."""

@@ -251,7 +251,8 @@ class RenderSettings:
     size : (int, int) or None
         Output (width, height) in pixels; None: the painting's own size.
     samples : int
-        Multisampling samples per pixel (1 = none).
+        Multisampling samples per pixel (1 = none). A straight-down view that the flat plane fills edge to
+        edge has no edges to smooth and is drawn with one (:meth:`impasto.gl.Renderer.edgeless`).
     wireframe : {"off", "overlay", "only"}
     background : (float, float, float)
         sRGB in [0, 1].

@@ -266,7 +266,7 @@ def test_a_failed_render_leaves_the_gl_context_clean(gl, tmp_path):
     with pytest.raises(ImpastoError, match="16384"):
         impasto.render(np.zeros((2, 16400, 3), np.uint8), np.zeros((4, 4)), samples=1, size=(8, 8))
     with pytest.raises(ImpastoError, match="--samples 1"):
-        impasto.render(np.zeros((4, 4, 3), np.uint8), np.zeros((4, 4)), size=(16384, 16384))
+        impasto.render(np.zeros((4, 4, 3), np.uint8), np.zeros((4, 4)), size=(16384, 16384), camera="oblique")
     assert (impasto.render(*args, mode="texture", samples=1) == before).all()
 
 

@@ -242,11 +242,38 @@ class Renderer:
         most 1 level in about 0.1 % of pixels, where the grid's triangle edges were). The displaced
         mesh's own vertex normals (``displacement``), point lights, wireframes and other meshes keep it.
         """
-        c = settings.camera.resolved()
-        if not (c.orthographic and c.elevation == 90.0 and settings.mesh == "plane" and settings.wireframe == "off"
-                and isinstance(settings.light, DirectionalLight) and settings.mode != "displacement"):
+        if not Renderer._flat(settings):
             return settings
         return settings.replace(mode="normal" if settings.pixel_normals else "texture", grid=1)
+
+    @staticmethod
+    def _flat(settings: RenderSettings) -> bool:
+        """Whether :meth:`flat_equivalent` draws these settings on the two-triangle plane."""
+        c = settings.camera.resolved()
+        return (c.orthographic and c.elevation == 90.0 and settings.mesh == "plane" and settings.wireframe == "off"
+                and isinstance(settings.light, DirectionalLight) and settings.mode != "displacement")
+
+    def edgeless(self, settings: RenderSettings, size: tuple[int, int]) -> bool:
+        """Whether the frame shows no edge to smooth: the flat plane (:meth:`flat_equivalent`) covering
+        every pixel, its two triangles meeting along a diagonal where both shade each pixel at its
+        centre. Multisampling such a frame changes nothing (at most 1 level in a few pixels, the
+        resolve's rounding), so it is drawn with one sample: the resolve's first use costs llvmpipe
+        about 50 ms in every process, and each multisampled frame more than a single-sampled one."""
+        if not self._flat(settings):
+            return False
+        view = self.view(self.flat_equivalent(settings), size)
+        a = self.aspect / 2.0
+        corners = np.array([[-a, -0.5, 0.0, 1.0], [a, -0.5, 0.0, 1.0], [a, 0.5, 0.0, 1.0], [-a, 0.5, 0.0, 1.0]])
+        clip = corners @ view.view_proj.T
+        quad = clip[:, :2] / clip[:, 3:4]  # the plane's corners in normalised device coordinates, in order
+        # every sample of every pixel inside the plane: the frame's corners, 0.1 pixel in (the nearest
+        # sample of a 4x pattern lies 1/8 pixel from the pixel's edge), within the convex quad
+        inset = 1.0 - 0.2 / np.asarray(size, np.float64)
+        frame = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * inset
+        edges = np.roll(quad, -1, axis=0) - quad
+        rel = frame[:, None, :] - quad[None, :, :]
+        cross = edges[None, :, 0] * rel[:, :, 1] - edges[None, :, 1] * rel[:, :, 0]  # (frame corner, edge)
+        return bool((cross >= 0).all() or (cross <= 0).all())
 
     def _target(self, size: tuple[int, int], samples: int):
         def make():
@@ -431,6 +458,8 @@ class Renderer:
             raise InputError(f"settings must be an impasto.RenderSettings; got {type(settings).__name__}")
         size = self.output_size(settings)
         samples = min(int(settings.samples), int(self.ctx.max_samples)) if settings.samples > 1 else 0
+        if samples and self.edgeless(settings, size):
+            samples = 0  # nothing to smooth
         check_target_size(self.ctx, size, samples)
         clear_errors(self.ctx)  # an earlier failure's error must not be reported as this render's
         try:
