@@ -53,6 +53,8 @@ VIDEO_SUFFIXES = (".mp4", ".webm", ".gif")
 VIDEO_COLOUR = {"colorspace": "bt709", "color_primaries": "bt709", "color_trc": "iec61966-2-1", "range": "tv"}
 _CODECS = {".mp4": ("libx264", "yuv420p"), ".webm": ("libvpx-vp9", "yuv420p")}
 _FRAME = "frame_{:04d}.png"
+#: At most this many PNG frames are encoded at once (one a core).
+_ENCODERS = 8
 _FRAME_NAME = re.compile(r"^frame_\d{4,}\.png$")
 _INSTALL = "writing .mp4 and .webm needs imageio-ffmpeg: pip install 'impasto[video]' (or write .gif or a folder of PNGs)"
 
@@ -330,13 +332,15 @@ def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:
             progress(k, count)
 
     if kind == "folder":
-        # each frame is encoded on a worker while the next one renders (Pillow's encoder lets go of the
-        # interpreter), one frame ahead at most, and written here in order
+        # frames are encoded on workers, one a core (Pillow's encoder lets go of the interpreter), while
+        # the next ones render, as many ahead as there are workers, and written here in order
         import concurrent.futures
+        import os
         from collections import deque
 
         files: list[Path] = []
         pending: deque = deque()
+        workers = max(1, min(os.cpu_count() or 1, _ENCODERS))
 
         def write_done(keep: int) -> None:
             while len(pending) > keep:
@@ -344,10 +348,10 @@ def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:
                 files.append(outputs.write(Path(out) / _FRAME.format(k), encoded.result()))
                 tick(k + 1)
 
-        with concurrent.futures.ThreadPoolExecutor(max_workers=1) as pool:
+        with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
             for k, frame in enumerate(films):
                 pending.append((k, pool.submit(png_bytes, frame, compress_level=3)))
-                write_done(1)
+                write_done(workers)
             write_done(0)
         return files
     if kind == ".gif":
