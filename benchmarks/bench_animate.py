@@ -72,8 +72,8 @@ def _run(args, work: Path, w: int, h: int) -> None:
 def _shadows_or_not(args, work: Path) -> None:
     """The whole ``impasto animate --motion light`` (a fresh process, a PNG-frames film of the painting at
     its own size, so that no encoder's time hides the renderer's) with shadows and occlusion and without,
-    alternated; medians of the rounds. With shadows, the first frame's light is marched once and the
-    others come from the horizon map."""
+    alternated; medians of the rounds. With shadows, each frame's light is marched (24 lights over the
+    bundled painting's low relief cost less than the horizon map: ``ReliefPasses.horizons_pay_for``)."""
     import subprocess
     import sys
 
@@ -87,11 +87,41 @@ def _shadows_or_not(args, work: Path) -> None:
                            check=True, capture_output=True)
             times[shadows].append(time.perf_counter() - t)
     on, off = statistics.median(times["on"]), statistics.median(times["off"])
+    marches = _film_marches(args, work)
     print()
     print(f"| impasto animate --motion light, {args.frames} frames (PNG), the painting's size | seconds | x without |")
     print("|:---|---:|---:|")
     print(f"| shadows and occlusion off | {off:.2f} | 1.00 |")
     print(f"| shadows and occlusion on (the defaults) | {on:.2f} | {on / off:.2f} |")
+    print(f"| the floor: without, plus the film's {args.frames} shadow passes alone (timed in this process) | "
+          f"{off + marches:.2f} | {(off + marches) / off:.2f} |")
+
+
+def _film_marches(args, work: Path) -> float:
+    """Seconds the light sweep's shadow and occlusion passes take on their own, as the film makes them
+    (each frame's light marched, the occlusion beside it, the occlusion horizons once) in a fresh
+    renderer whose programs come from Mesa's shader cache, as a new process's do: the least that
+    shadows can add to the film."""
+    import impasto
+    from impasto.animate import frame_settings
+    from impasto.folder import resolve_inputs
+    from impasto.gl import Renderer
+
+    inputs = resolve_inputs(work / "painted")
+    settings = frame_settings(impasto.build_settings(height_scale=inputs.height_scale), "light", args.frames)
+    seconds = []
+    for _ in range(2):  # the first fills the shader cache
+        renderer = Renderer(inputs.painting, inputs.height)
+        try:
+            renderer.ctx.finish()
+            t = time.perf_counter()
+            for s in settings:
+                renderer.relief.visibility(s, occlusion=True)
+            renderer.ctx.finish()
+            seconds.append(time.perf_counter() - t)
+        finally:
+            renderer.release()
+    return seconds[-1]
 
 
 def _paint_film_and_repaint(args, work: Path) -> None:

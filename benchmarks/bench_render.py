@@ -162,11 +162,13 @@ def moving_light(args, painting, height, marched, fbo, size):
     steep = RenderSettings(light_size=4.0, light=Light.raking(135.0, 15.0))
     steeps = [steep.replace(height_scale=0.05 + 1e-5 * k) for k in range(1, 4)]  # (scales not seen before)
     march = statistics.median(sum((gpu_times(ctx, lambda s=s: marched.relief.visibility(s), 1, warmup=0) for s in steeps), []))
-    one_read = _one_read_pass(ctx, horizon.relief.horizons()[0], fbo)
+    # the floor pass writes into the kept light's own visibility, so that the frame waits for it as it
+    # waits for a lookup (llvmpipe finishes a pass before a draw samples what it wrote)
+    one_read = _one_read_pass(ctx, horizon.relief.horizons()[0], fbo, horizon.relief.visibility(lit(0), horizons=True))
     rows = {
         "`both`, no shadows": lambda: marched.draw(base, size),
         "+ shadows, the same light (its visibility kept: the floor of a light change)": lambda: horizon.draw(lit(0), size),
-        "+ shadows, the same light, and a pass of one read of the map a texel (the floor of a lookup)":
+        "+ shadows, the same light, its visibility remade by a pass of one read of the map a texel (the floor of a lookup)":
             lambda: (one_read(), horizon.draw(lit(0), size)),
         "+ shadows, a new light each frame, marched": lambda: marched.draw(lit(next(count)), size),
         "+ shadows, a new light each frame, horizon map": lambda: horizon.draw(lit(next(count)), size),
@@ -200,13 +202,11 @@ def moving_light(args, painting, height, marched, fbo, size):
     horizon.release()
 
 
-def _one_read_pass(ctx, texture, fbo):
-    """A pass over the heightfield that reads one texel of ``texture`` a texel into an R32F target and
+def _one_read_pass(ctx, texture, fbo, target):
+    """A pass over the heightfield that reads one texel of ``texture`` a texel into ``target`` (R32F) and
     does nothing else: the least any per-texel lookup of the horizon map costs."""
     import moderngl
 
-    w, h = texture.size
-    target = ctx.texture((w, h), 1, dtype="f4")
     out = ctx.framebuffer([target])
     prog = ctx.program(vertex_shader="#version 330\nvoid main() { vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));"
                                      " gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }",
