@@ -166,8 +166,8 @@ def add_render_options(p: argparse.ArgumentParser, *, figures: bool = False, vie
         g.add_argument("--background", type=_arg(lambda t: parse_color255("--background", t)), metavar="R,G,B",
                        help="background, sRGB 0..255 (e.g. 255,255,255 for white) or #rrggbb")
     g.add_argument("--samples", type=_ranged("--samples"), metavar="N",
-                   help=f"multisampling samples per pixel (default {samples_default}; a straight-down view that the painting "
-                        "fills has no edges to smooth and is drawn with one)")
+                   help=f"multisampling samples per pixel (default {samples_default}); a straight-down view that the painting "
+                        "fills has no edges to smooth and is drawn with one")
 
 
 def _render_options(args) -> dict:
