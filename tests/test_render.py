@@ -263,7 +263,7 @@ def test_a_view_the_painting_fills_straight_down_is_drawn_single_sampled(gl):
             view = s.replace(camera=camera, size=size)
             assert r.edgeless(view, size), (size, camera)
             assert np.array_equal(r.render(view), r.render(view.replace(samples=1)))
-        # the background shows (another shape, zoomed out by a third of a pixel, turned), or the view is
+        # the background shows (another shape, zoomed out by half a pixel, turned), or the view is
         # not straight down: its edges are smoothed, and the picture differs from one sample's
         for size, camera in (((91, 60), Camera("top")), ((90, 60), Camera("top", zoom=0.995)),
                              ((90, 60), Camera("top", azimuth=-80.0, zoom=1.2)), ((90, 60), Camera("oblique"))):
