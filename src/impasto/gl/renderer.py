@@ -261,9 +261,10 @@ class Renderer:
         about 50 ms in every process, and each multisampled frame more than a single-sampled one."""
         if not self._flat(settings):
             return False
-        view = self.view(self.flat_equivalent(settings), size)
-        a = self.aspect / 2.0
-        corners = np.array([[-a, -0.5, 0.0, 1.0], [a, -0.5, 0.0, 1.0], [a, 0.5, 0.0, 1.0], [-a, 0.5, 0.0, 1.0]])
+        flat = self.flat_equivalent(settings)
+        view = self.view(flat, size)
+        (x0, y0, z), (x1, y1, _) = self.mesh(flat).mesh.bounds  # (the undisplaced plane: one z)
+        corners = np.array([[x0, y0, z, 1.0], [x1, y0, z, 1.0], [x1, y1, z, 1.0], [x0, y1, z, 1.0]])
         clip = corners @ view.view_proj.T
         quad = clip[:, :2] / clip[:, 3:4]  # the plane's corners in normalised device coordinates, in order
         # every sample of every pixel inside the plane: the frame's corners, 0.1 pixel in (the nearest
