@@ -53,9 +53,9 @@ VIDEO_SUFFIXES = (".mp4", ".webm", ".gif")
 VIDEO_COLOUR = {"colorspace": "bt709", "color_primaries": "bt709", "color_trc": "iec61966-2-1", "range": "tv"}
 _CODECS = {".mp4": ("libx264", "yuv420p"), ".webm": ("libvpx-vp9", "yuv420p")}
 _FRAME = "frame_{:04d}.png"
+_FRAME_NAME = re.compile(r"^frame_\d{4,}\.png$")
 #: At most this many PNG frames are encoded at once (one a core).
 _ENCODERS = 8
-_FRAME_NAME = re.compile(r"^frame_\d{4,}\.png$")
 _INSTALL = "writing .mp4 and .webm needs imageio-ffmpeg: pip install 'impasto[video]' (or write .gif or a folder of PNGs)"
 
 
