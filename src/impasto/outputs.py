@@ -10,7 +10,13 @@ it has succeeded are they renamed into place:
 - a file is replaced by one ``rename``: a reader sees the old file or the new one, never a mix;
 - a folder switches as a whole: the new folder takes over the files of the old one that the command
   does not own (hard links, so nothing is copied), and the two are exchanged in one step
-  (``renameat2(RENAME_EXCHANGE)`` on Linux; elsewhere two renames in a row), then the old one is removed.
+  (``renameat2(RENAME_EXCHANGE)`` on Linux; elsewhere two renames in a row), then the old one is removed;
+- a folder that is a mount point (a container's ``/out``, a USB stick's root) or holds one anywhere
+  inside it (another file system mounted in it) cannot move as a whole without moving or emptying that
+  file system: it is written *in place* instead, its staging folder inside it, and each file the command
+  owns is replaced by one ``rename``; what is mounted in it is never moved, copied or removed.
+
+Removing a folder (an old one, a staging one) never descends into another file system.
 
 On any failure (an error, Ctrl-C, SIGTERM, SIGHUP) the staging copies are removed and every earlier
 output is as it was. A process killed outright (SIGKILL, power loss) leaves its staging copies as hidden
@@ -33,7 +39,8 @@ from typing import Iterable
 
 from .errors import InputError, OutputError
 
-__all__ = ["Outputs", "write_file", "clean_leftovers", "STAGING_PREFIX"]
+__all__ = ["Outputs", "write_file", "clean_leftovers", "replace_folder", "remove_tree", "is_mount_point", "other_filesystems",
+           "STAGING_PREFIX"]
 
 #: Hidden staging files and folders are named ``.impasto-<pid>-<random>[suffix]``.
 STAGING_PREFIX = ".impasto-"
@@ -84,7 +91,7 @@ def clean_leftovers(folder) -> list[Path]:
         path = Path(entry.path)
         with contextlib.suppress(OSError):
             if entry.is_dir(follow_symlinks=False):
-                shutil.rmtree(path)
+                _remove_tree_safely(path)
             else:
                 path.unlink()
             removed.append(path)
@@ -106,6 +113,90 @@ def _exchange(a: Path, b: Path) -> bool:
     if err in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP, errno.EOPNOTSUPP):
         return False
     raise OSError(err, os.strerror(err), str(b))
+
+
+def _device(path) -> int | None:
+    try:
+        return os.lstat(path).st_dev
+    except OSError:
+        return None
+
+
+def _mount_table() -> set[str]:
+    """The mount points this process sees (Linux's ``/proc/self/mountinfo``; empty elsewhere): bind mounts
+    of the same file system too, which share its device number."""
+    try:
+        with open("/proc/self/mountinfo", encoding="utf-8", errors="surrogateescape") as f:
+            lines = f.read().splitlines()
+    except OSError:
+        return set()
+    unescape = re.compile(r"\\([0-7]{3})")
+    return {unescape.sub(lambda m: chr(int(m.group(1), 8)), line.split(" ")[4]) for line in lines if line.count(" ") >= 4}
+
+
+def is_mount_point(path: Path, table: set[str] | None = None) -> bool:
+    """Whether the folder ``path`` is where a file system is mounted."""
+    real = os.path.realpath(path)
+    here, above = _device(real), _device(os.path.dirname(real))
+    if here is not None and above is not None and here != above:
+        return True
+    return real in (_mount_table() if table is None else table) and real != os.path.dirname(real)
+
+
+def other_filesystems(folder: Path, skip: Iterable[str] = ()) -> list[Path]:
+    """The mount points inside ``folder`` (another file system, or a bind mount: not following links, not
+    looking past the first of each). ``skip``: top-level names not looked into."""
+    top = _device(folder)
+    if top is None:
+        return []
+    table = _mount_table()
+    real = os.path.realpath(folder)
+    inside = sorted(m for m in table if m.startswith(real.rstrip(os.sep) + os.sep))
+    skip = set(skip)
+    found = [Path(folder) / os.path.relpath(m, real) for m in inside if os.path.relpath(m, real).split(os.sep)[0] not in skip]
+    if found:
+        return found
+    for root, dirs, _ in os.walk(folder, onerror=lambda exc: None):  # where no mount table is to be had
+        keep = []
+        for d in dirs:
+            if root == str(folder) and d in skip:
+                continue
+            if _device(os.path.join(root, d)) != top:
+                found.append(Path(root) / d)
+            else:
+                keep.append(d)
+        dirs[:] = keep
+    return found
+
+
+def remove_tree(path: Path) -> None:
+    """Remove the folder ``path`` and what it holds, as far as it can, without ever descending into another
+    file system: a mount point inside it is left as it is, with everything on it (and so are the folders
+    that lead to it)."""
+    top = _device(path)
+    if top is None:
+        return
+    table = _mount_table()
+    visited = []
+    for root, dirs, files in os.walk(path, onerror=lambda exc: None):  # top down: mount points are not entered
+        links = [d for d in dirs if os.path.islink(os.path.join(root, d))]
+        dirs[:] = [d for d in dirs if d not in links and _device(os.path.join(root, d)) == top
+                   and os.path.realpath(os.path.join(root, d)) not in table]
+        visited.append((root, files + links))
+    for root, names in reversed(visited):  # the deepest first
+        for name in names:
+            with contextlib.suppress(OSError):
+                os.unlink(os.path.join(root, name))
+        with contextlib.suppress(OSError):
+            os.rmdir(root)
+
+
+def _remove_tree_safely(path: Path) -> None:
+    """:func:`remove_tree`, where a mount may lie inside ``path``; a plain ``rmtree`` when nothing could."""
+    if other_filesystems(path):
+        remove_tree(path)
+    else:
+        shutil.rmtree(path, ignore_errors=True)
 
 
 def _link_tree(src: Path, dst: Path) -> None:
@@ -277,15 +368,29 @@ class Outputs:
                              f"inside it): give a folder's name, such as {str(path.with_suffix(''))!r}")
         self._refuse_input(path, what, owned)
         parent = self._prepare_parent(path)
+        in_place = False
         if path.is_dir():
             clean_leftovers(path)
+            self._refuse_owned_mounts(path, owned, what)
+            in_place = is_mount_point(path) or bool(other_filesystems(path))
         try:
-            tmp = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=parent))
+            # in place: the staging folder lies inside the output, on its file system (its files are renamed
+            # out of it one by one); else beside it, to be exchanged with it
+            tmp = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=path if in_place else parent))
             os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it private; the result is an ordinary folder
         except OSError as exc:
             raise cannot_write(path, exc) from None
         self._folders[path] = (tmp, owned)
         return path
+
+    @staticmethod
+    def _refuse_owned_mounts(path: Path, owned: frozenset, what: str) -> None:
+        """A name the command owns (replaces or removes) must not be, or hold, another file system."""
+        for name in sorted(owned):
+            inner = path / name
+            if inner.is_dir() and not inner.is_symlink() and (is_mount_point(inner) or other_filesystems(inner)):
+                raise InputError(f"{what} {str(path)!r}: {str(inner)!r} is or holds another file system (a mount point), "
+                                 "and this command would replace it; unmount it or choose another output folder")
 
     # ------------------------------------------------------------------ writing
     def staging(self, path) -> Path:
@@ -345,6 +450,9 @@ class Outputs:
 
     @staticmethod
     def _switch(final: Path, tmp: Path, owned: frozenset) -> None:
+        if tmp.parent == final or (final.is_dir() and (is_mount_point(final) or other_filesystems(final, skip=owned))):
+            Outputs._switch_in_place(final, tmp, owned)
+            return
         if not final.exists():
             try:
                 os.rename(tmp, final)
@@ -363,7 +471,31 @@ class Outputs:
             os.rename(final, old)
             os.rename(tmp, final)
             tmp = old
-        shutil.rmtree(tmp, ignore_errors=True)  # the old folder, now under the staging name
+        _remove_tree_safely(tmp)  # the old folder, now under the staging name
+
+    @staticmethod
+    def _switch_in_place(final: Path, tmp: Path, owned: frozenset) -> None:
+        """Move the staging folder's entries into ``final`` one by one (each a ``rename``), and remove the
+        owned entries not written this time: for a folder that is or holds a mount point."""
+        written = set(os.listdir(tmp))
+        for name in sorted(written):
+            src, dst = tmp / name, final / name
+            if dst.is_dir() and not dst.is_symlink():
+                old = src  # a folder replaces a folder: swapped, then the old one (now in staging) removed
+                if not _exchange(src, dst):
+                    old = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=final))
+                    os.rename(dst, old / name)
+                    os.rename(src, dst)
+                _remove_tree_safely(old)
+            else:
+                os.replace(src, dst)
+        for name in sorted(owned - written):
+            gone = final / name
+            if gone.is_dir() and not gone.is_symlink():
+                _remove_tree_safely(gone)
+            elif gone.exists() or gone.is_symlink():
+                gone.unlink()
+        _remove_tree_safely(tmp)
 
     def abort(self) -> None:
         """Remove every staging copy and the folders made for the outputs; earlier outputs stay."""
@@ -371,7 +503,7 @@ class Outputs:
             with contextlib.suppress(OSError):
                 tmp.unlink()
         for tmp, _ in self._folders.values():
-            shutil.rmtree(tmp, ignore_errors=True)
+            _remove_tree_safely(tmp)
         for folder in reversed(self._made):
             with contextlib.suppress(OSError):
                 folder.rmdir()
@@ -387,6 +519,21 @@ class Outputs:
             self.commit()
         else:
             self.abort()
+
+
+def replace_folder(new: Path, final: Path) -> None:
+    """Put the folder ``new`` at ``final`` in one step (exchanged with the folder there, which is then removed
+    without descending into another file system; a plain rename where there was none)."""
+    if not final.exists() and not final.is_symlink():
+        os.rename(new, final)
+        return
+    if not _exchange(new, final):
+        old = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=final.parent))
+        os.rmdir(old)
+        os.rename(final, old)
+        os.rename(new, final)
+        new = old
+    remove_tree(new)
 
 
 def write_file(path, data: bytes | str, *, kinds: Iterable[str] | None = None, inputs: dict | None = None) -> Path:
