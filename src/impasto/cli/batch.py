@@ -30,9 +30,9 @@ from __future__ import annotations
 import csv
 import glob
 import hashlib
+import io
 import json
 import os
-import shutil
 import socket
 import time
 from pathlib import Path
@@ -48,6 +48,8 @@ __all__ = ["JOBS", "items_from", "run", "run_item", "MANIFEST"]
 JOBS = ("paint", "render", "export", "animate")
 MANIFEST = "manifest.jsonl"
 _MARK = "batch.json"
+#: Items' staging folders in OUT are named ``.impasto-batch-<pid>-<name>``.
+_STAGING = ".impasto-batch-"
 _INSTALL = "impasto batch needs dask and distributed: pip install 'impasto[batch]'"
 _STEPS = {"render": "render:CAMERA", "export": "export:glb|gltf", "animate": "animate:" + "|".join(MOTIONS), "web": "web[:CAMERA]"}
 
@@ -60,30 +62,147 @@ def _dask():
     return distributed
 
 
-def _options(extra: dict) -> list[str]:
-    """Per-item options (a manifest's columns, a mapping) as command-line options."""
+#: Options of a job that a manifest column or a batch's own command line may not give: the job's output
+#: is the batch's to choose (inside OUT), and so is every other file an item writes.
+_OUTPUT_OPTIONS = ("output", "save_settings", "help")
+
+
+def _job_options(job: str) -> dict[str, bool]:
+    """The options an item of ``job`` takes, by name as a manifest column spells it (``height_scale``), and
+    whether each is a flag (takes no value)."""
+    import argparse
+
+    from .parser import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return {a.dest: a.nargs == 0 for a in sub.choices[job]._actions if a.option_strings and a.dest not in _OUTPUT_OPTIONS}
+
+
+def _refused_option(job: str, name: str, where: str) -> InputError:
+    if name.replace("-", "_") in _OUTPUT_OPTIONS:
+        return InputError(f"{where}: {name!r} is not an item's option: a batch writes each item into OUT/<name>, and nowhere else")
+    return InputError(f"{where}: {name!r} is not an option of impasto {job} (see impasto {job} --help)")
+
+
+def _options(extra: dict, job: str, known: dict[str, bool], where: str) -> list[str]:
+    """Per-item options (a manifest's columns, a mapping) as command-line options of ``job``: each column an
+    option of the job that writes no file (an item's outputs stay inside OUT), a flag's value yes or no."""
     argv = []
     for key, value in extra.items():
+        name = str(key).strip().lstrip("-").replace("-", "_")
+        if name not in known:
+            raise _refused_option(job, str(key), where)
         if value is None or value == "":
             continue
-        argv += [f"--{str(key).replace('_', '-')}", str(value)]
+        if known[name]:  # a flag: --no-preview, --flat
+            text = str(value).strip().lower()
+            if text not in ("1", "true", "yes", "0", "false", "no"):
+                raise InputError(f"{where}: {key!r} is a flag; give yes or no, got {value!r}")
+            if text in ("1", "true", "yes"):
+                argv.append(f"--{name.replace('_', '-')}")
+            continue
+        if isinstance(value, (dict, list)):
+            raise InputError(f"{where}: {key!r} must be one value; got {type(value).__name__}")
+        argv.append(f"--{name.replace('_', '-')}={value}")  # one argument: a value such as -1,0,1 is not an option
     return argv
+
+
+def _check_typed_options(job: str, options, known: dict[str, bool]) -> None:
+    """The options typed after the batch's own, which go to every item: the job's, writing no file."""
+    for word in options:
+        text = str(word)
+        if text.startswith("--"):
+            name = text[2:].partition("=")[0]
+            if name.replace("-", "_") not in known:
+                raise _refused_option(job, text.partition("=")[0], "impasto batch")
+
+
+def _as_argument(path: Path) -> str:
+    """A path as a command line's positional argument: a name such as ``-rf.png`` is not an option."""
+    text = str(path)
+    return os.path.join(".", text) if text.startswith("-") else text
+
+
+def _read_manifest(path: Path) -> list[tuple[int, dict]]:
+    """The rows of a ``.csv`` or ``.jsonl`` manifest, with their line numbers; every failure names the file
+    and the line."""
+    from ..io import MAX_DATA_FILE
+
+    name = f"manifest {str(path)!r}"
+    if not path.exists():
+        raise InputError(f"{name} does not exist")
+    if not path.is_file():
+        raise InputError(f"{name} is not a regular file")
+    if path.stat().st_size > MAX_DATA_FILE:
+        raise InputError(f"{name} is larger than {MAX_DATA_FILE:,} bytes")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{name} is not UTF-8 text: {exc}") from None
+    except OSError as exc:
+        raise InputError(f"{name} cannot be read: {exc.strerror or exc}") from None
+    rows: list[tuple[int, dict]] = []
+    if path.suffix.lower() == ".jsonl":
+        for k, line in enumerate(text.splitlines(), 1):
+            if not line.strip():
+                continue
+            try:
+                row = json.loads(line)
+            except (ValueError, RecursionError) as exc:
+                raise InputError(f"{name} line {k} is not valid JSON: {getattr(exc, 'msg', exc)}") from None
+            if not isinstance(row, dict):
+                raise InputError(f"{name} line {k} must be an object with a \"path\"; got {type(row).__name__}")
+            rows.append((k, row))
+    else:
+        try:
+            rows = list(enumerate(csv.DictReader(io.StringIO(text, newline="")), 2))
+        except csv.Error as exc:
+            raise InputError(f"{name} is not valid CSV: {exc}") from None
+        for k, row in rows:
+            if None in row:
+                raise InputError(f"{name} line {k} has more values than the header has columns")
+    for k, row in rows:
+        value = row.get("path")
+        if not isinstance(value, str) or not value:
+            raise InputError(f"{name} line {k} has no \"path\" (a file name)")
+    return rows
+
+
+def _check_steps(job: str, then) -> None:
+    from ..scene import CAMERA_PRESETS
+
+    for step in then:
+        kind, _, arg = str(step).partition(":")
+        ok = kind in _STEPS and (arg or kind == "web")
+        if kind == "animate":
+            ok = ok and arg in MOTIONS
+        elif kind in ("render", "web") and arg:
+            ok = ok and arg in CAMERA_PRESETS
+        elif kind == "export":
+            ok = ok and arg in ("glb", "gltf")
+        if not ok:
+            cameras = "|".join(CAMERA_PRESETS)
+            raise InputError(f"--then must be one of {', '.join(_STEPS.values())} (CAMERA: {cameras}); got {step!r}")
+    if then and job != "paint":
+        raise InputError(f"--then runs on the painting folder a paint job makes; --job {job} makes no painting folder "
+                         f"(give the steps as --job, or use --job paint)")
 
 
 def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
     """The batch's items: photos, folders, globs, or ``.csv`` / ``.jsonl`` manifests (a ``path`` column or
-    key, and per-item options). Each item: its input, a unique and stable name, and the argv of its job.
+    key, and per-item options: each an option of the job that writes no file). Each item: its input, a
+    unique and stable name, and the argv of its job. Everything is checked here, before any work: a name
+    that is not there, a manifest's bad line or column, a folder without photos, a ``--then`` step.
 
     Inputs that are not the job's (a file that is no image for ``paint``, anything but a painting folder
     for the others: an earlier batch's ``manifest.jsonl`` in ``OUT/*``) come last, as rows of status
     ``ignored`` with a ``note`` saying why, and are not run."""
     if job not in JOBS:
         raise InputError(f"--job must be one of {', '.join(JOBS)}; got {job!r}")
-    for step in then:
-        kind, _, arg = str(step).partition(":")
-        if kind not in _STEPS or not (arg or kind == "web") or (kind == "animate" and arg not in MOTIONS):
-            raise InputError(f"--then must be one of {', '.join(_STEPS.values())}; got {step!r}")
-    found: list[tuple[Path, dict]] = []
+    _check_steps(job, then)
+    known = _job_options(job)
+    _check_typed_options(job, options, known)
+    found: list[tuple[Path, list[str]]] = []
     ignored: list[dict] = []
 
     def take(path: Path) -> None:
@@ -91,7 +210,7 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
         if why:
             ignored.append({"input": str(path), "status": "ignored", "note": why})
         else:
-            found.append((path, {}))
+            found.append((path, []))
 
     for raw in inputs:
         text = str(raw)
@@ -102,34 +221,46 @@ def items_from(inputs, job: str = "paint", options=(), then=()) -> list[dict]:
                 raise InputError(f"{text!r} matches no file")
             for m in matches:
                 take(m)
-        elif path.suffix.lower() == ".jsonl":
-            for k, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
-                if line.strip():
-                    row = json.loads(line)
-                    if "path" not in row:
-                        raise InputError(f"{text!r} line {k} has no \"path\"")
-                    found.append((path.parent / row.pop("path"), row))
-        elif path.suffix.lower() == ".csv":
-            with open(path, newline="", encoding="utf-8") as f:
-                for k, row in enumerate(csv.DictReader(f), 2):
-                    if not row.get("path"):
-                        raise InputError(f"{text!r} line {k} has no path")
-                    found.append((path.parent / row.pop("path"), row))
+        elif path.suffix.lower() in (".jsonl", ".csv"):
+            for k, row in _read_manifest(path):
+                source = path.parent / row.pop("path")
+                if not source.exists():
+                    raise InputError(f"manifest {text!r} line {k}: {str(source)!r} does not exist")
+                found.append((source, _options(row, job, known, f"manifest {text!r} line {k}")))
         elif path.is_dir() and job == "paint":
-            found += [(p, {}) for p in sorted(path.iterdir()) if p.suffix.lower() in IMAGE_SUFFIXES]
+            photos = [p for p in sorted(path.iterdir()) if p.suffix.lower() in IMAGE_SUFFIXES and p.is_file()]
+            if not photos:
+                raise InputError(f"folder {text!r} holds no photos ({', '.join(IMAGE_SUFFIXES)})")
+            found += [(p, []) for p in photos]
         elif path.exists():
             take(path)
         else:
-            found.append((path, {}))  # a name that is not there: its item fails and says so
+            raise InputError(f"input {text!r} does not exist")
+    if not found:
+        raise InputError(f"no inputs of impasto {job} among {', '.join(repr(str(i)) for i in inputs)}"
+                         + "".join(f"; {r['input']}: {r['note']}" for r in ignored[:3]))
     stems: dict[str, int] = {}
     for p, _ in found:
         stems[p.stem] = stems.get(p.stem, 0) + 1
     items = []
     for p, extra in found:
         name = p.stem if stems[p.stem] == 1 else f"{p.stem}-{hashlib.sha1(str(p.resolve()).encode()).hexdigest()[:6]}"
-        argv = [job, str(p)] + _options(extra) + [str(o) for o in options]
+        argv = [job, _as_argument(p)] + extra + [str(o) for o in options]
         items.append({"input": str(p), "name": name, "argv": argv, "then": [str(t) for t in then]})
     return items + ignored
+
+
+def _check_outputs(items: list[dict], out: Path) -> None:
+    """Refuse, before any work, an item whose folder ``OUT/<name>`` is its own input or holds it (``batch
+    'out/*' -o out``: replacing it would delete the input), and an OUT that is not a folder."""
+    if out.exists() and not out.is_dir():
+        raise InputError(f"-o {str(out)!r} exists and is not a folder; a batch writes a folder")
+    for item in items:
+        source = os.path.realpath(item["input"])
+        final = os.path.realpath(out / item["name"])
+        if source == final or source.startswith(final.rstrip(os.sep) + os.sep):
+            raise InputError(f"item {item['name']!r}: its folder {str(out / item['name'])!r} would replace its input "
+                             f"{item['input']!r}; choose another -o")
 
 
 def _not_an_input(path: Path, job: str) -> str | None:
@@ -166,15 +297,15 @@ def run_item(item: dict, out: str | Path) -> dict:
     """Run one item in this process (a worker): the job and its steps into a staging folder, then one
     rename to ``OUT/<name>``. Returns its manifest row; an item that fails says why and leaves nothing."""
     import contextlib
-    import io
 
+    from ..outputs import remove_tree, replace_folder
     from .run import run_command
 
     final = Path(out) / item["name"]
-    staging = Path(out) / f".impasto-batch-{item['name']}-{os.getpid()}"
+    staging = Path(out) / f"{_STAGING}{os.getpid()}-{item['name']}"
     row = {"input": item["input"], "name": item["name"], "worker": f"{socket.gethostname()}:{os.getpid()}"}
     t = time.perf_counter()
-    shutil.rmtree(staging, ignore_errors=True)
+    remove_tree(staging)
     staging.mkdir(parents=True)
     try:
         for argv in [_job_argv(item, staging)] + [_step_argv(s, staging) for s in item["then"]]:
@@ -188,12 +319,10 @@ def run_item(item: dict, out: str | Path) -> dict:
                 message = err.getvalue().strip().splitlines()
                 raise ImpastoError(message[-1] if message else f"impasto {argv[0]} exited with {code}")
         (staging / _MARK).write_text(json.dumps(_made_from(item)))
-        if final.exists():
-            shutil.rmtree(final)
-        os.replace(staging, final)  # the item's folder appears whole
+        replace_folder(staging, final)  # the item's folder appears whole
         row.update(status="done", seconds=round(time.perf_counter() - t, 3))
     except Exception as exc:
-        shutil.rmtree(staging, ignore_errors=True)
+        remove_tree(staging)
         row.update(status="failed", seconds=round(time.perf_counter() - t, 3), error=str(exc))
     return row
 
@@ -238,6 +367,7 @@ def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, wo
     listed = items_from(inputs, job, options, then)
     items = [i for i in listed if i.get("status") != "ignored"]
     ignored = [i for i in listed if i.get("status") == "ignored"]
+    _check_outputs(items, out)
     own = client is None
     cluster = None
     if own:  # before OUT is made: a scheduler that does not answer leaves nothing behind
@@ -250,11 +380,15 @@ def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, wo
             cluster = distributed.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                                processes=True, dashboard_address=":0", silence_logs=50)
             client = distributed.Client(cluster)
+    from ..outputs import remove_tree
+
     made = not out.exists()
     rows: dict[str, dict] = {}
     pending: dict = {}  # future: (item, tries)
+    lock = None
     try:
         out.mkdir(parents=True, exist_ok=True)
+        lock = _lock(out)
         _remove_staging(out)  # items stopped by a lost worker or Ctrl-C
         todo = [i for i in items if not _complete(i, out)]
         rows.update((i["name"], {"input": i["input"], "name": i["name"], "status": "skipped"}) for i in items if i not in todo)
@@ -262,7 +396,15 @@ def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, wo
             progress("start", {"total": len(items), "skipped": len(rows), "ignored": ignored,
                                "dashboard": getattr(client, "dashboard_link", None)})
         _run_items(distributed, client, todo, out, retries, rows, pending, progress)
+        _remove_staging(out)  # a lost worker's half-made item (it was run again elsewhere)
+        ordered = [rows[i["name"]] for i in items] + ignored
+        _write_manifest(out, ordered)
     except BaseException as exc:
+        if lock is None:  # another batch holds OUT: nothing of its is touched
+            if own:
+                _close(client, cluster)
+            own = False
+            raise
         if own:  # its workers end with it, mid-item or not
             _close(client, cluster)
         else:  # a client of the caller's: what is queued is cancelled; items already running finish, whole
@@ -274,7 +416,7 @@ def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, wo
                 rows[i["name"]] = {"input": i["input"], "name": i["name"], "status": "done" if _complete(i, out) else "not run"}
         kept = [r for r in rows.values() if r["status"] in ("done", "skipped")]
         if made and not kept:
-            shutil.rmtree(out, ignore_errors=True)  # OUT is as it was: not there
+            remove_tree(out)  # OUT is as it was: not there
             exc.add_note("nothing was written")
         else:  # resumable: the finished items stay, and the manifest says what was not run
             _write_manifest(out, [rows[i["name"]] for i in items] + ignored)
@@ -284,9 +426,8 @@ def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, wo
     finally:
         if own:
             _close(client, cluster)
-    _remove_staging(out)  # a lost worker's half-made item (it was run again elsewhere)
-    ordered = [rows[i["name"]] for i in items] + ignored
-    _write_manifest(out, ordered)
+        if lock is not None:
+            lock.close()
     return ordered
 
 
@@ -319,19 +460,49 @@ def _close(client, cluster) -> None:
         cluster.close()
 
 
-def _remove_staging(out: Path) -> None:
-    """Items' staging folders, and the staging files of the workers' commands that are gone."""
-    from ..outputs import clean_leftovers
+def _lock(out: Path):
+    """Hold a lock on the folder ``OUT`` itself for this batch (released when closed or when the process
+    ends, and nothing left behind): a second batch into the same OUT is refused instead of removing this
+    one's staging folders."""
+    import fcntl
 
-    for leftover in out.glob(".impasto-batch-*"):
-        shutil.rmtree(leftover, ignore_errors=True)
+    fd = os.open(out, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        raise InputError(f"another impasto batch is writing into {str(out)!r}; wait for it to finish, or choose another -o") from None
+    return _Held(fd)
+
+
+class _Held:
+    """An open descriptor holding a lock, closed once."""
+
+    def __init__(self, fd: int):
+        self.fd = fd
+
+    def close(self) -> None:
+        if self.fd >= 0:
+            os.close(self.fd)
+            self.fd = -1
+
+
+def _remove_staging(out: Path) -> None:
+    """Items' staging folders (this batch holds OUT's lock: any there are its own or a stopped batch's), and
+    the staging files of the workers' commands that are gone. Only folders of that name: a photo called
+    ``.impasto-batch-x.png`` stays."""
+    from ..outputs import clean_leftovers, remove_tree
+
+    for leftover in out.glob(f"{_STAGING}*"):
+        if leftover.is_dir() and not leftover.is_symlink():
+            remove_tree(leftover)
     clean_leftovers(out)
 
 
 def _write_manifest(out: Path, rows: list[dict]) -> None:
-    tmp = out / f".{MANIFEST}.tmp"
-    tmp.write_text("".join(json.dumps(r) + "\n" for r in rows))
-    os.replace(tmp, out / MANIFEST)
+    from ..outputs import write_file
+
+    write_file(out / MANIFEST, "".join(json.dumps(r) + "\n" for r in rows))
 
 
 def _main_progress():
