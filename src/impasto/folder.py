@@ -198,6 +198,12 @@ def paint_params_file(path) -> "PaintParams":
 # ---------------------------------------------------------------------- writing
 
 
+def _svg_chunks(strokes, chunk: int = 4096):
+    """A layer's strokes a chunk at a time, each padded only to its own longest stroke."""
+    for lo in range(0, len(strokes), chunk):
+        yield strokes.take(slice(lo, lo + chunk))
+
+
 def _strokes_svg(p: "Painting") -> str:
     """The strokes as SVG paths, in paint order. Coordinates are integers in tenths of a pixel (the
     viewBox is ten times the image), which keeps the file small and quick to write."""
@@ -213,14 +219,14 @@ def _strokes_svg(p: "Painting") -> str:
     ]
     op = "" if alpha >= 1 else f' stroke-opacity="{alpha:g}"'
     fop = "" if alpha >= 1 else f' fill-opacity="{alpha:g}"'
-    for batch in (b.strokes for b in p.batches):
+    paths: dict[int, str] = {}  # one format string per span count: a stroke is formatted in one step
+    for batch in (part for b in p.batches for part in _svg_chunks(b.strokes)):
         r10 = f"{10 * batch.radius:g}"
         width = f"{20 * batch.radius:g}"
         colors = np.clip(np.rint(batch.color), 0, 255).astype(int).tolist()
         bez = np.rint(10 * bspline_beziers(batch.points)).astype(np.int64)  # (S, spans, 4, 2)
         # per stroke: the start point, then each span's three further control points, x y each
         flat = np.concatenate([bez[:, 0, 0], bez[:, :, 1:].reshape(len(bez), -1)], axis=1).tolist()
-        paths: dict[int, str] = {}  # one format string per span count: a stroke is formatted in one step
         for k, n in enumerate(batch.count.tolist()):
             rgb = "rgb({},{},{})".format(*colors[k])
             if n == 1:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -159,7 +160,7 @@ def strokes_json_text(batches: list[Batch], size: tuple[int, int], brush: str) -
         fixed = f'"layer":{batch.layer},"batch":{index},"radius":{json.dumps(layer.radius)},'
         for first in range(0, len(batch), _JSON_CHUNK):  # a chunk at a time: the strings of a whole batch are big
             part = slice(first, first + _JSON_CHUNK)
-            pts = decimal_strings(layer.points[part], d["points"])
+            pts = decimal_strings(layer.take(part).points, d["points"])  # padded to the chunk's longest stroke only
             pairs = ("[" + pts[..., 0] + "," + pts[..., 1] + "]").tolist()  # (strokes, L) of "[x,y]"
             cols = decimal_strings(layer.color[part], d["color"]).tolist()
             loads = decimal_strings(batch.load[part], d["load"]).tolist()
@@ -206,9 +207,16 @@ def read_strokes(path, size: tuple[int, int], layers: int, variants: int) -> lis
     path = Path(path)
     name = f"strokes file {str(path)!r}"
     try:
-        if path.stat().st_size > MAX_STROKES_FILE:
+        info = path.stat()
+        if not stat.S_ISREG(info.st_mode):  # a pipe would block the read forever, a link to /dev/zero read forever
+            raise InputError(f"{name} is not a regular file (a pipe, device or socket)")
+        if info.st_size > MAX_STROKES_FILE:
             raise InputError(f"{name} is larger than {MAX_STROKES_FILE:,} bytes")
-        data = json.loads(path.read_text(encoding="utf-8"))
+        with open(path, "rb") as f:
+            raw = f.read(MAX_STROKES_FILE + 1)  # no more than the limit, whatever the size said
+        if len(raw) > MAX_STROKES_FILE:
+            raise InputError(f"{name} is larger than {MAX_STROKES_FILE:,} bytes")
+        data = json.loads(raw.decode("utf-8"))
     except FileNotFoundError:
         raise InputError(f"{name} does not exist: a folder of 'impasto paint' holds one (a captured relief has no strokes)") from None
     except OSError as exc:
@@ -253,28 +261,11 @@ def read_strokes(path, size: tuple[int, int], layers: int, variants: int) -> lis
             raise InputError(f"{what} is in batch {s['batch']}; expected batch {len(batches)} (batches go 0, 1, 2, ... in order)")
         rows.append(s)
     close()
-    _check_points(batches, name, w, h)
     return batches
 
 
-def _check_points(batches: list[Batch], name: str, w: int, h: int) -> None:
-    """Every control point finite and not far outside the ``w x h`` painting, all of a batch at once; an
-    error names the first stroke that has one."""
-    first = 0
-    for b in batches:
-        pts = b.strokes.points.astype(np.float64)  # (rows past a stroke's count repeat its last point)
-        bad = ~np.isfinite(pts).all(axis=2) | (pts[..., 0] < -w) | (pts[..., 0] > 2 * w) | (pts[..., 1] < -h) | (pts[..., 1] > 2 * h)
-        if bad.any():
-            k, j = np.argwhere(bad)[0]
-            p = [float(v) for v in pts[k, j]]
-            if not np.isfinite(p).all():
-                raise InputError(f"{name}: stroke {first + k}: each point must be [x, y], two finite numbers of pixels; got {p!r}")
-            raise InputError(f"{name}: stroke {first + k}: point {p!r} lies far outside the {w}x{h} painting")
-        first += len(b)
-
-
 def _check_stroke(s, i: int, what: str, layers: int, variants: int, w: int, h: int) -> None:
-    """The fields of stroke ``i`` and their types and ranges (its points' values: :func:`_check_points`)."""
+    """The fields of stroke ``i``, their types and ranges, and its points."""
     if not isinstance(s, dict):
         raise InputError(f"{what} must be an object; got {type(s).__name__}")
     missing = [f for f in _FIELDS if f not in s]
@@ -282,7 +273,7 @@ def _check_stroke(s, i: int, what: str, layers: int, variants: int, w: int, h: i
         raise InputError(f"{what} lacks {', '.join(repr(m) for m in missing)}")
 
     def bad(field, expected):
-        raise InputError(f"{what}: {field} must be {expected}; got {s[field]!r}")
+        raise InputError(f"{what}: {field} must be {expected}; got {_short(s[field])}")
 
     if s["order"] != i or not isinstance(s["order"], int):
         bad("order", f"{i} (strokes are listed in paint order)")
@@ -301,7 +292,7 @@ def _check_stroke(s, i: int, what: str, layers: int, variants: int, w: int, h: i
         bad("mirror", "1 or -1")
     if not _number(s["load"]) or not 0 <= s["load"] <= 100:
         bad("load", "a number from 0 to 100")
-    if not _number(s["pressure_phase"]) or not math.isfinite(s["pressure_phase"]) or abs(s["pressure_phase"]) > 1e6:
+    if not _number(s["pressure_phase"]) or not abs(s["pressure_phase"]) <= 1e6:  # (NaN and infinities fail)
         bad("pressure_phase", "a finite number of radians")
     if not _number(s["pressure_period"]) or not 0.01 <= s["pressure_period"] <= 1e9:
         bad("pressure_period", "a number of pixels from 0.01 to 1e9")
@@ -310,18 +301,34 @@ def _check_stroke(s, i: int, what: str, layers: int, variants: int, w: int, h: i
         bad("points", f"a list of 1 to {MAX_POINTS} points [x, y]")
     for p in points:
         if type(p) is not list or len(p) != 2 or type(p[0]) not in _NUMBERS or type(p[1]) not in _NUMBERS:
-            raise InputError(f"{what}: each point must be [x, y], two finite numbers of pixels; got {p!r}")
+            raise InputError(f"{what}: each point must be [x, y], two finite numbers of pixels; got {_short(p)}")
+        if not (-w <= p[0] <= 2 * w and -h <= p[1] <= 2 * h):  # (NaN fails too; a huge integer is compared exactly)
+            if not all(math.isfinite(v) for v in p if type(v) is float):
+                raise InputError(f"{what}: each point must be [x, y], two finite numbers of pixels; got {_short(p)}")
+            raise InputError(f"{what}: point {_short(p)} lies far outside the {w}x{h} painting")
+
+
+def _short(value) -> str:
+    """``repr(value)`` cut to a line (a hostile file's number may have thousands of digits)."""
+    import sys
+
+    limit = sys.get_int_max_str_digits() if hasattr(sys, "get_int_max_str_digits") else 0
+    try:
+        text = repr(value)
+    except ValueError:  # an integer past Python's limit of digits to print
+        text = f"a number of more than {limit} digits"
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _batch(rows: list[dict], fill: bool) -> Batch:
     n = max(len(r["points"]) for r in rows)
     count = np.array([len(r["points"]) for r in rows], np.int32)
-    points = np.empty((len(rows), n, 2), np.float64)
+    points = np.empty((len(rows), n, 2), np.float32)  # each value as float64 parses it, then rounded to float32
     for k, r in enumerate(rows):
         pts = r["points"]
-        points[k, : len(pts)] = pts
-        points[k, len(pts):] = pts[-1]  # rows past count repeat the last point
-    strokes = StrokeLayer(points.astype(np.float32), count, np.array([r["color"] for r in rows], np.float64).astype(np.float32),
+        points[k, : len(pts)] = np.array(pts, np.float64)
+        points[k, len(pts):] = np.float64(pts[-1][0]), np.float64(pts[-1][1])  # rows past count repeat the last point
+    strokes = StrokeLayer(points, count, np.array([r["color"] for r in rows], np.float64).astype(np.float32),
                           float(rows[0]["radius"]))
 
     def column(field, dtype):

@@ -66,7 +66,10 @@ def read_record(folder) -> Record:
     params_path = f"{str(folder / PARAMS_FILE)!r}"
     if not isinstance(data.get("params"), dict) or not isinstance(data.get("layers"), list) or not data["layers"]:
         raise InputError(f"{params_path} is not the params.json of an 'impasto paint' folder (it lacks params or layers)")
-    params = PaintParams.from_dict(data["params"])
+    try:
+        params = PaintParams.from_dict(data["params"])
+    except InputError as exc:
+        raise InputError(f"{params_path}: params: {exc}") from None
     size = data.get("size")
     if not (isinstance(size, list) and len(size) == 2 and all(isinstance(v, int) and v >= 1 for v in size)):
         raise InputError(f"{params_path}: size must be [width, height] in pixels; got {size!r}")

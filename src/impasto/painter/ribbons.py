@@ -91,11 +91,22 @@ def tessellate(layer: StrokeLayer, first_id: int = 0) -> tuple[np.ndarray, np.nd
     return vert.reshape(-1, 6), tris
 
 
+#: Control points a chunk of :func:`ribbon_chunks` holds at most, its strokes padded to its longest: a
+#: chunk of strokes of the usual few points is ``chunk`` strokes; one that holds a stroke of 1000 points
+#: is cut shorter, so that one long stroke among many short ones cannot multiply the memory.
+CHUNK_POINTS = 1 << 20
+
+
 def ribbon_chunks(layer: StrokeLayer, chunk: int):
-    """``(hi, vertices, triangles)`` for strokes ``lo:hi`` of ``layer``, ``chunk`` strokes at a time, in
-    order (stroke ids count from 0 over the whole layer): what :meth:`impasto.gl.canvas.StrokeCanvas.draw` draws."""
+    """``(hi, vertices, triangles)`` for strokes ``lo:hi`` of ``layer``, ``chunk`` strokes at a time (fewer
+    where they are long: :data:`CHUNK_POINTS`), in order (stroke ids count from 0 over the whole layer):
+    what :meth:`impasto.gl.canvas.StrokeCanvas.draw` draws."""
     s = len(layer)
-    for lo in range(0, s, chunk):
-        hi = min(s, lo + chunk)
+    lo = 0
+    while lo < s:
+        widest = np.maximum.accumulate(layer.count[lo:lo + chunk].astype(np.int64))
+        fits = np.flatnonzero(widest * np.arange(1, widest.size + 1) <= CHUNK_POINTS)
+        hi = lo + max(1, int(fits[-1]) + 1 if fits.size else 1)
         vertices, triangles = tessellate(layer.take(slice(lo, hi)), first_id=lo)
         yield hi, vertices, triangles
+        lo = hi

@@ -51,7 +51,11 @@ class StrokeLayer:
         return int(self.count.shape[0])
 
     def take(self, order: np.ndarray | slice) -> "StrokeLayer":
-        return StrokeLayer(self.points[order], self.count[order], self.color[order], self.radius)
+        """The strokes ``order``, padded only to the longest of them (rows past a stroke's count are its
+        last point repeated, so what they draw is the same)."""
+        count = self.count[order]
+        width = int(count.max(initial=1))
+        return StrokeLayer(self.points[order][:, :width], count, self.color[order], self.radius)
 
 
 #: Gaussian kernels reach ``_TRUNCATE`` standard deviations each way.
