@@ -14,6 +14,7 @@ import dataclasses
 import html
 import io
 import json
+import os
 import re
 from importlib import resources
 from pathlib import Path
@@ -21,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..validate import check_range
+from ..validate import RANGES, check_range
 
 __all__ = ["write_page", "page_files", "page_html", "folder_names", "Page", "WEB_SHADERS", "IMAGE_FORMATS", "DEFAULT_QUALITY"]
 
@@ -78,6 +79,10 @@ def height_bytes(height: np.ndarray) -> tuple[bytes, tuple[float, float]]:
     return buf.getvalue(), (lo, hi)
 
 
+#: The ranges the page checks a link's view against (its URL's hash), as the settings files are checked.
+_LINK_RANGES = ("height_scale", "light_size", "azimuth", "elevation", "distance", "fov", "zoom", "position", "blend")
+
+
 def page_data(inputs, settings, images: dict, height_range: tuple[float, float]) -> dict:
     """What the page's script reads: the settings it opens on, the facts of the renderer it needs (camera
     presets, default grid, shadow steps, the occlusion's offsets (a define), the plane's tangent gradients), the
@@ -89,7 +94,7 @@ def page_data(inputs, settings, images: dict, height_range: tuple[float, float])
     from ..heightfield import SHADOW_MAX_STEPS
     from ..mesh import plane
     from ..navigation import DRAG_DOWNSCALE, DRAG_GRID
-    from ..scene import CAMERA_PRESETS, Camera, RenderSettings, default_grid
+    from ..scene import CAMERA_PRESETS, MODES, Camera, RenderSettings, default_grid
     from ..settings_file import settings_to_dict
 
     hh, hw = inputs.height.shape
@@ -114,13 +119,17 @@ def page_data(inputs, settings, images: dict, height_range: tuple[float, float])
             "occlusion_offsets_define": occlusion_offsets_define(hh, hw, aspect),
             "grad_u": [float(x) for x in unit.grad_u[0]],
             "grad_v": [float(x) for x in unit.grad_v[0]],
+            "modes": list(MODES),
+            "ranges": {k: [RANGES[k]["minimum"], RANGES[k]["maximum"]] for k in _LINK_RANGES},
         },
     }
 
 
 def page_html(data: dict) -> str:
     """The page: its HTML, style and script, with ``data`` (:func:`page_data`) inlined as JSON."""
-    text = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")  # (no "</script>" inside the JSON)
+    # every "<" escaped: not only "</script>" ends the script early, "<!--" with "<script" inside script data
+    # switches the HTML tokenizer to a state that swallows the rest of the page's script
+    text = json.dumps(data, separators=(",", ":")).replace("<", "\\u003c")
     parts = {"/*IMPASTO_STYLE*/": _asset("page.css"), "/*IMPASTO_SCRIPT*/": _asset("page.js"), "/*IMPASTO_DATA*/": text,
              "IMPASTO_TITLE": html.escape(data["painting"]["name"])}
     # one pass over the template: nothing put in (a painting's name) is taken for a placeholder
@@ -144,6 +153,7 @@ def page_files(inputs, view, *, quality: int = DEFAULT_QUALITY, image_format: st
         raise InputError(f"a web page draws the painting's plane; got mesh {str(view.mesh)!r}")
     if view.wireframe != "off":
         raise InputError(f"a web page draws no wireframe; got wireframe {view.wireframe!r}")
+    check_image_size(inputs.painting.shape[:2], inputs.height.shape, image_format)
     picture = painting_bytes(inputs.painting, image_format, quality)
     heights, height_range = height_bytes(inputs.height)
     if inline:
@@ -154,9 +164,36 @@ def page_files(inputs, view, *, quality: int = DEFAULT_QUALITY, image_format: st
     return {index: html, painting_name: picture, height_name: heights}
 
 
+#: The longest side each image format of the page holds, in pixels (WebP's limit: 16383).
+FORMAT_MAX_SIDE = {"jpeg": 65500, "webp": 16383, "png": 2**31 - 1}
+
+
+def check_image_size(painting_shape, height_shape, image_format: str) -> None:
+    """Refuse, before any encoding, a painting or heightfield larger than the page's image formats hold
+    (the heights are always WebP)."""
+    for what, (h, w), fmt in (("painting", painting_shape, image_format), ("heightfield", height_shape, "webp")):
+        most = FORMAT_MAX_SIDE[fmt]
+        if max(w, h) > most:
+            hint = " (--image-format jpeg or png holds it)" if what == "painting" else ""
+            raise InputError(f"the {what} is {w}x{h}, but a web page stores it as {fmt.upper()}, which holds at most "
+                             f"{most} pixels a side{hint}; give a smaller one")
+
+
 def folder_names(image_format: str = "jpeg") -> tuple[str, str, str]:
     """The files of a folder page: ``index.html``, the painting (``painting.jpg|webp|png``), ``height.webp``."""
     return "index.html", f"painting.{ {'jpeg': 'jpg'}.get(image_format, image_format) }", "height.webp"
+
+
+def page_is_file(out) -> bool:
+    """Whether the page ``out`` is one ``.html`` file (else a folder): a name ending in ``/`` or an existing
+    folder is a folder whatever its dots (``site.v2/``, ``www.example.org/``), a name without a suffix too."""
+    text = os.fspath(out)
+    path = Path(text)
+    if text.endswith(("/", os.sep)) or path.is_dir() or not path.suffix:
+        return False
+    if path.suffix.lower() != ".html":
+        raise InputError(f"a web page is a .html file or a folder; got {text!r} (end it with '/' for a folder of that name)")
+    return True
 
 
 def write_page(painting, height=None, out="page.html", *, settings=None, quality: int = DEFAULT_QUALITY,
@@ -182,16 +219,15 @@ def write_page(painting, height=None, out="page.html", *, settings=None, quality
     from ..render import view_settings
     from ..validate import check_choice
 
+    inline = page_is_file(out)
     out = Path(out)
-    if out.suffix and out.suffix.lower() != ".html":
-        raise InputError(f"a web page is a .html file or a folder; got {str(out)!r}")
-    inline = bool(out.suffix)
     check_choice("image format", image_format, IMAGE_FORMATS)
     with Outputs(inputs=input_paths(painting, height)) as outputs:
         if inline:
             files = [outputs.file(out, kinds=(".html",))]
-        else:
-            site = outputs.folder(out, owned=folder_names(image_format))
+        else:  # every format's painting is the page's: one written in another format before goes
+            site = outputs.folder(out, owned=folder_names(image_format) + tuple(
+                name for f in IMAGE_FORMATS for name in folder_names(f)[1:2] if f != image_format))
             files = [site / name for name in folder_names(image_format)]
         inputs = inputs if inputs is not None else resolve_inputs(painting, height)
         view = view_settings(inputs, settings, **options)

@@ -587,7 +587,43 @@
   let dragging = false, frameTimes = [];
   function fromHash() {
     if (location.hash.length < 2) return {};
-    try { return JSON.parse(decodeURIComponent(location.hash.slice(1))); } catch (e) { say("The link's view could not be read."); return {}; }
+    let raw;
+    try { raw = JSON.parse(decodeURIComponent(location.hash.slice(1))); } catch (e) { say("The link's view could not be read."); return {}; }
+    const { view, ignored } = checkedView(raw);
+    if (ignored.length) say(`The link's ${ignored.join(", ")} ${ignored.length > 1 ? "were" : "was"} ignored (not a setting a link may change, or out of range).`);
+    return view;
+  }
+  // A link changes only what the page's own links write (toHash), each value checked against the ranges
+  // impasto's settings files are checked against (DATA.facts.ranges): a crafted link cannot ask for a mesh
+  // that freezes the tab, or a number that makes no picture.
+  function checkedView(raw) {
+    const R = DATA.facts.ranges, view = {}, ignored = [];
+    const within = (v, key) => typeof v === "number" && Number.isFinite(v) && v >= R[key][0] && v <= R[key][1];
+    const vector = (v, n, key) => Array.isArray(v) && v.length === n && v.every((x) => within(x, key));
+    const checks = {
+      mode: (v) => DATA.facts.modes.includes(v),
+      height_scale: (v) => within(v, "height_scale"),
+      shadows: (v) => typeof v === "boolean",
+      occlusion: (v) => typeof v === "boolean",
+      light_size: (v) => within(v, "light_size"),
+      light: (v) => v && typeof v === "object" && !Array.isArray(v) && Object.keys(v).every((k) => ({
+        kind: (x) => x === "directional" || x === "point",
+        direction: (x) => vector(x, 3, "position") && norm(x) > 1e-9,
+        position: (x) => vector(x, 3, "position"),
+      }[k] || (() => false))(v[k])),
+      camera: (v) => v && typeof v === "object" && !Array.isArray(v) && Object.keys(v).every((k) => ({
+        preset: (x) => Object.keys(DATA.facts.camera_presets).includes(x),
+        azimuth: (x) => within(x, "azimuth"), elevation: (x) => within(x, "elevation"),
+        distance: (x) => x === null || (within(x, "distance") && x > 0), fov: (x) => within(x, "fov") && x > 0,
+        zoom: (x) => within(x, "zoom"), pan: (x) => vector(x, 2, "position") || vector(x, 3, "position"),
+      }[k] || (() => false))(v[k])),
+      material: (v) => v && typeof v === "object" && !Array.isArray(v) && Object.keys(v).every((k) => k === "blend" && within(v[k], "blend")),
+    };
+    if (!raw || typeof raw !== "object" || Array.isArray(raw)) return { view, ignored: ["view"] };
+    for (const [k, v] of Object.entries(raw)) {
+      if (checks[k] && checks[k](v)) view[k] = v; else ignored.push(k);
+    }
+    return { view, ignored };
   }
   function toHash() {
     const keep = {};
