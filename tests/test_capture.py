@@ -340,7 +340,7 @@ def test_bad_captures_are_refused_by_name(tmp_path):
         capture([img() for _ in range(4)], np.array([[0, 0.6, 0.8], [0, 0.0, 1.0], [0, -0.6, 0.8], [0, 0.8, 0.6]]))
     with pytest.raises(InputError, match="all the same or in one plane"):
         capture([img() for _ in range(4)], np.repeat(good[:1], 4, axis=0))
-    with pytest.raises(InputError, match="zero or not finite"):
+    with pytest.raises(InputError, match="zero, not finite or too large"):
         capture([img() for _ in range(4)], np.vstack([good[:3], [[0, 0, 0]]]))
     with pytest.raises(InputError, match="unit vectors"):
         capture([img() for _ in range(4)], good * 2)

@@ -48,6 +48,8 @@ PAINT_SECONDS, PAINT_HOLD = 10.0, 2.0
 #: Seconds a paint film rests at the end of each layer but the last (the change of brush is seen).
 LAYER_PAUSE = 0.25
 VIDEO_SUFFIXES = (".mp4", ".webm", ".gif")
+#: The most pixels, all frames together, of a GIF film (held in memory at a byte a pixel until written).
+MAX_GIF_PIXELS = 2_000_000_000
 #: The colour of every video impasto writes, as ffmpeg's frame parameters: BT.709 matrix and primaries
 #: (those of sRGB), the sRGB transfer curve, limited range. The frames are converted so and tagged so.
 VIDEO_COLOUR = {"colorspace": "bt709", "color_primaries": "bt709", "color_trc": "iec61966-2-1", "range": "tv"}
@@ -298,8 +300,14 @@ def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float
     base = base.replace(size=size)
     if motion == "paint" and record is None:
         raise InputError("a paint film needs the painting folder's record of its strokes")
+    if record is not None and inputs is not None:  # (the viewer's renderer holds the folder's own: inputs None)
+        _check_record_size(inputs, record)
     schedule = _schedule(motion, count, record, hold, fps)
     count = count if schedule is None else len(schedule)
+    if kind == ".gif" and count * size[0] * size[1] > MAX_GIF_PIXELS:
+        raise InputError(f"a GIF holds every frame in memory until it is written: {count} frames of {size[0]}x{size[1]} are "
+                         f"{count * size[0] * size[1] / 1e9:.1f} GB, over the {MAX_GIF_PIXELS / 1e9:g} GB a GIF may take; "
+                         "write .mp4 or .webm, or a folder of PNG frames, or give fewer --frames or a smaller --size")
     outputs = Outputs()
     try:
         if kind == "folder":
@@ -322,6 +330,16 @@ def write_film(inputs, base: RenderSettings, motion: str, count: int, fps: float
         raise
     outputs.commit()
     return files
+
+
+def _check_record_size(inputs, record) -> None:
+    """A paint film lays its strokes at the size its record says, and renders them on the folder's painting
+    and heightfield: all three must agree, or the error names the files that do not."""
+    w, h = record.size
+    for name, shape in ((inputs.painting_name, inputs.painting.shape), (inputs.height_name, inputs.height.shape)):
+        if (shape[1], shape[0]) != (w, h):
+            raise InputError(f"{name!r} is {shape[1]}x{shape[0]}, but the strokes (strokes.json and params.json beside it) "
+                             f"are of a {w}x{h} painting: the folder's files do not belong together; paint it again")
 
 
 def _write(kind, films, out, fps, size, count, outputs, progress) -> list[Path]:

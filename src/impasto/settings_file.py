@@ -117,11 +117,16 @@ def save_settings(path, settings: RenderSettings) -> Path:
     return write_file(path, settings_text(path, settings), kinds=SETTINGS_SUFFIXES)
 
 
-def load_settings(path) -> RenderSettings:
-    """Read settings written by :func:`save_settings` (or by hand) from a .json or .toml file."""
+def load_settings(path, height_scale: float | None = None) -> RenderSettings:
+    """Read settings written by :func:`save_settings` (or by hand) from a .json or .toml file.
+
+    ``height_scale``: the scale to use where the file gives none (a painting folder's recorded relief:
+    a settings file of the light and camera alone does not turn the relief to the default)."""
     from .io import read_data_file
 
     path = Path(path)
     check_settings_path(path)
     data = read_data_file(path, "settings file")
+    if height_scale is not None and "height_scale" not in data:
+        data = {**data, "height_scale": height_scale}
     return settings_from_dict(data, where=f"settings file {str(path)!r}")

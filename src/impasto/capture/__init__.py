@@ -28,11 +28,11 @@ two 16-bit images per photo, not the photos in float.
 from __future__ import annotations
 
 from .fit import Capture, Lighting, capture, highlights_by_colour, integrate_normals, photometric_stereo, without_bowl
-from .folder import CAPTURE_FILES, capture_folder_contents, low_confidence_pixels, write_capture_folder
+from .folder import CAPTURE_FILES, capture_folder_contents, check_capture_folder, low_confidence_pixels, write_capture_folder
 from .lights import CaptureInputs, capture_inputs, find_sphere, read_lp, sphere_lights, write_lp
 from .photos import colour_subsampled, linear_light, linear_luminance, read_photo
 
 __all__ = ["Capture", "capture", "Lighting", "highlights_by_colour", "CaptureInputs", "capture_inputs", "read_lp", "write_lp",
            "sphere_lights", "find_sphere", "photometric_stereo", "integrate_normals", "capture_folder_contents",
-           "write_capture_folder", "low_confidence_pixels", "CAPTURE_FILES", "linear_light", "linear_luminance", "read_photo",
-           "colour_subsampled", "without_bowl"]
+           "write_capture_folder", "check_capture_folder", "low_confidence_pixels", "CAPTURE_FILES", "linear_light",
+           "linear_luminance", "read_photo", "colour_subsampled", "without_bowl"]

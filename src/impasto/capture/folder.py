@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InputError
 from ..folder import HEIGHT_FILE, PAINTING_FILE, PARAMS_FILE
 from .fit import Capture, fit_method
 
@@ -56,11 +57,22 @@ def low_confidence_pixels(c: Capture) -> int:
     return int((c.confidence < 0.3).sum())
 
 
+def check_capture_folder(out_dir, photos) -> None:
+    """Refuse an output folder that holds the photos themselves: its painting.png, normal.png and the rest
+    would be taken for photos of the painting by the next capture of that folder."""
+    folder = os.path.realpath(out_dir)
+    for photo in photos:
+        if isinstance(photo, (str, os.PathLike)) and os.path.dirname(os.path.realpath(photo)) == folder:
+            raise InputError(f"output folder {str(out_dir)!r} holds the photos ({str(photo)!r}): the painting folder written "
+                             "there would be taken for photos by the next capture; choose another folder")
+
+
 def write_capture_folder(c: Capture, out_dir, photos, **options) -> list[Path]:
     """Write the painting folder of capture ``c`` into ``out_dir`` (made if missing; other files in it are
     kept), as a whole or not at all; returns the files. ``options``: :func:`capture_folder_contents`'s."""
     from ..outputs import Outputs
 
+    check_capture_folder(out_dir, photos)
     with Outputs(inputs={"photo": [Path(p) for p in photos if isinstance(p, (str, os.PathLike))]}) as out:
         folder = out.folder(out_dir, owned=CAPTURE_FILES)
         return [out.write(folder / name, data) for name, data in capture_folder_contents(c, photos, **options).items()]

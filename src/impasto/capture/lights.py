@@ -26,10 +26,11 @@ def _unit_lights(lights, where: str, names=None) -> np.ndarray:
     L = np.asarray(lights, np.float64)
     if L.ndim != 2 or L.shape[1] != 3:
         raise InputError(f"{where} must be one direction x,y,z per image; got an array of shape {L.shape}")
-    n = np.linalg.norm(L, axis=1)
-    bad = np.nonzero(~np.isfinite(n) | (n < 1e-9))[0]
+    big = np.asarray(~(np.abs(L) <= 1e100).all(axis=1))  # (its square would overflow: said as not finite, with no warning)
+    n = np.linalg.norm(np.where(big[:, None], 0.0, L), axis=1)
+    bad = np.nonzero(big | (n < 1e-9))[0]
     if len(bad):
-        raise InputError(f"{where}: the direction of image {bad[0] + 1} is zero or not finite ({L[bad[0]].tolist()})")
+        raise InputError(f"{where}: the direction of image {bad[0] + 1} is zero, not finite or too large ({L[bad[0]].tolist()})")
     if np.any(np.abs(n - 1) > 0.05):
         k = int(np.argmax(np.abs(n - 1)))
         raise InputError(f"{where}: light directions must be unit vectors; image {k + 1}'s has length {n[k]:.3g}")
@@ -91,6 +92,10 @@ def write_lp(path, names, lights) -> str:
 HIGHLIGHT_SPREAD = 0.3
 
 
+#: The largest coordinate or radius of a ``--sphere`` circle, in pixels (a photo impasto reads is smaller).
+MAX_SPHERE = 1e6
+
+
 def sphere_lights(images, sphere, names=None) -> np.ndarray:
     """Light directions from the highlight on a shiny sphere seen in each image (orthographic camera;
     images as photos, or as linear luminance (H, W) float):
@@ -98,6 +103,9 @@ def sphere_lights(images, sphere, names=None) -> np.ndarray:
     centroid of the brightest pixels inside the circle; there the sphere's normal ``n`` is halfway
     between the light and the camera (0, 0, 1), so the light is ``2 (n.v) n - v``. (N, 3) unit."""
     cx, cy, r = (float(v) for v in sphere)
+    if not all(math.isfinite(v) and abs(v) <= MAX_SPHERE for v in (cx, cy, r)) or r <= 0:
+        raise InputError(f"--sphere X,Y,R must be the sphere's centre and its radius in pixels, R more than 0 and each "
+                         f"within +-{MAX_SPHERE:g}; got {cx:g},{cy:g},{r:g}")
     out = []
     for k, img in enumerate(images):
         h, w = np.shape(img)[:2]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from functools import cache
 from pathlib import Path
 
@@ -54,7 +55,9 @@ def colour_subsampled(path) -> bool:
     from PIL import Image, JpegImagePlugin
 
     try:
-        with Image.open(path) as img:
-            return img.format == "JPEG" and JpegImagePlugin.get_sampling(img) in (1, 2)
-    except OSError:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(path) as img:
+                return img.format == "JPEG" and JpegImagePlugin.get_sampling(img) in (1, 2)
+    except Exception:  # an unreadable or oversized photo (a DecompressionBombError is none of OSError's)
         return False  # (read_photo says what is wrong with it)

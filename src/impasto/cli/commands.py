@@ -51,11 +51,12 @@ def _scale_note(settings, inputs, given: bool) -> str:
 
 def _settings(args, inputs):
     """The settings a render, view or figures command asked for: a settings file (if any), then the
-    height scale a painting folder records (unless given), then the options on the command line."""
+    height scale a painting folder records (unless given, on the command line or in the file), then the
+    options on the command line."""
     from ..render import view_settings
     from ..settings_file import load_settings
 
-    base = load_settings(args.settings) if getattr(args, "settings", None) else None
+    base = load_settings(args.settings, inputs.height_scale) if getattr(args, "settings", None) else None
     return view_settings(inputs, base, **_render_options(args))
 
 
@@ -173,7 +174,15 @@ def cmd_glsl(args) -> int:
 
 
 def cmd_capture(args) -> int:
-    from ..capture import CAPTURE_FILES, capture, capture_folder_contents, capture_inputs, low_confidence_pixels, write_lp
+    from ..capture import (
+        CAPTURE_FILES,
+        capture,
+        capture_folder_contents,
+        capture_inputs,
+        check_capture_folder,
+        low_confidence_pixels,
+        write_lp,
+    )
     from ..outputs import Outputs
 
     t = time.perf_counter()
@@ -182,6 +191,7 @@ def cmd_capture(args) -> int:
     given = capture_inputs(args.photos, args.lights, sphere=args.sphere, positions=args.light_positions)
     photos = given.photos
     inputs = {"photo": photos} | ({"lights file": [given.lights_file]} if given.lights_file else {})
+    check_capture_folder(args.output, photos)
     with Outputs(inputs=inputs) as out:
         folder = out.folder(args.output, owned=CAPTURE_FILES)
         if args.lights_out:

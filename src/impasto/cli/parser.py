@@ -315,6 +315,10 @@ def _demo_command(command) -> None:
     p.add_argument("-o", "--output", default="impasto-demo", metavar="DIR", help="folder to write (default ./impasto-demo)")
 
 
+#: How the errors about a file's contents begin: their keys keep the file's names (``height_scale``).
+_FILE_SOURCES = ("settings file ", "--params file ", "painting folder file ", "strokes file ", "manifest ", "lights file ")
+
+
 def _as_options(message: str, parser: argparse.ArgumentParser, command: str, argv: list[str]) -> str:
     """A library error as the command line says it: the parameters it names become the options that set
     them (``distance`` -> ``--distance``, ``light_dir`` -> ``--light-dir``) when it names an option the
@@ -324,8 +328,8 @@ def _as_options(message: str, parser: argparse.ArgumentParser, command: str, arg
         return message
     typed = {t.split("=", 1)[0][2:].replace("-", "_") for t in argv if t.startswith("--")}
     options = {o[2:].replace("-", "_"): o for a in sub._actions for o in a.option_strings if o.startswith("--")}
-    if not typed & set(re.findall(r"[a-z][a-z0-9_]*", message)):
-        return message  # about no option the user typed: a settings or params file's value, named as there
+    if message.startswith(_FILE_SOURCES) or not typed & set(re.findall(r"[a-z][a-z0-9_]*", message)):
+        return message  # a file's value (named as the file names it), or about no option the user typed
 
     def swap(m: re.Match) -> str:
         word = m.group(0)

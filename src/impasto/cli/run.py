@@ -59,37 +59,41 @@ def run_command(argv) -> int:
 
 def run(argv, handlers: dict) -> int:
     """Run the command line ``argv`` (None: ``sys.argv[1:]``) with ``handlers`` (command name: handler):
-    the handler's exit status, 1 for an error, 2 for a usage error, 128 + N for stop signal N."""
-    parser = build_parser()
-    argv = join_negative_values(list(sys.argv[1:] if argv is None else argv), _value_options(parser))
-    args, extra = parser.parse_known_args(argv)
-    if args.command is None:
-        if extra:
-            parser.error(f"unrecognized arguments: {' '.join(extra)}")
-        parser.print_help()
-        return 2
-    if args.command == "batch":
-        args.job_options, extra = extra, []  # the rest goes to each item's command
-    if extra:  # the subcommand's usage, not the top level's
-        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
-    if args.command not in handlers:
-        parser.error(f"'impasto {args.command}' cannot be run from here (a batch runs the single commands)")
-    handler = handlers[args.command]
+    the handler's exit status, 1 for an error, 2 for a usage error, 128 + N for stop signal N (from the
+    parsing of the command line on, so that a Ctrl-C while it starts is one line too)."""
+    args = argparse.Namespace(command=None)
+    parser = None
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
         with _signals_interrupt():
-            return handler(args)
+            parser = build_parser()
+            argv = join_negative_values(argv, _value_options(parser))
+            args, extra = parser.parse_known_args(argv)
+            if args.command is None:
+                if extra:
+                    parser.error(f"unrecognized arguments: {' '.join(extra)}")
+                parser.print_help()
+                return 2
+            if args.command == "batch":
+                args.job_options, extra = extra, []  # the rest goes to each item's command
+            if extra:  # the subcommand's usage, not the top level's
+                sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+                sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
+            if args.command not in handlers:
+                parser.error(f"'impasto {args.command}' cannot be run from here (a batch runs the single commands)")
+            return handlers[args.command](args)
     except ImpastoError as exc:
-        print(f"impasto {args.command}: error: {_as_options(str(exc), parser, args.command, argv)}", file=sys.stderr)
+        message = str(exc) if parser is None else _as_options(str(exc), parser, args.command, argv)
+        print(f"impasto {args.command}: error: {message}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as exc:  # _Terminated from a stop signal; a plain one off the main thread
         signum = getattr(exc, "signum", signal.SIGINT)
         how = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
         kept = (getattr(exc, "__notes__", None) or ["nothing was written"])[-1]  # a batch keeps its finished items
-        print(f"impasto {args.command}: {how}; {kept}", file=sys.stderr)
+        print(f"impasto{'' if args.command is None else ' ' + args.command}: {how}; {kept}", file=sys.stderr)
         return 128 + signum
     except MemoryError:
-        print(f"impasto {args.command}: error: out of memory; try a smaller image (paint: --max-side)", file=sys.stderr)
+        print(f"impasto {args.command or ''}: error: out of memory; try a smaller image (paint: --max-side)", file=sys.stderr)
         return 1
     except OSError as exc:  # a read or write that no check foresaw: said in one line, not as a traceback
         where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
