@@ -465,13 +465,7 @@ class Outputs:
             if entry.name in written or entry.name in owned or _STAGING.match(entry.name):
                 continue
             _link_tree(Path(entry.path), tmp / entry.name)
-        if not _exchange(tmp, final):
-            old = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=final.parent))
-            os.rmdir(old)
-            os.rename(final, old)
-            os.rename(tmp, final)
-            tmp = old
-        _remove_tree_safely(tmp)  # the old folder, now under the staging name
+        replace_folder(tmp, final)
 
     @staticmethod
     def _switch_in_place(final: Path, tmp: Path, owned: frozenset) -> None:
@@ -525,15 +519,19 @@ def replace_folder(new: Path, final: Path) -> None:
     """Put the folder ``new`` at ``final`` in one step (exchanged with the folder there, which is then removed
     without descending into another file system; a plain rename where there was none)."""
     if not final.exists() and not final.is_symlink():
-        os.rename(new, final)
-        return
-    if not _exchange(new, final):
+        try:
+            os.rename(new, final)
+            return
+        except OSError as exc:  # another process made it meanwhile: replaced as any earlier folder
+            if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+                raise
+    if not _exchange(new, final):  # elsewhere: two renames in a row
         old = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=final.parent))
         os.rmdir(old)
         os.rename(final, old)
         os.rename(new, final)
         new = old
-    remove_tree(new)
+    _remove_tree_safely(new)  # the old folder, now under the staging name
 
 
 def write_file(path, data: bytes | str, *, kinds: Iterable[str] | None = None, inputs: dict | None = None) -> Path:
