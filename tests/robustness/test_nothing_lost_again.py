@@ -27,6 +27,7 @@ from impasto.cli import batch as batch_cli
 from impasto.cli import main
 from impasto.errors import ImpastoError, InputError
 from impasto.outputs import Outputs, is_mount_point, other_filesystems, remove_tree
+from impasto.painter.brush import BRUSH_VARIANTS
 from impasto.painter.record import read_strokes
 from impasto.painter.ribbons import CHUNK_POINTS, ribbon_chunks, tessellate
 from impasto.painter.strokes import StrokeLayer
@@ -389,4 +390,38 @@ def test_fuzzed_manifests_are_read_or_refused_by_name(painted, tmp_path, tally):
         finally:
             path.unlink()
     tally("fuzzed batch manifests", cases, f"{cases - len(broken)} read or refused by name")
+    assert not broken, broken[:5]
+
+
+def test_fuzzed_strokes_files_are_read_or_refused_by_name(painted, tmp_path, tally):
+    """Seeded random edits of a real strokes.json (a field of a stroke, a point, the header): each is read,
+    or refused with impasto's own error, with no warning."""
+    rng = random.Random(3602)
+    data = json.loads((painted / "painted" / "strokes.json").read_text())
+    size = tuple(json.loads((painted / "painted" / "params.json").read_text())["size"])
+    layers = len(json.loads((painted / "painted" / "params.json").read_text())["layers"])
+    fields = ["order", "layer", "batch", "radius", "color", "opacity", "brush_variant", "mirror", "load", "pressure_phase",
+              "pressure_period", "points", "width", "height", "format"]
+    values = [None, 0, 1, -1, 0.5, 3, 1e300, -1e300, 10**400, float("nan"), float("inf"), True, "", "a", [], [1], [1, 2],
+              [1e300, 1], [[1, 2]], [[10**400, 0]], [[float("nan"), 1]], {"x": 1}, [[1, 2]] * 1002]
+    path = tmp_path / "strokes.json"
+    broken = []
+    cases = 300
+    for _ in range(cases):
+        case = json.loads(json.dumps(data))
+        field, value = rng.choice(fields), rng.choice(values)
+        if field in ("width", "height", "format"):
+            case[field] = value
+        else:
+            case["strokes"][rng.randrange(len(case["strokes"]))][field] = value
+        path.write_text(json.dumps(case))
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                read_strokes(path, size, layers, BRUSH_VARIANTS)
+        except ImpastoError:
+            pass
+        except Exception as exc:  # noqa: BLE001  (the point: anything else is a bug)
+            broken.append(f"{field}={str(value)[:40]}: {type(exc).__name__}: {str(exc)[:80]}")
+    tally("fuzzed strokes.json files", cases, f"{cases - len(broken)} read or refused by name")
     assert not broken, broken[:5]
