@@ -262,10 +262,13 @@ def _film(renderer, base: RenderSettings, motion: str, count: int, record, sched
 
 
 def output_kind(out) -> str:
-    """``.mp4``, ``.webm``, ``.gif``, or ``folder`` (a path with no suffix, or an existing folder)."""
+    """``.mp4``, ``.webm``, ``.gif``, or ``folder`` (:func:`impasto.outputs.names_folder`: a name ending in
+    ``/``, an existing folder, or a name without a suffix)."""
+    from .outputs import names_folder
+
     path = Path(out)
     suffix = path.suffix.lower()
-    if path.is_dir() or not suffix:
+    if names_folder(out):
         return "folder"
     if suffix not in VIDEO_SUFFIXES:
         raise InputError(f"film {str(path)!r} must end in {', '.join(VIDEO_SUFFIXES)}, or be a folder for PNG frames; "

@@ -39,8 +39,8 @@ from typing import Iterable
 
 from .errors import InputError, OutputError
 
-__all__ = ["Outputs", "write_file", "clean_leftovers", "replace_folder", "remove_tree", "is_mount_point", "other_filesystems",
-           "STAGING_PREFIX"]
+__all__ = ["Outputs", "write_file", "clean_leftovers", "replace_folder", "names_folder", "remove_tree", "is_mount_point",
+           "other_filesystems", "STAGING_PREFIX"]
 
 #: Hidden staging files and folders are named ``.impasto-<pid>-<random>[suffix]``.
 STAGING_PREFIX = ".impasto-"
@@ -91,7 +91,7 @@ def clean_leftovers(folder) -> list[Path]:
         path = Path(entry.path)
         with contextlib.suppress(OSError):
             if entry.is_dir(follow_symlinks=False):
-                _remove_tree_safely(path)
+                remove_tree(path)
             else:
                 path.unlink()
             removed.append(path)
@@ -134,13 +134,13 @@ def _mount_table() -> set[str]:
     return {unescape.sub(lambda m: chr(int(m.group(1), 8)), line.split(" ")[4]) for line in lines if line.count(" ") >= 4}
 
 
-def is_mount_point(path: Path, table: set[str] | None = None) -> bool:
+def is_mount_point(path: Path) -> bool:
     """Whether the folder ``path`` is where a file system is mounted."""
     real = os.path.realpath(path)
     here, above = _device(real), _device(os.path.dirname(real))
     if here is not None and above is not None and here != above:
         return True
-    return real in (_mount_table() if table is None else table) and real != os.path.dirname(real)
+    return real in _mount_table() and real != os.path.dirname(real)
 
 
 def other_filesystems(folder: Path, skip: Iterable[str] = ()) -> list[Path]:
@@ -154,9 +154,9 @@ def other_filesystems(folder: Path, skip: Iterable[str] = ()) -> list[Path]:
     inside = sorted(m for m in table if m.startswith(real.rstrip(os.sep) + os.sep))
     skip = set(skip)
     found = [Path(folder) / os.path.relpath(m, real) for m in inside if os.path.relpath(m, real).split(os.sep)[0] not in skip]
-    if found:
+    if table:
         return found
-    for root, dirs, _ in os.walk(folder, onerror=lambda exc: None):  # where no mount table is to be had
+    for root, dirs, _ in os.walk(folder, onerror=lambda exc: None):  # where no mount table is to be had: by device
         keep = []
         for d in dirs:
             if root == str(folder) and d in skip:
@@ -177,6 +177,9 @@ def remove_tree(path: Path) -> None:
     if top is None:
         return
     table = _mount_table()
+    if table and not other_filesystems(path):  # nothing mounted inside (the mount table says): the plain way
+        shutil.rmtree(path, ignore_errors=True)
+        return
     visited = []
     for root, dirs, files in os.walk(path, onerror=lambda exc: None):  # top down: mount points are not entered
         links = [d for d in dirs if os.path.islink(os.path.join(root, d))]
@@ -189,14 +192,6 @@ def remove_tree(path: Path) -> None:
                 os.unlink(os.path.join(root, name))
         with contextlib.suppress(OSError):
             os.rmdir(root)
-
-
-def _remove_tree_safely(path: Path) -> None:
-    """:func:`remove_tree`, where a mount may lie inside ``path``; a plain ``rmtree`` when nothing could."""
-    if other_filesystems(path):
-        remove_tree(path)
-    else:
-        shutil.rmtree(path, ignore_errors=True)
 
 
 def _link_tree(src: Path, dst: Path) -> None:
@@ -480,16 +475,16 @@ class Outputs:
                     old = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=final))
                     os.rename(dst, old / name)
                     os.rename(src, dst)
-                _remove_tree_safely(old)
+                remove_tree(old)
             else:
                 os.replace(src, dst)
         for name in sorted(owned - written):
             gone = final / name
             if gone.is_dir() and not gone.is_symlink():
-                _remove_tree_safely(gone)
+                remove_tree(gone)
             elif gone.exists() or gone.is_symlink():
                 gone.unlink()
-        _remove_tree_safely(tmp)
+        os.rmdir(tmp)  # empty now
 
     def abort(self) -> None:
         """Remove every staging copy and the folders made for the outputs; earlier outputs stay."""
@@ -497,7 +492,7 @@ class Outputs:
             with contextlib.suppress(OSError):
                 tmp.unlink()
         for tmp, _ in self._folders.values():
-            _remove_tree_safely(tmp)
+            remove_tree(tmp)
         for folder in reversed(self._made):
             with contextlib.suppress(OSError):
                 folder.rmdir()
@@ -531,7 +526,15 @@ def replace_folder(new: Path, final: Path) -> None:
         os.rename(final, old)
         os.rename(new, final)
         new = old
-    _remove_tree_safely(new)  # the old folder, now under the staging name
+    remove_tree(new)  # the old folder, now under the staging name
+
+
+def names_folder(out) -> bool:
+    """Whether the output ``out`` the user named is a folder rather than a file: a name ending in ``/``, an
+    existing folder, or a name without a suffix (``site.v2/`` and ``www.example.org/`` are folders, dots
+    and all)."""
+    text = os.fspath(out)
+    return text.endswith(("/", os.sep)) or Path(text).is_dir() or not Path(text).suffix
 
 
 def write_file(path, data: bytes | str, *, kinds: Iterable[str] | None = None, inputs: dict | None = None) -> Path:

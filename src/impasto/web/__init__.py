@@ -185,14 +185,13 @@ def folder_names(image_format: str = "jpeg") -> tuple[str, str, str]:
 
 
 def page_is_file(out) -> bool:
-    """Whether the page ``out`` is one ``.html`` file (else a folder): a name ending in ``/`` or an existing
-    folder is a folder whatever its dots (``site.v2/``, ``www.example.org/``), a name without a suffix too."""
-    text = os.fspath(out)
-    path = Path(text)
-    if text.endswith(("/", os.sep)) or path.is_dir() or not path.suffix:
+    """Whether the page ``out`` is one ``.html`` file, else a folder (:func:`impasto.outputs.names_folder`)."""
+    from ..outputs import names_folder
+
+    if names_folder(out):
         return False
-    if path.suffix.lower() != ".html":
-        raise InputError(f"a web page is a .html file or a folder; got {text!r} (end it with '/' for a folder of that name)")
+    if Path(out).suffix.lower() != ".html":
+        raise InputError(f"a web page is a .html file or a folder; got {os.fspath(out)!r} (end it with '/' for a folder of that name)")
     return True
 
 
@@ -226,8 +225,7 @@ def write_page(painting, height=None, out="page.html", *, settings=None, quality
         if inline:
             files = [outputs.file(out, kinds=(".html",))]
         else:  # every format's painting is the page's: one written in another format before goes
-            site = outputs.folder(out, owned=folder_names(image_format) + tuple(
-                name for f in IMAGE_FORMATS for name in folder_names(f)[1:2] if f != image_format))
+            site = outputs.folder(out, owned={*folder_names(image_format), *(folder_names(f)[1] for f in IMAGE_FORMATS)})
             files = [site / name for name in folder_names(image_format)]
         inputs = inputs if inputs is not None else resolve_inputs(painting, height)
         view = view_settings(inputs, settings, **options)
