@@ -38,6 +38,7 @@ __all__ = [
     "read_height",
     "read_painting_mode",
     "read_data_file",
+    "read_text_file",
     "write_png",
     "write_height_png",
     "write_image",
@@ -185,20 +186,28 @@ def read_height(path: PathLike) -> np.ndarray:
 MAX_DATA_FILE = 16_000_000
 
 
+def read_text_file(path: PathLike, what: str, limit: int = MAX_DATA_FILE, why: str = "") -> str:
+    """The UTF-8 text of the file ``path``, with every failure named: missing, a folder, not a regular file
+    (a pipe would block for ever), larger than ``limit`` bytes (``why`` says why that is the limit), unreadable,
+    not UTF-8. ``what`` names the file in the messages ("settings file", "manifest")."""
+    path = Path(path)
+    _check_readable(path, what)
+    try:
+        if path.stat().st_size > limit:
+            raise InputError(f"{what} {str(path)!r} is larger than {limit:,} bytes" + (f"; {why}" if why else ""))
+        return path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{what} {str(path)!r} cannot be read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{what} {str(path)!r} is not UTF-8 text: {exc}") from None
+
+
 def read_data_file(path: PathLike, what: str) -> dict:
     """A JSON or TOML (by suffix) file holding one object, read with every failure named: missing,
     not a regular file, unreadable, too large, not UTF-8, invalid, nested too deeply."""
     path = Path(path)
     kind = "TOML" if path.suffix.lower() == ".toml" else "JSON"
-    _check_readable(path, what)
-    try:
-        if path.stat().st_size > MAX_DATA_FILE:
-            raise InputError(f"{what} {str(path)!r} is larger than {MAX_DATA_FILE:,} bytes; a {kind} file of settings is small")
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"{what} {str(path)!r} cannot be read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{what} {str(path)!r} is not UTF-8 text: {exc}") from None
+    text = read_text_file(path, what, MAX_DATA_FILE, f"a {kind} file of settings is small")
     try:
         if kind == "TOML":
             import tomllib

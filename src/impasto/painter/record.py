@@ -18,14 +18,13 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import stat
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
-from ..io import decimal_strings
+from ..io import decimal_strings, read_text_file
 from .ribbons import ribbon_chunks
 from .strokes import StrokeLayer, blurred
 
@@ -206,22 +205,12 @@ def read_strokes(path, size: tuple[int, int], layers: int, variants: int) -> lis
     checked: an error names the file, the first stroke that is wrong, what it holds and what was expected."""
     path = Path(path)
     name = f"strokes file {str(path)!r}"
+    if not path.exists():
+        raise InputError(f"{name} does not exist: a folder of 'impasto paint' holds one (a captured relief has no strokes)")
+    text = read_text_file(path, "strokes file", MAX_STROKES_FILE)  # a regular file (a pipe or /dev/zero is refused)
     try:
-        info = path.stat()
-        if not stat.S_ISREG(info.st_mode):  # a pipe would block the read forever, a link to /dev/zero read forever
-            raise InputError(f"{name} is not a regular file (a pipe, device or socket)")
-        if info.st_size > MAX_STROKES_FILE:
-            raise InputError(f"{name} is larger than {MAX_STROKES_FILE:,} bytes")
-        with open(path, "rb") as f:
-            raw = f.read(MAX_STROKES_FILE + 1)  # no more than the limit, whatever the size said
-        if len(raw) > MAX_STROKES_FILE:
-            raise InputError(f"{name} is larger than {MAX_STROKES_FILE:,} bytes")
-        data = json.loads(raw.decode("utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{name} does not exist: a folder of 'impasto paint' holds one (a captured relief has no strokes)") from None
-    except OSError as exc:
-        raise InputError(f"{name} cannot be read: {exc.strerror or exc}") from None
-    except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+        data = json.loads(text)
+    except (ValueError, RecursionError) as exc:
         raise InputError(f"{name} is not valid JSON: {exc}") from None
     if not isinstance(data, dict) or not isinstance(data.get("strokes"), list):
         raise InputError(f"{name} must hold an object with a list of strokes")
@@ -299,24 +288,23 @@ def _check_stroke(s, i: int, what: str, layers: int, variants: int, w: int, h: i
     points = s["points"]
     if not isinstance(points, list) or not 1 <= len(points) <= MAX_POINTS:
         bad("points", f"a list of 1 to {MAX_POINTS} points [x, y]")
+    x0, x1, y0, y1 = -w, 2 * w, -h, 2 * h  # (NaN fails the range too; a huge integer is compared exactly)
     for p in points:
-        if type(p) is not list or len(p) != 2 or type(p[0]) not in _NUMBERS or type(p[1]) not in _NUMBERS:
-            raise InputError(f"{what}: each point must be [x, y], two finite numbers of pixels; got {_short(p)}")
-        if not (-w <= p[0] <= 2 * w and -h <= p[1] <= 2 * h):  # (NaN fails too; a huge integer is compared exactly)
-            if not all(math.isfinite(v) for v in p if type(v) is float):
-                raise InputError(f"{what}: each point must be [x, y], two finite numbers of pixels; got {_short(p)}")
-            raise InputError(f"{what}: point {_short(p)} lies far outside the {w}x{h} painting")
+        if (type(p) is not list or len(p) != 2 or type(p[0]) not in _NUMBERS or type(p[1]) not in _NUMBERS
+                or not (x0 <= p[0] <= x1 and y0 <= p[1] <= y1)):
+            _bad_point(p, what, w, h)
+
+
+def _bad_point(p, what: str, w: int, h: int):
+    """The error for a point that is no ``[x, y]`` of two finite numbers, or lies far outside the painting."""
+    if type(p) is list and len(p) == 2 and all(type(v) in _NUMBERS and (type(v) is int or math.isfinite(v)) for v in p):
+        raise InputError(f"{what}: point {_short(p)} lies far outside the {w}x{h} painting")
+    raise InputError(f"{what}: each point must be [x, y], two finite numbers of pixels; got {_short(p)}")
 
 
 def _short(value) -> str:
     """``repr(value)`` cut to a line (a hostile file's number may have thousands of digits)."""
-    import sys
-
-    limit = sys.get_int_max_str_digits() if hasattr(sys, "get_int_max_str_digits") else 0
-    try:
-        text = repr(value)
-    except ValueError:  # an integer past Python's limit of digits to print
-        text = f"a number of more than {limit} digits"
+    text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
 
 
@@ -327,7 +315,7 @@ def _batch(rows: list[dict], fill: bool) -> Batch:
     for k, r in enumerate(rows):
         pts = r["points"]
         points[k, : len(pts)] = np.array(pts, np.float64)
-        points[k, len(pts):] = np.float64(pts[-1][0]), np.float64(pts[-1][1])  # rows past count repeat the last point
+        points[k, len(pts):] = points[k, len(pts) - 1]  # rows past count repeat the last point
     strokes = StrokeLayer(points, count, np.array([r["color"] for r in rows], np.float64).astype(np.float32),
                           float(rows[0]["radius"]))
 
