@@ -165,9 +165,9 @@ def test_manifests_and_inputs_are_checked_before_the_workers_start(painted, tmp_
     assert "does not exist" in one_line_error(proc, "batch") and not (tmp_path / "o").exists()
 
 
-def test_a_photo_named_like_an_option_or_like_staging_is_an_ordinary_photo(painted, tmp_path):
+def test_a_photo_named_like_an_option_or_like_staging_is_an_ordinary_photo(painted, tmp_path, monkeypatch):
     shutil.copy(painted / "photo.png", tmp_path / "-rf.png")
-    os.chdir(tmp_path)
+    monkeypatch.chdir(tmp_path)
     [item] = batch_cli.items_from(["-rf.png"])
     assert item["argv"][1] == os.path.join(".", "-rf.png")
     out = tmp_path / "out"
@@ -182,14 +182,14 @@ def test_a_second_batch_into_the_same_folder_is_refused_and_removes_nothing(pain
     out = tmp_path / "out"
     out.mkdir()
     (out / ".impasto-batch-1-item").mkdir()  # the first batch's item, being made
-    held = batch_cli._lock(out)
+    held = batch_cli._lock(out)  # the first batch's, held while it runs
     try:
         proc = _batch(painted / "photo.png", "-o", out, "--workers", "1")
         assert "another impasto batch is writing into" in one_line_error(proc, "batch")
         assert (out / ".impasto-batch-1-item").is_dir()
     finally:
-        held.close()
-    batch_cli._lock(out).close()  # free again once the first one is done
+        os.close(held)
+    os.close(batch_cli._lock(out))  # free again once the first one is done
 
 
 # ---------------------------------------------------------------------- strokes.json
@@ -260,15 +260,17 @@ def test_the_page_escapes_every_lt_in_its_data(painted, tmp_path):
     from impasto.web import page_html
 
     html = page_html({"painting": {"name": "<!--<script>x.png"}, "x": "</script><script>alert(1)</script>"})
-    data = html[html.index("<script") :]
-    assert "<!--<script>" not in html.replace("<title>", "")[html.index("</title>") :]
-    assert "\\u003c!--\\u003cscript>" in data and "alert(1)\\u003c/script>" in data
+    assert "<!--<script>" not in html and "alert(1)</script>" not in html  # (the title is HTML-escaped)
+    assert "\\u003c!--\\u003cscript>" in html and "alert(1)\\u003c/script>" in html
 
 
 def test_page_outputs_with_dots_and_too_wide_paintings(painted, tmp_path):
     for name in ("site.v2/", "www.example.org/"):
         assert main(["web", str(painted / "painted"), "-o", f"{tmp_path}/{name}"]) == 0
         assert (tmp_path / name / "index.html").is_file()
+    # a film's folder of frames follows the same rule (outputs.names_folder)
+    assert main(["animate", str(painted / "painted"), "-o", f"{tmp_path}/frames.v2/", "--frames", "2", "--size", "48x36"]) == 0
+    assert sorted(p.name for p in (tmp_path / "frames.v2").iterdir()) == ["frame_0000.png", "frame_0001.png"]
     Image.fromarray(np.zeros((5, 20000, 3), np.uint8)).save(tmp_path / "wide.png")
     Image.fromarray(np.zeros((5, 20000), np.uint16)).save(tmp_path / "wide_h.png")
     proc = cli("web", tmp_path / "wide.png", tmp_path / "wide_h.png", "-o", tmp_path / "w.html")

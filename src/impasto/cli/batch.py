@@ -40,7 +40,8 @@ from pathlib import Path
 from ..animate import MOTIONS
 from ..errors import ImpastoError, InputError
 from ..folder import HEIGHT_FILE, PAINTING_FILE, PARAMS_FILE, is_painting_folder
-from ..io import IMAGE_SUFFIXES
+from ..io import IMAGE_SUFFIXES, read_text_file
+from ..outputs import clean_leftovers, remove_tree, replace_folder, write_file
 from .commands import _say
 
 __all__ = ["JOBS", "items_from", "run", "run_item", "MANIFEST"]
@@ -70,18 +71,21 @@ _OUTPUT_OPTIONS = ("output", "save_settings", "help")
 def _job_options(job: str) -> dict[str, bool]:
     """The options an item of ``job`` takes, by name as a manifest column spells it (``height_scale``), and
     whether each is a flag (takes no value)."""
-    import argparse
+    from .parser import build_parser, command_parser
 
-    from .parser import build_parser
-
-    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
-    return {a.dest: a.nargs == 0 for a in sub.choices[job]._actions if a.option_strings and a.dest not in _OUTPUT_OPTIONS}
+    actions = command_parser(build_parser(), job)._actions
+    return {a.dest: a.nargs == 0 for a in actions if a.option_strings and a.dest not in _OUTPUT_OPTIONS}
 
 
-def _refused_option(job: str, name: str, where: str) -> InputError:
+def _refused_option(job: str, name: str, where: str, known) -> InputError:
+    import difflib
+
     if name.replace("-", "_") in _OUTPUT_OPTIONS:
         return InputError(f"{where}: {name!r} is not an item's option: a batch writes each item into OUT/<name>, and nowhere else")
-    return InputError(f"{where}: {name!r} is not an option of impasto {job} (see impasto {job} --help)")
+    near = difflib.get_close_matches(name.strip("-").replace("-", "_"), list(known), n=1)
+    spelt = (lambda k: "--" + k.replace("_", "-")) if name.startswith("--") else (lambda k: k)  # as the user writes it
+    hint = f"; did you mean {spelt(near[0])!r}?" if near else f" (see impasto {job} --help)"
+    return InputError(f"{where}: {name!r} is not an option of impasto {job}{hint}")
 
 
 def _options(extra: dict, job: str, known: dict[str, bool], where: str) -> list[str]:
@@ -91,7 +95,7 @@ def _options(extra: dict, job: str, known: dict[str, bool], where: str) -> list[
     for key, value in extra.items():
         name = str(key).strip().lstrip("-").replace("-", "_")
         if name not in known:
-            raise _refused_option(job, str(key), where)
+            raise _refused_option(job, str(key), where, known)
         if value is None or value == "":
             continue
         if known[name]:  # a flag: --no-preview, --flat
@@ -114,7 +118,7 @@ def _check_typed_options(job: str, options, known: dict[str, bool]) -> None:
         if text.startswith("--"):
             name = text[2:].partition("=")[0]
             if name.replace("-", "_") not in known:
-                raise _refused_option(job, text.partition("=")[0], "impasto batch")
+                raise _refused_option(job, text.partition("=")[0], "the options for every item", known)
 
 
 def _as_argument(path: Path) -> str:
@@ -126,21 +130,8 @@ def _as_argument(path: Path) -> str:
 def _read_manifest(path: Path) -> list[tuple[int, dict]]:
     """The rows of a ``.csv`` or ``.jsonl`` manifest, with their line numbers; every failure names the file
     and the line."""
-    from ..io import MAX_DATA_FILE
-
     name = f"manifest {str(path)!r}"
-    if not path.exists():
-        raise InputError(f"{name} does not exist")
-    if not path.is_file():
-        raise InputError(f"{name} is not a regular file")
-    if path.stat().st_size > MAX_DATA_FILE:
-        raise InputError(f"{name} is larger than {MAX_DATA_FILE:,} bytes")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{name} is not UTF-8 text: {exc}") from None
-    except OSError as exc:
-        raise InputError(f"{name} cannot be read: {exc.strerror or exc}") from None
+    text = read_text_file(path, "manifest")
     rows: list[tuple[int, dict]] = []
     if path.suffix.lower() == ".jsonl":
         for k, line in enumerate(text.splitlines(), 1):
@@ -298,7 +289,6 @@ def run_item(item: dict, out: str | Path) -> dict:
     rename to ``OUT/<name>``. Returns its manifest row; an item that fails says why and leaves nothing."""
     import contextlib
 
-    from ..outputs import remove_tree, replace_folder
     from .run import run_command
 
     final = Path(out) / item["name"]
@@ -370,25 +360,29 @@ def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, wo
     _check_outputs(items, out)
     own = client is None
     cluster = None
-    if own:  # before OUT is made: a scheduler that does not answer leaves nothing behind
-        if scheduler:
-            try:
-                client = distributed.Client(scheduler, timeout="20s")
-            except OSError as exc:
-                raise ImpastoError(f"no Dask scheduler at {scheduler}: {exc}") from None
-        else:
-            cluster = distributed.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                                               processes=True, dashboard_address=":0", silence_logs=50)
-            client = distributed.Client(cluster)
-    from ..outputs import remove_tree
-
+    lock = _lock(out) if out.is_dir() else None  # an OUT another batch is writing into: refused before any worker starts
+    try:
+        if own:  # before OUT is made: a scheduler that does not answer leaves nothing behind
+            if scheduler:
+                try:
+                    client = distributed.Client(scheduler, timeout="20s")
+                except OSError as exc:
+                    raise ImpastoError(f"no Dask scheduler at {scheduler}: {exc}") from None
+            else:
+                cluster = distributed.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                                                   processes=True, dashboard_address=":0", silence_logs=50)
+                client = distributed.Client(cluster)
+    except BaseException:
+        if lock is not None:
+            os.close(lock)
+        raise
     made = not out.exists()
     rows: dict[str, dict] = {}
     pending: dict = {}  # future: (item, tries)
-    lock = None
     try:
         out.mkdir(parents=True, exist_ok=True)
-        lock = _lock(out)
+        if lock is None:
+            lock = _lock(out)
         _remove_staging(out)  # items stopped by a lost worker or Ctrl-C
         todo = [i for i in items if not _complete(i, out)]
         rows.update((i["name"], {"input": i["input"], "name": i["name"], "status": "skipped"}) for i in items if i not in todo)
@@ -427,7 +421,7 @@ def run(inputs, out, *, job: str = "paint", options=(), then=(), client=None, wo
         if own:
             _close(client, cluster)
         if lock is not None:
-            lock.close()
+            os.close(lock)
     return ordered
 
 
@@ -460,10 +454,10 @@ def _close(client, cluster) -> None:
         cluster.close()
 
 
-def _lock(out: Path):
-    """Hold a lock on the folder ``OUT`` itself for this batch (released when closed or when the process
-    ends, and nothing left behind): a second batch into the same OUT is refused instead of removing this
-    one's staging folders."""
+def _lock(out: Path) -> int:
+    """Lock the folder ``OUT`` itself for this batch: an open descriptor, the lock released when it is closed
+    or the process ends, with nothing left behind. A second batch into the same OUT is refused instead of
+    removing this one's staging folders."""
     import fcntl
 
     fd = os.open(out, os.O_RDONLY)
@@ -472,27 +466,13 @@ def _lock(out: Path):
     except OSError:
         os.close(fd)
         raise InputError(f"another impasto batch is writing into {str(out)!r}; wait for it to finish, or choose another -o") from None
-    return _Held(fd)
-
-
-class _Held:
-    """An open descriptor holding a lock, closed once."""
-
-    def __init__(self, fd: int):
-        self.fd = fd
-
-    def close(self) -> None:
-        if self.fd >= 0:
-            os.close(self.fd)
-            self.fd = -1
+    return fd
 
 
 def _remove_staging(out: Path) -> None:
     """Items' staging folders (this batch holds OUT's lock: any there are its own or a stopped batch's), and
     the staging files of the workers' commands that are gone. Only folders of that name: a photo called
     ``.impasto-batch-x.png`` stays."""
-    from ..outputs import clean_leftovers, remove_tree
-
     for leftover in out.glob(f"{_STAGING}*"):
         if leftover.is_dir() and not leftover.is_symlink():
             remove_tree(leftover)
@@ -500,8 +480,6 @@ def _remove_staging(out: Path) -> None:
 
 
 def _write_manifest(out: Path, rows: list[dict]) -> None:
-    from ..outputs import write_file
-
     write_file(out / MANIFEST, "".join(json.dumps(r) + "\n" for r in rows))
 
 

@@ -315,6 +315,12 @@ def _demo_command(command) -> None:
     p.add_argument("-o", "--output", default="impasto-demo", metavar="DIR", help="folder to write (default ./impasto-demo)")
 
 
+def command_parser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser:
+    """The parser of the subcommand ``command`` of impasto's ``parser`` (:func:`build_parser`)."""
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices[command]
+
+
 #: How the errors about a file's contents begin: their keys keep the file's names (``height_scale``).
 _FILE_SOURCES = ("settings file ", "--params file ", "painting folder file ", "strokes file ", "manifest ", "lights file ")
 
@@ -323,9 +329,9 @@ def _as_options(message: str, parser: argparse.ArgumentParser, command: str, arg
     """A library error as the command line says it: the parameters it names become the options that set
     them (``distance`` -> ``--distance``, ``light_dir`` -> ``--light-dir``) when it names an option the
     user typed (a value from a settings or params file keeps its name there)."""
-    sub = next((a.choices[command] for a in parser._actions if isinstance(a, argparse._SubParsersAction)), None)
-    if sub is None:
+    if command is None:
         return message
+    sub = command_parser(parser, command)
     typed = {t.split("=", 1)[0][2:].replace("-", "_") for t in argv if t.startswith("--")}
     options = {o[2:].replace("-", "_"): o for a in sub._actions for o in a.option_strings if o.startswith("--")}
     if message.startswith(_FILE_SOURCES) or not typed & set(re.findall(r"[a-z][a-z0-9_]*", message)):

@@ -12,7 +12,7 @@ import threading
 
 from ..errors import ImpastoError
 from .commands import COMMANDS
-from .parser import _as_options, _value_options, build_parser, join_negative_values
+from .parser import _as_options, _value_options, build_parser, command_parser, join_negative_values
 
 __all__ = ["run", "run_command"]
 
@@ -57,6 +57,11 @@ def run_command(argv) -> int:
     return run(argv, COMMANDS)
 
 
+def _who(args) -> str:
+    """What a message of the command line begins with: ``impasto COMMAND``, or ``impasto`` before one is known."""
+    return "impasto" if args.command is None else f"impasto {args.command}"
+
+
 def run(argv, handlers: dict) -> int:
     """Run the command line ``argv`` (None: ``sys.argv[1:]``) with ``handlers`` (command name: handler):
     the handler's exit status, 1 for an error, 2 for a usage error, 128 + N for stop signal N (from the
@@ -77,27 +82,26 @@ def run(argv, handlers: dict) -> int:
             if args.command == "batch":
                 args.job_options, extra = extra, []  # the rest goes to each item's command
             if extra:  # the subcommand's usage, not the top level's
-                sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-                sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
+                command_parser(parser, args.command).error(f"unrecognized arguments: {' '.join(extra)}")
             if args.command not in handlers:
                 parser.error(f"'impasto {args.command}' cannot be run from here (a batch runs the single commands)")
             return handlers[args.command](args)
     except ImpastoError as exc:
         message = str(exc) if parser is None else _as_options(str(exc), parser, args.command, argv)
-        print(f"impasto {args.command}: error: {message}", file=sys.stderr)
+        print(f"{_who(args)}: error: {message}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as exc:  # _Terminated from a stop signal; a plain one off the main thread
         signum = getattr(exc, "signum", signal.SIGINT)
         how = "interrupted" if signum == signal.SIGINT else f"stopped by {signal.Signals(signum).name}"
         kept = (getattr(exc, "__notes__", None) or ["nothing was written"])[-1]  # a batch keeps its finished items
-        print(f"impasto{'' if args.command is None else ' ' + args.command}: {how}; {kept}", file=sys.stderr)
+        print(f"{_who(args)}: {how}; {kept}", file=sys.stderr)
         return 128 + signum
     except MemoryError:
-        print(f"impasto {args.command or ''}: error: out of memory; try a smaller image (paint: --max-side)", file=sys.stderr)
+        print(f"{_who(args)}: error: out of memory; try a smaller image (paint: --max-side)", file=sys.stderr)
         return 1
     except OSError as exc:  # a read or write that no check foresaw: said in one line, not as a traceback
         where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
-        print(f"impasto {args.command}: error:{where} {exc.strerror or exc}", file=sys.stderr)
+        print(f"{_who(args)}: error:{where} {exc.strerror or exc}", file=sys.stderr)
         return 1
 
 
