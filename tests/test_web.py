@@ -281,6 +281,27 @@ def test_a_drag_moves_the_light_as_documented_and_the_link_keeps_the_view(tmp_pa
     opened.page.close(), again.page.close()
 
 
+def test_a_crafted_link_changes_only_what_a_link_may_within_range(tmp_path, browser):
+    """A link may set what the page's own links write, each within the settings files' ranges: a huge grid,
+    a zoom of 1e9, a point light without a position and a mode that is none are ignored, and said."""
+    import urllib.parse
+
+    paint, height = _painting(tmp_path)
+    path = write_page(paint, height, tmp_path / "page.html").files[0]
+    crafted = {"grid": 100000, "mode": "normal", "height_scale": 0.07, "camera": {"preset": "oblique", "zoom": 1e9},
+               "light": {"kind": "point"}, "material": {"blend": 0.5, "shininess": 1e9}}
+    opened = Opened(browser, path, "#" + urllib.parse.quote(json.dumps(crafted)))
+    assert opened.ready()
+    s = opened.settings()
+    assert (s["mode"], s["height_scale"], s["camera"]["preset"]) == ("normal", 0.07, "top")  # (the camera: ignored whole)
+    assert "grid" not in s  # (the page's settings hold no grid: a link cannot bring one)
+    assert s["light"]["kind"] == "directional" and s["material"]["blend"] == 1.0
+    said = opened.page.inner_text("#message")
+    assert "grid, camera, light, material" in said and "ignored" in said, said
+    assert not opened.errors, opened.errors
+    opened.page.close()
+
+
 def test_a_painting_larger_than_the_browser_s_textures_is_scaled_and_says_so(tmp_path, browser):
     rows, cols = 8, 8400  # wider than SwiftShader's 8192
     Image.fromarray(np.full((rows, cols, 3), 128, np.uint8)).save(tmp_path / "wide.png")

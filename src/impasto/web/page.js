@@ -606,7 +606,10 @@
       shadows: (v) => typeof v === "boolean",
       occlusion: (v) => typeof v === "boolean",
       light_size: (v) => within(v, "light_size"),
-      light: (v) => v && typeof v === "object" && !Array.isArray(v) && Object.keys(v).every((k) => ({
+      // (a light of another kind than the page's replaces it, so it must bring its own direction or position)
+      light: (v) => v && typeof v === "object" && !Array.isArray(v)
+        && (!v.kind || v.kind === PAGE.light.kind || v[v.kind === "point" ? "position" : "direction"] !== undefined)
+        && Object.keys(v).every((k) => ({
         kind: (x) => x === "directional" || x === "point",
         direction: (x) => vector(x, 3, "position") && norm(x) > 1e-9,
         position: (x) => vector(x, 3, "position"),
